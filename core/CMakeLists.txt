@@ -1,0 +1,37 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# slabcast_core: data model, readers, demo scenes, pipeline. No Qt Widgets; CGAL stays in the few .cpp files
+# named *_cgal or delaunay_* below, behind plain functions.
+add_library(slabcast_core STATIC
+  data/error.cpp
+  data/field_stats.cpp
+  data/volume.cpp
+  io/file_buffer.cpp
+  io/text_scanner.cpp
+  io/vtk_cell_types.cpp
+  io/volume_reader.cpp
+  io/codec.cpp
+  io/vtk_xml_reader.cpp
+  io/vtk_xml_writer.cpp
+  io/legacy_vtk_reader.cpp
+  io/plot3d_reader.cpp
+  io/point_list_reader.cpp
+  io/gmsh_reader.cpp
+  io/enzo_reader.cpp
+  demo/demo_scenes.cpp
+  hierarchy/delaunay_3d.cpp
+)
+target_include_directories(slabcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(slabcast_core
+  PUBLIC glm::glm slabcast_warnings
+  PRIVATE CGAL::CGAL TBB::tbb ZLIB::ZLIB OpenEXR::OpenEXR ${HDF5_C_LIBRARIES})
+target_include_directories(slabcast_core PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(slabcast_core PRIVATE ${HDF5_C_DEFINITIONS})
+# CGAL's translation units are the heavy ones; keep them optimised but do not let them slow the others.
+set_source_files_properties(hierarchy/delaunay_3d.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")
+
+# slabcast_gl: the Qt OpenGL compositor (issue 4); for now the GL context probe it will grow from.
+add_library(slabcast_gl STATIC
+  render/gl_info.cpp
+)
+target_include_directories(slabcast_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(slabcast_gl PUBLIC slabcast_core Qt6::Gui Qt6::OpenGL slabcast_warnings)

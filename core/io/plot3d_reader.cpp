@@ -1,0 +1,7 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Placeholder: being written.
+#include "io/volume_reader.h"
+namespace slabcast {
+Volume readPlot3d(const FileBuffer& file, const ReadOptions&) { throw IoError(file.path(), "reader not written yet"); }
+}
+namespace slabcast { bool looksLikePlot3dGrid(const FileBuffer&) { return false; } }

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace slabcast::test {
+
+/// A file of ../shared/data, or an empty path when the data folder does not have it.
+inline std::filesystem::path sharedData(std::string_view relative) {
+    const std::filesystem::path p = std::filesystem::path(SLABCAST_SHARED_DATA) / relative;
+    return std::filesystem::exists(p) ? p : std::filesystem::path();
+}
+
+/// Declares `var` as the path of a shared data file, or skips the test with a clear message.
+#define SLABCAST_REQUIRE_DATA(var, relative)                                                              \
+    const std::filesystem::path var = ::slabcast::test::sharedData(relative);                          \
+    if (var.empty()) GTEST_SKIP() << "real data " << (relative) << " not found under " SLABCAST_SHARED_DATA
+
+/// A fresh scratch folder for the running test.
+inline std::filesystem::path scratchDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::filesystem::path dir = std::filesystem::path(SLABCAST_TEST_TMP) /
+                                (std::string(info->test_suite_name()) + "." + info->name());
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+inline std::filesystem::path writeFile(const std::filesystem::path& path, std::string_view bytes) {
+    std::ofstream out(path, std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    return path;
+}
+
+inline std::string readFileBytes(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+} // namespace slabcast::test
