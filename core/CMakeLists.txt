@@ -5,6 +5,7 @@ add_library(slabcast_core STATIC
   data/error.cpp
   data/field_stats.cpp
   data/volume.cpp
+  data/volume_summary.cpp
   io/file_buffer.cpp
   io/text_scanner.cpp
   io/vtk_cell_types.cpp

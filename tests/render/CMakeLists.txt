@@ -1,1 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
+# GL tests: run under xvfb-run with QT_QPA_PLATFORM=xcb (make test does); they skip when no context can be made.
+add_executable(gl_context_test gl_context_test.cpp)
+target_link_libraries(gl_context_test PRIVATE slabcast_gl Qt6::Gui)
+add_test(NAME render.gl_context COMMAND gl_context_test)
+set_tests_properties(render.gl_context PROPERTIES LABELS render TIMEOUT 120 SKIP_RETURN_CODE 77)
