@@ -22,7 +22,9 @@ inline std::filesystem::path sharedData(std::string_view relative) {
 /// Declares `var` as the path of a shared data file, or skips the test with a clear message.
 #define SLABCAST_REQUIRE_DATA(var, relative)                                                              \
     const std::filesystem::path var = ::slabcast::test::sharedData(relative);                          \
-    if (var.empty()) GTEST_SKIP() << "real data " << (relative) << " not found under " SLABCAST_SHARED_DATA
+    if (!var.empty()) {                                                                               \
+    } else                                                                                            \
+        GTEST_SKIP() << "real data " << (relative) << " not found under " SLABCAST_SHARED_DATA
 
 /// A fresh scratch folder for the running test.
 inline std::filesystem::path scratchDir() {

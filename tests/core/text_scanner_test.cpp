@@ -4,6 +4,9 @@
 #include "io/text_scanner.h"
 #include "test_support.h"
 
+#include <cmath>
+#include <functional>
+
 using namespace slabcast;
 
 namespace {

@@ -132,8 +132,9 @@ TEST(Spacing, DuplicatesAreCountedNotZero) {
 
 TEST(Spacing, VariesOverOrdersOfMagnitude) {
     // A fine cluster (spacing 1e-4) inside a coarse grid (spacing 1): the statistics show both.
-    auto p = grid(10, 1.0, glm::dvec3(0.0));
-    const auto fine = grid(5, 1e-4, glm::dvec3(4.5, 4.5, 4.5));
+    // Centred at 0, as Volume stores positions, so float resolution is not the limit.
+    auto p = grid(10, 1.0, glm::dvec3(-4.5));
+    const auto fine = grid(5, 1e-4, glm::dvec3(0.0));
     p.insert(p.end(), fine.begin(), fine.end());
     std::vector<glm::vec3> f(p.size());
     for (std::size_t i = 0; i < p.size(); ++i) f[i] = glm::vec3(p[i]);
