@@ -6,6 +6,7 @@
 #include <QCommandLineParser>
 #include <QIcon>
 #include <QLocale>
+#include <QTimer>
 #include <QTranslator>
 
 #include <cstdio>
@@ -28,12 +29,34 @@ int main(int argc, char** argv) {
         parser.addVersionOption();
         QCommandLineOption demo("demo", "Open a built-in demo scene: halos or marschner-lobb.", "scene", "halos");
         QCommandLineOption points("points", "Points of the demo scene.", "count", "200000");
+        QCommandLineOption screenshot("screenshot", "Save the window as an image once the data is shown, then quit.",
+                                      "image");
         parser.addOption(demo);
         parser.addOption(points);
+        parser.addOption(screenshot);
         parser.addPositionalArgument("file", "Data file to open (default: the halos demo scene).");
         parser.process(app);
 
         slabcast::MainWindow window;
+        if (parser.isSet(screenshot)) {
+            // Scripted use (tests, documentation): grab the window once the data is shown, then quit with
+            // 0, or with 2 and the message when loading failed.
+            window.setInteractive(false);
+            const QString image = parser.value(screenshot);
+            QObject::connect(&window, &slabcast::MainWindow::loadFinished, &app,
+                             [&window, image](bool ok, const QString& error) {
+                                 if (!ok) {
+                                     std::fprintf(stderr, "slabcast: %s\n", qPrintable(error));
+                                     QApplication::exit(2);
+                                     return;
+                                 }
+                                 QTimer::singleShot(200, &window, [&window, image] {
+                                     const bool saved = window.grab().save(image);
+                                     if (!saved) std::fprintf(stderr, "slabcast: cannot write %s\n", qPrintable(image));
+                                     QApplication::exit(saved ? 0 : 2);
+                                 });
+                             });
+        }
         window.show();
         const QStringList files = parser.positionalArguments();
         if (!files.isEmpty() && !parser.isSet(demo)) {

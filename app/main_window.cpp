@@ -85,13 +85,16 @@ void MainWindow::loadingFinished() {
         statusBar()->showMessage(tr("Loading failed"), 5000);
         if (m_volume) m_info->setVolume(windowTitle(), *m_volume);
         else m_info->setMessage(tr("No data loaded."));
-        QMessageBox::warning(this, tr("Slabcast"), tr("Cannot open %1:\n%2").arg(m_loadingTitle, result.error));
+        if (m_interactive)
+            QMessageBox::warning(this, tr("Slabcast"), tr("Cannot open %1:\n%2").arg(m_loadingTitle, result.error));
+        Q_EMIT loadFinished(false, result.error);
         return;
     }
     m_volume = std::move(result.volume);
     setWindowTitle(tr("%1 - Slabcast").arg(m_loadingTitle));
     m_info->setVolume(m_loadingTitle, *m_volume);
     statusBar()->showMessage(tr("%1: %2 points").arg(m_loadingTitle).arg(m_volume->pointCount()), 5000);
+    Q_EMIT loadFinished(true, QString());
 }
 
 } // namespace slabcast

@@ -23,6 +23,12 @@ public:
     void openFile(const QString& path);
     /// Generates a built-in demo scene in the background.
     void openDemo(const QString& scene, qulonglong points);
+    /// Without interaction (scripted screenshots) errors go to the signal only, not to a message box.
+    void setInteractive(bool interactive) { m_interactive = interactive; }
+
+Q_SIGNALS:
+    /// A load started by openFile() or openDemo() ended; `error` is empty on success.
+    void loadFinished(bool ok, const QString& error);
 
 private:
     void createActions();
@@ -38,6 +44,7 @@ private:
     VolumeInfoWidget* m_info;
     QFutureWatcher<LoadResult>* m_loader;
     QString m_loadingTitle;
+    bool m_interactive = true;
     std::shared_ptr<Volume> m_volume;
 };
 
