@@ -73,7 +73,15 @@ std::optional<FileFormat> sniffFormat(const FileBuffer& file) {
 Volume readVolume(const std::filesystem::path& path, const ReadOptions& options) {
     const FileBuffer file = FileBuffer::read(path);
     if (file.empty()) throw IoError(path, "the file is empty");
-    const auto format = sniffFormat(file);
+    auto format = sniffFormat(file);
+    // PLOT3D has no signature: a damaged grid matches nothing, yet its name says what it was meant to be, and
+    // the PLOT3D reader's message (which byte, which layout) helps more than "unrecognised content".
+    if (!format) {
+        const std::string name = lower(path.filename().string());
+        const std::string ext = lower(path.extension().string());
+        if (name.find("xyz") != std::string::npos || ext == ".x" || ext == ".g" || ext == ".grd")
+            format = FileFormat::Plot3d;
+    }
     if (!format)
         throw IoError::atByte(path, 0,
                               "unrecognised content: expected VTK XML (.vtu/.vts/.vtr/.vti/.pvtu), legacy VTK, "

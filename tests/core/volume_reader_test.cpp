@@ -48,3 +48,12 @@ TEST(ReadVolume, EmptyFileDirectoryAndGarbage) {
     const std::string m = readError(garbage);
     EXPECT_NE(m.find("garbage.vtu: at byte 0: unrecognised content"), std::string::npos) << m;
 }
+
+TEST(ReadVolume, DamagedPlot3dGridGetsThePlot3dMessage) {
+    // PLOT3D has no magic word: a damaged grid is recognised by its name and gets the reader's precise error.
+    const auto dir = test::scratchDir();
+    const auto grid = test::writeFile(dir / "wingxyz.bin", std::string("\x0c\x00\x00\x00\x05\x00", 6));
+    const std::string m = readError(grid);
+    EXPECT_NE(m.find("wingxyz.bin: at byte"), std::string::npos) << m;
+    EXPECT_EQ(m.find("unrecognised content"), std::string::npos) << m;
+}
