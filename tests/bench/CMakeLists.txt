@@ -1,0 +1,5 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# Benchmarks are built with the tests but not run by ctest: speed is shown by benchmarks, never by timed asserts.
+find_package(benchmark REQUIRED)
+add_executable(io_bench io_bench.cpp)
+target_link_libraries(io_bench PRIVATE slabcast_core slabcast_test_support benchmark::benchmark)
