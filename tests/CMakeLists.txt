@@ -6,7 +6,7 @@ include(GoogleTest)
 set(SLABCAST_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the real data sets")
 
 add_library(slabcast_test_support INTERFACE)
-target_include_directories(slabcast_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(slabcast_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/core)
 target_compile_definitions(slabcast_test_support INTERFACE
   SLABCAST_SHARED_DATA="${SLABCAST_SHARED_DATA}"
   SLABCAST_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")

@@ -637,6 +637,8 @@ Volume readPlot3d(const FileBuffer& file, const ReadOptions& options) {
         volume.addArray("Temperature", 1, temperature);
         volume.addArray("VelocityMagnitude", 1, speed);
         volume.addArray("Velocity", 3, velocity);
+        // VTK's own VelocityMagnitude array already is the vector's magnitude: do not list it twice.
+        std::erase_if(volume.fields, [](const Field& f) { return f.name == "Velocity_Magnitude"; });
         volume.format += " + solution " + qPath.filename().string() + " (Mach " + shortNumber(conditions[0]) +
                          ", alpha " + shortNumber(conditions[1]) + ", Re " + shortNumber(conditions[2]) + ", time " +
                          shortNumber(conditions[3]) + ")";

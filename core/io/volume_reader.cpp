@@ -82,6 +82,21 @@ Volume readVolume(const std::filesystem::path& path, const ReadOptions& options)
         if (name.find("xyz") != std::string::npos || ext == ".x" || ext == ".g" || ext == ".grd")
             format = FileFormat::Plot3d;
     }
+    if (!format) {
+        // Recognised containers Slabcast cannot read yet: say what they are rather than "unrecognised".
+        const std::string_view head = file.text().substr(0, 8);
+        const std::string ext = lower(path.extension().string());
+        const bool exodusName = ext == ".ex2" || ext == ".exo" || ext == ".e" || ext == ".g";
+        if (head.starts_with("CDF\x01") || head.starts_with("CDF\x02") || head.starts_with("CDF\x05"))
+            throw IoError::atByte(path, 0,
+                                  std::string(exodusName ? "Exodus II (netCDF classic)" : "netCDF classic") +
+                                      " files are not supported yet; convert to .vtu in ParaView (File > Save Data)");
+        if (head.starts_with("\x89HDF\r\n\x1a\n"))
+            throw IoError::atByte(path, 0,
+                                  std::string(exodusName ? "Exodus II (netCDF-4/HDF5)" : "HDF5") +
+                                      " files are not supported on their own; Enzo data opens from its .hierarchy "
+                                      "file, other data converts to .vtu in ParaView");
+    }
     if (!format)
         throw IoError::atByte(path, 0,
                               "unrecognised content: expected VTK XML (.vtu/.vts/.vtr/.vti/.pvtu), legacy VTK, "

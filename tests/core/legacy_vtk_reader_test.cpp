@@ -182,7 +182,9 @@ protected:
             const std::string message = e.what();
             EXPECT_NE(message.find(path.string()), std::string::npos) << message;
             EXPECT_TRUE(hasLocation(message)) << message;
-            if (!contains.empty()) EXPECT_NE(message.find(contains), std::string::npos) << message;
+            if (!contains.empty()) {
+                EXPECT_NE(message.find(contains), std::string::npos) << message;
+            }
             return message;
         }
         ADD_FAILURE() << name << ": read without an error";
@@ -240,7 +242,9 @@ TEST_F(LegacyVtkReaderTest, RealPostVtkCorrupted) {
     for (std::size_t cut : cuts) {
         SCOPED_TRACE("cut at " + std::to_string(cut));
         const std::string m = expectError("cut_" + std::to_string(cut) + ".vtk", good.substr(0, cut));
-        if (cut >= points) EXPECT_NE(m.find("at byte"), std::string::npos) << m;
+        if (cut >= points) {
+            EXPECT_NE(m.find("at byte"), std::string::npos) << m;
+        }
     }
     // Cut in the middle of POINTS: the message names where the points start and what they need.
     expectError("cut_points.vtk", good.substr(0, points + 1000),

@@ -278,6 +278,7 @@ TEST(Plot3dReader, BluntFinGridAndSolution) {
     // PLOT3D normalisation (free-stream speed of sound 1) the fastest flow is about 2.95.
     EXPECT_GT(v.findField("Pressure")->stats.min, 0.0);
     EXPECT_GT(v.findField("Temperature")->stats.min, 0.0);
+    EXPECT_EQ(v.findField("Velocity_Magnitude"), nullptr) << "listed twice: it is VelocityMagnitude";
     EXPECT_NEAR(v.findField("VelocityMagnitude")->stats.max, 2.95, 0.3);
     // Trailing bytes of bluntfinq.bin are reported, not fatal.
     bool trailing = false;

@@ -4,7 +4,11 @@
 #include "io/volume_reader.h"
 #include "test_support.h"
 
+#include <glm/geometric.hpp>
+
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <map>
 
 using namespace slabcast;

@@ -57,3 +57,17 @@ TEST(ReadVolume, DamagedPlot3dGridGetsThePlot3dMessage) {
     EXPECT_NE(m.find("wingxyz.bin: at byte"), std::string::npos) << m;
     EXPECT_EQ(m.find("unrecognised content"), std::string::npos) << m;
 }
+
+TEST(ReadVolume, KnownContainersWeCannotReadSayWhatTheyAre) {
+    const auto dir = test::scratchDir();
+    const auto exodus = test::writeFile(dir / "reactor.ex2", std::string("CDF\x01\x00\x00\x00\x00", 8));
+    EXPECT_NE(readError(exodus).find("Exodus II (netCDF classic) files are not supported yet"), std::string::npos)
+        << readError(exodus);
+    const auto hdf = test::writeFile(dir / "grid.cpu0000", std::string("\x89HDF\r\n\x1a\n\0\0\0\0", 12));
+    EXPECT_NE(readError(hdf).find("HDF5 files are not supported on their own"), std::string::npos) << readError(hdf);
+}
+
+TEST(ReadVolume, RealExodusFileIsRefusedClearly) {
+    SLABCAST_REQUIRE_DATA(path, "disk_out_ref/disk_out_ref.ex2");
+    EXPECT_NE(readError(path).find("Exodus II"), std::string::npos) << readError(path);
+}
