@@ -20,6 +20,11 @@ build: configure
 	cmake --build $(BUILD) --parallel $(JOBS)
 
 run: build
+	@if [ -z "$$DISPLAY$$WAYLAND_DISPLAY" ]; then \
+	  echo "make run: no display to open the workbench on (DISPLAY is unset)."; \
+	  echo "  Use a desktop session or 'ssh -X', or try it headless:"; \
+	  echo "  xvfb-run -a $(BUILD)/app/slabcast --demo halos --screenshot halos.png"; \
+	  exit 1; fi
 	$(BUILD)/app/slabcast --demo halos
 
 # One X server for the whole suite: Qt's GL classes need X here (QT_QPA_PLATFORM=xcb).
