@@ -115,7 +115,7 @@ int generate(std::span<const std::string> args, std::ostream& out) {
     VtkXmlWriteOptions write;
     const std::string encoding = p.value("--encoding").value_or("appended");
     if (encoding == "appended") write.encoding = VtkXmlEncoding::AppendedRaw;
-    else if (encoding == "binary") write.encoding = VtkXmlEncoding::Base64;
+    else if (encoding == "binary") write.encoding = VtkXmlEncoding::Binary;
     else if (encoding == "ascii") write.encoding = VtkXmlEncoding::Ascii;
     else throw UsageError("unknown encoding '" + encoding + "': expected appended, binary or ascii");
     write.compress = !p.has("--no-compress");

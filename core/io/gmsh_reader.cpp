@@ -193,14 +193,6 @@ struct NodeField {
     std::size_t droppedSteps = 0;
 };
 
-std::string shownToken(std::string_view token) {
-    constexpr std::size_t kMax = 40;
-    std::string out(token.substr(0, kMax));
-    for (char& c : out)
-        if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
-    return "'" + out + (token.size() > kMax ? "...'" : "'");
-}
-
 bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
 
 class MshParser {
@@ -245,7 +237,7 @@ private:
     std::int64_t textInt(std::string_view what, std::int64_t lo, std::int64_t hi) {
         const auto token = expectToken(what);
         const auto value = TextScanner::parseInt(token);
-        if (!value) fail("expected " + std::string(what) + " (an integer), found " + shownToken(token));
+        if (!value) fail("expected " + std::string(what) + " (an integer), found " + quotedToken(token));
         if (*value < lo || *value > hi)
             fail("expected " + std::string(what) + " in [" + std::to_string(lo) + ", " + std::to_string(hi) +
                  "], found " + std::to_string(*value));
@@ -254,7 +246,7 @@ private:
     double textDouble(std::string_view what) {
         const auto token = expectToken(what);
         const auto value = TextScanner::parseDouble(token);
-        if (!value) fail("expected " + std::string(what) + " (a number), found " + shownToken(token));
+        if (!value) fail("expected " + std::string(what) + " (a number), found " + quotedToken(token));
         return *value;
     }
     /// A string tag: "quoted, possibly with spaces" or a bare word.
@@ -323,7 +315,7 @@ private:
         const std::string end = "$End" + std::string(section);
         const auto token = nextToken();
         if (!token) failHere("expected " + end + ", found the end of the file");
-        if (*token != end) fail("expected " + end + ", found " + shownToken(*token));
+        if (*token != end) fail("expected " + end + ", found " + quotedToken(*token));
     }
     void skipSection(std::string_view name);
 
@@ -385,10 +377,10 @@ void MshParser::skipSection(std::string_view name) {
 void MshParser::parseMeshFormat() {
     const auto first = nextToken();
     if (!first || *first != "$MeshFormat")
-        fail("expected '$MeshFormat' at the start of a Gmsh file, found " + (first ? shownToken(*first) : "nothing"));
+        fail("expected '$MeshFormat' at the start of a Gmsh file, found " + (first ? quotedToken(*first) : "nothing"));
     m_versionText = std::string(expectToken("the MSH version"));
     const auto version = TextScanner::parseDouble(m_versionText);
-    if (!version) fail("expected the MSH version (a number such as 4.1), found " + shownToken(m_versionText));
+    if (!version) fail("expected the MSH version (a number such as 4.1), found " + quotedToken(m_versionText));
     const std::int64_t fileType = textInt("the file type (0: ASCII, 1: binary)", 0, 1);
     const std::int64_t dataSize = textInt("the data size", 0, 64);
     m_binary = fileType == 1;
@@ -667,9 +659,9 @@ Volume MshParser::parse() {
     parseMeshFormat();
     while (auto token = nextToken()) {
         if (!token->starts_with("$") || token->size() < 2)
-            fail("expected a section such as $Nodes or $Elements, found " + shownToken(*token));
+            fail("expected a section such as $Nodes or $Elements, found " + quotedToken(*token));
         const std::string name(token->substr(1));
-        if (name.starts_with("End")) fail("unexpected " + shownToken(*token) + " without its opening section");
+        if (name.starts_with("End")) fail("unexpected " + quotedToken(*token) + " without its opening section");
         if (name == "Nodes") {
             if (m_haveNodes) fail("a second $Nodes section is not supported");
             m_haveNodes = true;

@@ -42,14 +42,6 @@ std::string upper(std::string_view s) {
 
 bool isWord(std::string_view token, std::string_view word) { return upper(token) == word; }
 
-std::string quoted(std::string_view token) {
-    constexpr std::size_t kMax = 40;
-    std::string out(token.substr(0, kMax));
-    for (char& c : out)
-        if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
-    return "'" + out + (token.size() > kMax ? "...'" : "'");
-}
-
 // VTK writes "long" with the writer's sizeof(long); we assume LP64 (Linux, macOS), where it is 8 bytes.
 // vtkIdType is always written as a 32-bit int in legacy files (vtkDataWriter converts it).
 std::optional<DataType> parseDataType(std::string_view token) {
@@ -203,7 +195,7 @@ private:
     std::int64_t integer(std::string_view what, std::int64_t lo, std::int64_t hi) {
         const std::string_view t = token(what);
         auto v = TextScanner::parseInt(t);
-        if (!v) failHere("expected " + std::string(what) + " (an integer), found " + quoted(t));
+        if (!v) failHere("expected " + std::string(what) + " (an integer), found " + quotedToken(t));
         if (*v < lo || *v > hi)
             failHere("expected " + std::string(what) + " in [" + std::to_string(lo) + ", " + std::to_string(hi) +
                      "], found " + std::to_string(*v));
@@ -213,7 +205,7 @@ private:
     double number(std::string_view what) {
         const std::string_view t = token(what);
         auto v = TextScanner::parseDouble(t);
-        if (!v) failHere("expected " + std::string(what) + " (a number), found " + quoted(t));
+        if (!v) failHere("expected " + std::string(what) + " (a number), found " + quotedToken(t));
         return *v;
     }
 
@@ -222,7 +214,7 @@ private:
         auto type = parseDataType(t);
         if (!type)
             failHere("expected the data type of " + std::string(what) +
-                     " (unsigned_char, char, short, int, long, float, double, vtktypeint64, ...), found " + quoted(t));
+                     " (unsigned_char, char, short, int, long, float, double, vtktypeint64, ...), found " + quotedToken(t));
         return *type;
     }
 
@@ -244,7 +236,7 @@ private:
                 m_tokStart = m_pos;
                 m_tokLine = m_line;
                 failHere("expected the end of the keyword line before binary data, found " +
-                         quoted(m_text.substr(m_pos, 8)));
+                         quotedToken(m_text.substr(m_pos, 8)));
             }
             ++m_pos;
             ++m_line;
@@ -336,13 +328,13 @@ private:
                     auto v = TextScanner::parseInt(*t);
                     if (!v)
                         failHere("expected value " + std::to_string(i + 1) + " of " + std::to_string(count) + " of " +
-                                 what + " (an integer), found " + quoted(*t));
+                                 what + " (an integer), found " + quotedToken(*t));
                     out[i] = static_cast<Out>(*v);
                 } else {
                     auto v = TextScanner::parseDouble(*t);
                     if (!v)
                         failHere("expected value " + std::to_string(i + 1) + " of " + std::to_string(count) + " of " +
-                                 what + " (a number), found " + quoted(*t));
+                                 what + " (a number), found " + quotedToken(*t));
                     out[i] = static_cast<Out>(*v);
                 }
             }
@@ -507,7 +499,7 @@ void LegacyVtkParser::readHeader() {
     while (!trimmed.empty() && isSpace(trimmed.back())) trimmed.remove_suffix(1);
     constexpr std::string_view kMagic = "# vtk datafile version";
     if (trimmed.size() < kMagic.size() || lower(trimmed.substr(0, kMagic.size())) != kMagic)
-        throw IoError::atLine(m_file.path(), 1, "expected '# vtk DataFile Version x.y', found " + quoted(trimmed));
+        throw IoError::atLine(m_file.path(), 1, "expected '# vtk DataFile Version x.y', found " + quotedToken(trimmed));
     std::string_view version = trimmed.substr(kMagic.size());
     while (!version.empty() && isSpace(version.front())) version.remove_prefix(1);
     m_version = std::string(version);
@@ -517,7 +509,7 @@ void LegacyVtkParser::readHeader() {
                                                : TextScanner::parseInt(version.substr(dot + 1));
     if (!major || !minor || *major < 1 || *minor < 0)
         throw IoError::atLine(m_file.path(), 1, "expected a version number like 3.0 after 'Version', found " +
-                                                    quoted(version));
+                                                    quotedToken(version));
     if (*major > 5 || (*major == 5 && *minor > 1))
         throw IoError::atLine(m_file.path(), 1, "version " + m_version +
                                                     " is newer than 5.1, the newest legacy VTK version this reader knows");
@@ -531,13 +523,13 @@ void LegacyVtkParser::readHeader() {
     if (isWord(encoding, "BINARY")) {
         m_binary = true;
     } else if (!isWord(encoding, "ASCII")) {
-        failHere("expected ASCII or BINARY, found " + quoted(encoding));
+        failHere("expected ASCII or BINARY, found " + quotedToken(encoding));
     }
 
     const std::string_view keyword = token("DATASET");
     if (isWord(keyword, "FIELD"))
         failHere("the file holds only FIELD data (a vtkDataObject), no data set with points");
-    if (!isWord(keyword, "DATASET")) failHere("expected DATASET, found " + quoted(keyword));
+    if (!isWord(keyword, "DATASET")) failHere("expected DATASET, found " + quotedToken(keyword));
     const std::string_view type = token("the DATASET type");
     m_datasetWhere = tokenWhere();
     const std::string t = upper(type);
@@ -548,7 +540,7 @@ void LegacyVtkParser::readHeader() {
     else if (t == "UNSTRUCTURED_GRID") m_dataset = Dataset::UnstructuredGrid;
     else
         failHere("expected a DATASET type (STRUCTURED_POINTS, STRUCTURED_GRID, RECTILINEAR_GRID, POLYDATA, "
-                 "UNSTRUCTURED_GRID), found " + quoted(type));
+                 "UNSTRUCTURED_GRID), found " + quotedToken(type));
 }
 
 void LegacyVtkParser::readPoints() {
@@ -585,7 +577,7 @@ void LegacyVtkParser::readCells(bool polydata, std::string_view keyword) {
         Place offPlace;
         const auto offsets = readValues<std::int64_t>(offType, n, kw + " OFFSETS", &offPlace);
         const std::string_view conn = token("CONNECTIVITY after OFFSETS");
-        if (!isWord(conn, "CONNECTIVITY")) failHere("expected CONNECTIVITY after OFFSETS, found " + quoted(conn));
+        if (!isWord(conn, "CONNECTIVITY")) failHere("expected CONNECTIVITY after OFFSETS, found " + quotedToken(conn));
         const DataType connType = dataType("CONNECTIVITY");
         values = readValues<std::int64_t>(connType, size, kw + " CONNECTIVITY", &place);
         cellCount = n == 0 ? 0 : n - 1;
@@ -611,7 +603,7 @@ void LegacyVtkParser::readCells(bool polydata, std::string_view keyword) {
     } else {
         if (m_major >= 5)
             failAt(where, "expected OFFSETS after " + kw + " in a version " + m_version + " file, found " +
-                              (next ? quoted(*next) : std::string("the end of the file")));
+                              (next ? quotedToken(*next) : std::string("the end of the file")));
         if (n > size)
             failAt(where, kw + " claims " + std::to_string(n) + " cells in " + std::to_string(size) +
                               " values; each cell needs at least one value");
@@ -1033,7 +1025,7 @@ Volume LegacyVtkParser::parse() {
             geometryAfterData();
             readCells(true, kw);
         } else {
-            failAt(where, "unknown keyword " + quoted(*t) + " in a DATASET " + std::string(datasetName(m_dataset)));
+            failAt(where, "unknown keyword " + quotedToken(*t) + " in a DATASET " + std::string(datasetName(m_dataset)));
         }
     }
 

@@ -60,14 +60,6 @@ std::string lower(std::string_view s) {
     return out;
 }
 
-std::string printable(std::string_view token) {
-    constexpr std::size_t kMax = 40;
-    std::string out(token.substr(0, kMax));
-    for (char& c : out)
-        if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
-    return "'" + out + (token.size() > kMax ? "...'" : "'");
-}
-
 /// Lines of the text with their numbers; '\r' before '\n' is dropped.
 class LineReader {
 public:
@@ -263,7 +255,7 @@ Volume readPointList(const FileBuffer& file, const ReadOptions& options) {
         if (axisColumn[axis] < 0) {
             std::string names;
             for (std::size_t c = 0; c < columns.size() && c < 12; ++c)
-                names += (c ? ", " : "") + printable(columns[c].name);
+                names += (c ? ", " : "") + quotedToken(columns[c].name);
             if (columns.size() > 12) names += ", ...";
             throw IoError::atLine(path, headerLine,
                                   std::string("the header names no ") + "xyz"[axis] +
@@ -306,14 +298,14 @@ Volume readPointList(const FileBuffer& file, const ReadOptions& options) {
                 if (!parsed)
                     throw IoError::atLine(path, lines.line(),
                                           "column '" + columns[c].name + "': expected a number, found " +
-                                              printable(token));
+                                              quotedToken(token));
                 value = *parsed;
             }
             if (columns[c].axis >= 0 && !std::isfinite(value))
                 throw IoError::atLine(path, lines.line(),
                                       std::string("the ") + "xyz"[columns[c].axis] + " coordinate (column '" +
                                           columns[c].name + "') is " +
-                                          (token.empty() ? std::string("empty") : printable(token)) +
+                                          (token.empty() ? std::string("empty") : quotedToken(token)) +
                                           "; every point needs finite x, y, z");
             columns[c].values.push_back(value);
         }

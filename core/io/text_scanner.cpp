@@ -11,14 +11,6 @@ namespace slabcast {
 
 namespace {
 
-std::string quoted(std::string_view token) {
-    constexpr std::size_t kMax = 40;
-    std::string out(token.substr(0, kMax));
-    for (char& c : out)
-        if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
-    return "'" + out + (token.size() > kMax ? "...'" : "'");
-}
-
 bool equalsIgnoreCase(std::string_view a, std::string_view b) {
     return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
                return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
@@ -26,6 +18,14 @@ bool equalsIgnoreCase(std::string_view a, std::string_view b) {
 }
 
 } // namespace
+
+std::string quotedToken(std::string_view token) {
+    constexpr std::size_t kMax = 40;
+    std::string out(token.substr(0, kMax));
+    for (char& c : out)
+        if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
+    return "'" + out + (token.size() > kMax ? "...'" : "'");
+}
 
 TextScanner::TextScanner(std::filesystem::path path, std::string_view text, std::size_t startOffset,
                          std::uint64_t firstLine)
@@ -67,7 +67,7 @@ std::string_view TextScanner::expectToken(std::string_view what) {
 void TextScanner::expectWord(std::string_view word) {
     auto token = expectToken(word);
     if (!equalsIgnoreCase(token, word))
-        failAt(m_tokenLine, "expected '" + std::string(word) + "', found " + quoted(token));
+        failAt(m_tokenLine, "expected '" + std::string(word) + "', found " + quotedToken(token));
 }
 
 std::optional<double> TextScanner::parseDouble(std::string_view token) {
@@ -102,14 +102,14 @@ std::optional<std::int64_t> TextScanner::parseInt(std::string_view token) {
 double TextScanner::nextDouble(std::string_view what) {
     auto token = expectToken(what);
     auto value = parseDouble(token);
-    if (!value) failAt(m_tokenLine, "expected " + std::string(what) + " (a number), found " + quoted(token));
+    if (!value) failAt(m_tokenLine, "expected " + std::string(what) + " (a number), found " + quotedToken(token));
     return *value;
 }
 
 std::int64_t TextScanner::nextInt(std::string_view what) {
     auto token = expectToken(what);
     auto value = parseInt(token);
-    if (!value) failAt(m_tokenLine, "expected " + std::string(what) + " (an integer), found " + quoted(token));
+    if (!value) failAt(m_tokenLine, "expected " + std::string(what) + " (an integer), found " + quotedToken(token));
     return *value;
 }
 

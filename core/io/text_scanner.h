@@ -12,6 +12,9 @@
 
 namespace slabcast {
 
+/// A token for an error message: quoted, at most 40 characters, unprintable bytes shown as '?'.
+std::string quotedToken(std::string_view token);
+
 /// Whitespace-separated tokens of a text (or of the text part of a file) with line numbers for errors.
 /// Every failure throws IoError "PATH: line N: expected WHAT, found 'TOKEN'".
 class TextScanner {
