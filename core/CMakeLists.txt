@@ -20,6 +20,11 @@ add_library(slabcast_core STATIC
   io/enzo_reader.cpp
   demo/demo_scenes.cpp
   hierarchy/delaunay_3d.cpp
+  model/camera.cpp
+  pipeline/transform.cpp
+  pipeline/slab_slicer.cpp
+  pipeline/plane_box_polygon.cpp
+  pipeline/slab_mesher.cpp
 )
 target_include_directories(slabcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_core

@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "data/volume.h"
+#include "model/camera.h"
+#include "pipeline/view_points.h"
+
+#include <optional>
+
+namespace slabcast {
+
+/// Stage 1 of the slab pipeline: maps a volume's points to view space for `camera` (viewing along -z).
+///
+/// Computes in double and stores float relative to `out.origin`, the view-space image of the volume's
+/// origin; only the camera's rotation touches the float offsets, so data at 1e6 with spacing 1e-3 keeps
+/// its spacing. Copies `field`'s value and the source index of every kept point. Points outside
+/// `clipBox` (absolute data coordinates, inclusive; an empty box drops every point) and points with a
+/// non-finite position are dropped and counted in `out.clipped` and `out.nonFinite`. The kept points
+/// stay in source order.
+///
+/// Reuses `out`'s buffers: no allocation when their capacity suffices (the same size as last frame).
+/// Throws RangeError for an invalid camera, a field whose size differs from the point count, or more
+/// than 2^32 - 1 points.
+void transformToView(const Volume& volume, const Field& field, const Camera& camera, ViewPoints& out,
+                     const std::optional<Bounds>& clipBox = std::nullopt);
+
+} // namespace slabcast
