@@ -21,6 +21,7 @@ add_library(slabcast_core STATIC
   demo/demo_scenes.cpp
   hierarchy/delaunay_3d.cpp
   model/camera.cpp
+  model/transfer_function.cpp
   pipeline/transform.cpp
   pipeline/slab_slicer.cpp
   pipeline/plane_box_polygon.cpp

@@ -33,6 +33,7 @@ slabcast_core_test(real_data_test)
 slabcast_core_test(camera_test)
 slabcast_core_test(slab_slicer_test)
 slabcast_core_test(slab_mesher_test)
+slabcast_core_test(transfer_function_test)
 
 add_subdirectory(widgets)
 add_subdirectory(render)
