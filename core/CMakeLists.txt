@@ -26,6 +26,8 @@ add_library(slabcast_core STATIC
   pipeline/slab_slicer.cpp
   pipeline/plane_box_polygon.cpp
   pipeline/slab_mesher.cpp
+  pipeline/worker_pool.cpp
+  pipeline/frame_pipeline.cpp
 )
 target_include_directories(slabcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_core

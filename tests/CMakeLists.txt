@@ -34,6 +34,7 @@ slabcast_core_test(camera_test)
 slabcast_core_test(slab_slicer_test)
 slabcast_core_test(slab_mesher_test)
 slabcast_core_test(transfer_function_test)
+slabcast_core_test(frame_pipeline_test)
 
 add_subdirectory(widgets)
 add_subdirectory(render)

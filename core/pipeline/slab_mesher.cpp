@@ -48,7 +48,10 @@ std::vector<IndexedPoint>& scratch() {
 // copy, which costs cache misses) in a reused buffer, and keeping the lowest index of a set of equal
 // points as the vertex's info, so the result does not depend on the sort's tie order. Returns the number
 // of duplicates.
-std::size_t insertDataPoints(Triangulation& tr, std::span<const glm::vec2> points, std::size_t& skipped) {
+constexpr std::size_t kStopPollInterval = 4096;
+
+std::size_t insertDataPoints(Triangulation& tr, std::span<const glm::vec2> points, std::size_t& skipped,
+                             const std::stop_token& stop, bool& stopped) {
     std::vector<IndexedPoint>& s = scratch();
     s.clear();
     s.reserve(points.size());
@@ -65,7 +68,15 @@ std::size_t insertDataPoints(Triangulation& tr, std::span<const glm::vec2> point
 
     std::size_t duplicates = 0;
     Triangulation::Face_handle hint;
+    std::size_t untilPoll = kStopPollInterval;
     for (const IndexedPoint& p : s) {
+        if (--untilPoll == 0) {
+            untilPoll = kStopPollInterval;
+            if (stop.stop_requested()) {
+                stopped = true;
+                return duplicates;
+            }
+        }
         const std::size_t before = tr.number_of_vertices();
         const Triangulation::Vertex_handle v = tr.insert(p.first, hint);
         if (tr.number_of_vertices() > before) {
@@ -88,14 +99,24 @@ bool SlabMesh::isValid() const {
                        [&](std::uint32_t i) { return i < positions.size(); });
 }
 
-void triangulateSlab(std::span<const glm::vec2> points, std::span<const float> values,
-                     std::span<const glm::vec2> polygon, BoundaryMode mode, SlabMesh& out) {
+namespace {
+
+void clearMesh(SlabMesh& out) {
     out.positions.clear();
     out.values.clear();
     out.triangles.clear();
+    out.polygonNearest.clear();
     out.dataVertexCount = 0;
     out.duplicatePoints = 0;
     out.skippedPoints = 0;
+}
+
+} // namespace
+
+bool triangulateSlab(std::span<const glm::vec2> points, std::span<const float> values,
+                     std::span<const glm::vec2> polygon, BoundaryMode mode, SlabMesh& out,
+                     std::stop_token stop) {
+    clearMesh(out);
     if (values.size() != points.size())
         throw RangeError("triangulateSlab: " + std::to_string(values.size()) + " values for " +
                          std::to_string(points.size()) + " points; the counts must be equal");
@@ -110,14 +131,20 @@ void triangulateSlab(std::span<const glm::vec2> points, std::span<const float> v
     out.values.insert(out.values.end(), values.begin(), values.end());
 
     Triangulation tr;
-    out.duplicatePoints = insertDataPoints(tr, points, out.skippedPoints);
+    bool stopped = false;
+    out.duplicatePoints = insertDataPoints(tr, points, out.skippedPoints, stop, stopped);
+    if (stopped) {
+        clearMesh(out);
+        return false;
+    }
 
     // Polygon values are decided against the data points only, before the polygon joins the triangulation.
     for (const glm::vec2& p : polygon) {
-        float value = kNaN;
+        std::uint32_t nearest = SlabMesh::kNoPoint;
         if (mode == BoundaryMode::Nearest && isFinite(p) && tr.number_of_vertices() > 0)
-            value = values[tr.nearest_vertex(Point(p.x, p.y))->info()];
-        out.values.push_back(value);
+            nearest = tr.nearest_vertex(Point(p.x, p.y))->info();
+        out.polygonNearest.push_back(nearest);
+        out.values.push_back(nearest == SlabMesh::kNoPoint ? kNaN : values[nearest]);
     }
     Triangulation::Face_handle hint;
     for (std::size_t j = 0; j < polygon.size(); ++j) {
@@ -133,7 +160,7 @@ void triangulateSlab(std::span<const glm::vec2> points, std::span<const float> v
         hint = v->face();
     }
 
-    if (tr.dimension() < 2) return; // empty, a point or collinear: no triangles, a valid mesh
+    if (tr.dimension() < 2) return true; // empty, a point or collinear: no triangles, a valid mesh
     out.triangles.resize(3 * tr.number_of_faces());
     std::uint32_t* t = out.triangles.data();
     for (auto f = tr.finite_faces_begin(); f != tr.finite_faces_end(); ++f, t += 3) {
@@ -141,6 +168,7 @@ void triangulateSlab(std::span<const glm::vec2> points, std::span<const float> v
         t[1] = f->vertex(1)->info();
         t[2] = f->vertex(2)->info();
     }
+    return true;
 }
 
 SlabMesh triangulateSlab(std::span<const glm::vec2> points, std::span<const float> values,

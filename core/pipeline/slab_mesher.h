@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <stop_token>
 #include <vector>
 
 namespace slabcast {
@@ -35,6 +36,11 @@ struct SlabMesh {
     /// faces. Positions that are exact duplicates of another, or have a non-finite coordinate, are not
     /// referenced.
     std::vector<std::uint32_t> triangles;
+    /// Per polygon vertex, the index (into the data points) of the nearest data point whose value it carries
+    /// in BoundaryMode::Nearest, or kNoPoint (Transparent, or no data point); empty for Hull. Lets a caller
+    /// re-read the values of another field without re-meshing.
+    std::vector<std::uint32_t> polygonNearest;
+    static constexpr std::uint32_t kNoPoint = 0xffffffffu;
     /// Number of data points at the front of positions.
     std::size_t dataVertexCount = 0;
     /// Data points that equal an earlier-kept point exactly (the lowest index is the one referenced).
@@ -60,9 +66,12 @@ SlabMesh triangulateSlab(std::span<const glm::vec2> points, std::span<const floa
                          std::span<const glm::vec2> polygon, BoundaryMode mode);
 
 /// As above, writing into `out` and keeping the capacity of its vectors, so that a worker re-meshing slabs
-/// frame after frame does not allocate once its buffers have grown. Throws as above (out is then cleared).
-void triangulateSlab(std::span<const glm::vec2> points, std::span<const float> values,
-                     std::span<const glm::vec2> polygon, BoundaryMode mode, SlabMesh& out);
+/// frame after frame does not allocate once its buffers have grown. Polls `stop` every few thousand
+/// insertions: returns false, with `out` cleared, when a stop was requested; true otherwise. Throws as above
+/// (out is then cleared).
+bool triangulateSlab(std::span<const glm::vec2> points, std::span<const float> values,
+                     std::span<const glm::vec2> polygon, BoundaryMode mode, SlabMesh& out,
+                     std::stop_token stop = {});
 
 /// True when `mesh` is valid (SlabMesh::isValid), every triangle is counter-clockwise with positive area
 /// and every edge shared by two triangles is locally Delaunay (the opposite vertex is not strictly inside

@@ -1,0 +1,566 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "pipeline/frame_pipeline.h"
+
+#include "data/error.h"
+#include "pipeline/plane_box_polygon.h"
+#include "pipeline/transform.h"
+#include "pipeline/worker_pool.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <string>
+
+namespace slabcast {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+Bounds intersect(const Bounds& a, const Bounds& b) {
+    Bounds r;
+    r.min = glm::max(a.min, b.min);
+    r.max = glm::min(a.max, b.max);
+    return r;
+}
+
+bool sameBounds(const std::optional<Bounds>& a, const std::optional<Bounds>& b) {
+    if (a.has_value() != b.has_value()) return false;
+    return !a || (a->min == b->min && a->max == b->max);
+}
+
+bool sameSlicing(const SlicingParameters& a, const SlicingParameters& b) {
+    return a.maxPointsPerSlab == b.maxPointsPerSlab && a.maxDepth == b.maxDepth &&
+           a.targetSlabCount == b.targetSlabCount;
+}
+
+// Per-thread buffers of the meshing stage, grown to the largest slab and then reused.
+struct MeshScratch {
+    std::vector<glm::vec2> points;
+    std::vector<glm::vec2> polygon;
+};
+
+MeshScratch& meshScratch() {
+    thread_local MeshScratch scratch;
+    return scratch;
+}
+
+} // namespace
+
+void PipelineSettings::validate() const {
+    slicing.validate();
+    if (threads < 0 || threads > 256)
+        throw RangeError("pipeline thread count " + std::to_string(threads) + " outside [0, 256]");
+    if (clipBox && clipBox->isEmpty())
+        throw RangeError("clip box is inverted: every minimum must be at most its maximum");
+}
+
+// One slab's storage, kept from frame to frame so that its vectors keep their capacity.
+struct FramePipeline::Record {
+    Slab slab;
+    double planeZ = 0.0;
+    SlabMesh mesh;
+    std::vector<std::uint32_t> visible; ///< the triangles that survive culling
+    std::size_t culled = 0;
+};
+
+// A node of this frame's halving tree. `state` and the links are guarded by Frame::mutex.
+struct FramePipeline::Node {
+    enum class State { Pending, Split, Leaf };
+    Slab slab;
+    State state = State::Pending;
+    Node* back = nullptr;
+    Node* front = nullptr;
+    Record* record = nullptr;
+};
+
+struct FramePipeline::Frame {
+    FrameInfo info;
+    bool serial = true;
+    std::array<glm::dvec3, 8> corners{}; ///< the effective box, view space relative to info.origin
+    bool hasBox = false;
+    std::size_t maxPoints = 0;
+    int maxDepth = 0;
+
+    std::stop_source stopSource; ///< requested by the caller's token, a failure, or the consumer
+    std::mutex mutex;
+    std::condition_variable_any changed;
+    std::size_t outstanding = 0;
+    std::exception_ptr error;
+    std::deque<Node> nodes; ///< stable addresses
+    double sliceSeconds = 0.0;
+    double meshSeconds = 0.0;
+    double cullSeconds = 0.0;
+
+    bool stopped() const { return stopSource.stop_requested(); }
+};
+
+FramePipeline::FramePipeline() = default;
+FramePipeline::~FramePipeline() = default;
+
+void FramePipeline::setVolume(std::shared_ptr<const Volume> volume, std::size_t field) {
+    if (!volume) throw RangeError("the pipeline's volume must not be null");
+    if (field >= volume->fields.size())
+        throw RangeError("field index " + std::to_string(field) + " outside [0, " +
+                         std::to_string(volume->fields.size()) + ")");
+    if (volume != m_volume) invalidate();
+    m_volume = std::move(volume);
+    m_field = field;
+}
+
+void FramePipeline::setField(std::size_t field) {
+    if (!m_volume) throw RangeError("setField: no volume is set");
+    if (field >= m_volume->fields.size())
+        throw RangeError("field index " + std::to_string(field) + " outside [0, " +
+                         std::to_string(m_volume->fields.size()) + ")");
+    m_field = field;
+}
+
+void FramePipeline::setSettings(const PipelineSettings& settings) {
+    settings.validate();
+    m_settings = settings;
+}
+
+void FramePipeline::setTransferTable(std::shared_ptr<const TransferTable> table) {
+    m_table = std::move(table);
+}
+
+void FramePipeline::invalidate() {
+    m_cachedGeometry.reset();
+    m_order.clear();
+}
+
+std::vector<Slab> FramePipeline::slabs() const {
+    std::vector<Slab> out;
+    out.reserve(m_order.size());
+    for (const Record* r : m_order)
+        out.push_back(r->slab);
+    return out;
+}
+
+std::size_t FramePipeline::busyTasks() const {
+    return m_pool ? m_pool->busy() : 0;
+}
+
+WorkerPool* FramePipeline::pool() {
+    const int wanted =
+        m_settings.threads > 0 ? m_settings.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    if (wanted == 1) return nullptr;
+    if (!m_pool || m_pool->threadCount() != wanted) m_pool = std::make_unique<WorkerPool>(wanted);
+    return m_pool.get();
+}
+
+FramePipeline::Record& FramePipeline::newRecord() {
+    if (m_recordsUsed == m_records.size()) m_records.push_back(std::make_unique<Record>());
+    return *m_records[m_recordsUsed++];
+}
+
+bool FramePipeline::sameGeometry(const GeometryKey& a, const GeometryKey& b) const {
+    if (a.volume != b.volume || a.projection != b.projection || a.boundary != b.boundary) return false;
+    if (!sameSlicing(a.slicing, b.slicing) || !sameBounds(a.clipBox, b.clipBox)) return false;
+    // Recomputing the view matrix after a pan can change the rotation in its last bits; such a rotation is
+    // the same view for every purpose (1e-12 of the data's extent).
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r)
+            if (std::abs(a.rotation[c][r] - b.rotation[c][r]) > 1e-12) return false;
+    if (a.projection == Projection::Perspective) {
+        const double scale = std::max(1.0, m_volume->bounds().diagonal());
+        if (glm::length(a.eye - b.eye) > 1e-12 * scale) return false;
+    }
+    return true;
+}
+
+void FramePipeline::cullSlab(Record& record) const {
+    const std::vector<std::uint32_t>& tris = record.mesh.triangles;
+    record.visible.clear();
+    record.culled = 0;
+    if (!m_settings.transferFunctionCulling || !m_table) {
+        record.visible.assign(tris.begin(), tris.end());
+        return;
+    }
+    const std::vector<float>& v = record.mesh.values;
+    for (std::size_t t = 0; t < tris.size(); t += 3) {
+        const float a = v[tris[t]], b = v[tris[t + 1]], c = v[tris[t + 2]];
+        // fmin/fmax skip a NaN operand: a NaN vertex is transparent and does not widen the range.
+        const double lo = std::fmin(std::fmin(a, b), c);
+        const double hi = std::fmax(std::fmax(a, b), c);
+        if (m_table->invisible(lo, hi)) {
+            ++record.culled;
+        } else {
+            record.visible.insert(record.visible.end(), tris.begin() + std::ptrdiff_t(t),
+                                  tris.begin() + std::ptrdiff_t(t + 3));
+        }
+    }
+}
+
+void FramePipeline::readValues(Record& record) const {
+    const std::vector<float>& field = m_volume->fields[m_field].values;
+    SlabMesh& mesh = record.mesh;
+    const std::size_t begin = record.slab.begin;
+    for (std::size_t i = 0; i < mesh.dataVertexCount; ++i)
+        mesh.values[i] = field[m_points.index[begin + i]];
+    for (std::size_t j = 0; j < mesh.polygonNearest.size(); ++j) {
+        const std::uint32_t k = mesh.polygonNearest[j];
+        mesh.values[mesh.dataVertexCount + j] =
+            k == SlabMesh::kNoPoint ? std::numeric_limits<float>::quiet_NaN() : field[m_points.index[begin + k]];
+    }
+}
+
+void FramePipeline::meshSlab(Frame& frame, Record& record) {
+    const Slab& slab = record.slab;
+    record.planeZ = 0.5 * (slab.zFar + slab.zNear);
+    record.visible.clear();
+    record.culled = 0;
+    if (slab.empty()) {
+        // Nothing in any boundary mode: the polygon alone carries no value (NaN, transparent).
+        triangulateSlab({}, {}, {}, BoundaryMode::Hull, record.mesh);
+        return;
+    }
+    const auto t0 = Clock::now();
+    MeshScratch& scratch = meshScratch();
+    const std::size_t n = slab.size();
+    scratch.points.resize(n);
+    const float* x = m_points.x.data() + slab.begin;
+    const float* y = m_points.y.data() + slab.begin;
+    const float* z = m_points.z.data() + slab.begin;
+    if (frame.info.camera.projection == Projection::Orthographic) {
+        for (std::size_t i = 0; i < n; ++i)
+            scratch.points[i] = {x[i], y[i]};
+    } else {
+        // Along the ray through the eye to the plane: absolute p * planeZ / p.z, in double, then back to
+        // coordinates relative to the frame origin.
+        const glm::dvec3 o = frame.info.origin;
+        const double plane = o.z + record.planeZ;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double s = plane / (o.z + double(z[i]));
+            scratch.points[i] = {float((o.x + double(x[i])) * s - o.x), float((o.y + double(y[i])) * s - o.y)};
+        }
+    }
+    scratch.polygon.clear();
+    if (m_settings.boundary != BoundaryMode::Hull && frame.hasBox) {
+        for (const glm::dvec2& p : planeBoxPolygon(frame.corners, record.planeZ))
+            scratch.polygon.emplace_back(p);
+    }
+    const std::span<const float> values(m_points.value.data() + slab.begin, n);
+    const bool done = triangulateSlab(scratch.points, values, scratch.polygon, m_settings.boundary, record.mesh,
+                                      frame.stopSource.get_token());
+    const double meshed = secondsSince(t0);
+    if (!done) return;
+    const auto t1 = Clock::now();
+    cullSlab(record);
+    const double culled = secondsSince(t1);
+    std::lock_guard lock(frame.mutex);
+    frame.meshSeconds += meshed;
+    frame.cullSeconds += culled;
+}
+
+FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, std::stop_token stop) {
+    const auto t0 = Clock::now();
+    if (!m_volume) throw Error("render: no volume is set");
+    FrameStats stats;
+    Frame frame;
+    frame.info.camera = camera;
+    frame.info.view = camera.viewMatrix(); // validates
+    frame.info.origin = glm::dvec3(frame.info.view * glm::dvec4(m_volume->origin, 1.0));
+    frame.info.bounds = m_volume->bounds();
+    frame.info.clipBox = m_settings.clipBox;
+    const Bounds box =
+        m_settings.clipBox ? intersect(m_volume->bounds(), *m_settings.clipBox) : m_volume->bounds();
+    frame.info.depth = camera.nearFar(box);
+    WorkerPool* workers = pool();
+    frame.serial = workers == nullptr;
+    stats.threads = workers ? workers->threadCount() : 1;
+    const std::stop_callback forward(stop, [&frame] { frame.stopSource.request_stop(); });
+
+    GeometryKey key;
+    key.volume = m_volume.get();
+    key.rotation = glm::dmat3(frame.info.view);
+    key.projection = camera.projection;
+    key.eye = camera.eye;
+    key.slicing = m_settings.slicing;
+    key.boundary = m_settings.boundary;
+    key.clipBox = m_settings.clipBox;
+    const bool reuse = m_cachedGeometry && sameGeometry(*m_cachedGeometry, key);
+
+    consumer.beginFrame(frame.info);
+    try {
+        if (reuse)
+            deliverCached(frame, consumer, stats);
+        else
+            buildMeshes(frame, consumer, stats);
+    } catch (...) {
+        frame.stopSource.request_stop();
+        std::unique_lock lock(frame.mutex);
+        frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+        invalidate();
+        throw;
+    }
+    stats.complete = !frame.stopped();
+    // A cancelled delivery of cached meshes leaves them intact; a cancelled build does not.
+    if (stats.complete || reuse) {
+        m_cachedGeometry = key;
+        m_cachedField = m_field;
+        m_cachedOpacityKey = m_table ? m_table->opacityKey() : 0;
+        m_cachedCulling = m_settings.transferFunctionCulling && m_table;
+    } else {
+        invalidate();
+    }
+    consumer.endFrame(stats.complete);
+    stats.reusedMeshes = reuse;
+    stats.sliceSeconds = frame.sliceSeconds;
+    stats.meshSeconds = frame.meshSeconds;
+    stats.cullSeconds = frame.cullSeconds;
+    stats.totalSeconds = secondsSince(t0);
+    return stats;
+}
+
+namespace {
+
+// Delivers one slab; returns whether it was handed to the consumer.
+template <typename Record>
+bool deliver(const Record& r, SlabConsumer& consumer, FrameStats& stats) {
+    ++stats.slabs;
+    stats.duplicatePoints += r.mesh.duplicatePoints;
+    stats.culledTriangles += r.culled;
+    if (r.slab.empty()) {
+        ++stats.emptySlabs;
+        return false;
+    }
+    if (r.visible.empty()) {
+        if (r.culled > 0) ++stats.culledSlabs;
+        return false;
+    }
+    MeshedSlab m;
+    m.order = stats.deliveredSlabs;
+    m.zFar = r.slab.zFar;
+    m.zNear = r.slab.zNear;
+    m.planeZ = r.planeZ;
+    m.thickness = r.slab.thickness;
+    m.positions = r.mesh.positions;
+    m.values = r.mesh.values;
+    m.triangles = r.visible;
+    m.culledTriangles = r.culled;
+    const auto t0 = Clock::now();
+    consumer.consumeSlab(m);
+    stats.consumeSeconds += secondsSince(t0);
+    ++stats.deliveredSlabs;
+    stats.triangles += r.visible.size() / 3;
+    return true;
+}
+
+} // namespace
+
+void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats& stats) {
+    invalidate();
+    m_recordsUsed = 0;
+    const auto t0 = Clock::now();
+    transformToView(*m_volume, m_volume->fields[m_field], frame.info.camera, m_points, m_settings.clipBox);
+    stats.clippedPoints = m_points.clipped + m_points.nonFinite;
+
+    const Bounds box =
+        m_settings.clipBox ? intersect(m_volume->bounds(), *m_settings.clipBox) : m_volume->bounds();
+    frame.hasBox = !box.isEmpty();
+    double zLo = std::numeric_limits<double>::infinity(), zHi = -zLo;
+    if (frame.hasBox) {
+        const glm::dmat3 rotation(frame.info.view);
+        const std::array<glm::dvec3, 8> corners = boxCorners(box.min, box.max);
+        for (std::size_t i = 0; i < 8; ++i) {
+            frame.corners[i] = rotation * (corners[i] - m_volume->origin);
+            zLo = std::min(zLo, frame.corners[i].z);
+            zHi = std::max(zHi, frame.corners[i].z);
+        }
+    }
+    // A perspective eye sees only what lies beyond its near plane: drop the points in front of it, and
+    // end the first slab there.
+    if (frame.info.camera.projection == Projection::Perspective) {
+        const double limit = -frame.info.depth.nearDistance - frame.info.origin.z;
+        zHi = std::min(zHi, limit);
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < m_points.size(); ++i) {
+            if (!(double(m_points.z[i]) <= limit)) continue;
+            if (kept != i) {
+                m_points.x[kept] = m_points.x[i];
+                m_points.y[kept] = m_points.y[i];
+                m_points.z[kept] = m_points.z[i];
+                m_points.index[kept] = m_points.index[i];
+                m_points.value[kept] = m_points.value[i];
+            }
+            ++kept;
+        }
+        stats.clippedPoints += m_points.size() - kept;
+        m_points.resize(kept);
+    }
+    for (float z : m_points.z) {
+        zLo = std::min(zLo, double(z));
+        zHi = std::max(zHi, double(z));
+    }
+    stats.points = m_points.size();
+    stats.transformSeconds = secondsSince(t0);
+    if (m_points.empty()) return;
+
+    frame.maxPoints = effectiveMaxPointsPerSlab(m_settings.slicing, m_points.size());
+    frame.maxDepth = m_settings.slicing.maxDepth;
+    frame.nodes.emplace_back();
+    Node* root = &frame.nodes.back();
+    root->slab = Slab{0, m_points.size(), zLo, zHi, zHi - zLo, 0};
+
+    WorkerPool* workers = frame.serial ? nullptr : m_pool.get();
+    // Runs `task` as one of the frame's tasks: inline (serial) or on the pool. A throwing task stops the
+    // frame; its exception is rethrown by render().
+    std::function<void(Node*)> slice;
+    const auto spawn = [&](Node* node) {
+        {
+            std::lock_guard lock(frame.mutex);
+            ++frame.outstanding;
+        }
+        auto run = [&frame, &slice, node] {
+            try {
+                if (!frame.stopped()) slice(node);
+            } catch (...) {
+                std::lock_guard lock(frame.mutex);
+                if (!frame.error) frame.error = std::current_exception();
+                frame.stopSource.request_stop();
+            }
+            std::lock_guard lock(frame.mutex);
+            --frame.outstanding;
+            frame.changed.notify_all();
+        };
+        if (workers)
+            workers->submit(std::move(run));
+        else
+            run();
+    };
+    slice = [&](Node* node) {
+        if (needsSplit(node->slab, frame.maxPoints, frame.maxDepth)) {
+            const auto ts = Clock::now();
+            const auto [back, front] = splitSlab(m_points, node->slab);
+            const double sliced = secondsSince(ts);
+            Node* b = nullptr;
+            Node* f = nullptr;
+            {
+                std::lock_guard lock(frame.mutex);
+                frame.sliceSeconds += sliced;
+                b = &frame.nodes.emplace_back();
+                b->slab = back;
+                f = &frame.nodes.emplace_back();
+                f->slab = front;
+                node->back = b;
+                node->front = f;
+                node->state = Node::State::Split;
+                frame.changed.notify_all();
+            }
+            // The pool's own-queue order is newest first: queue the front half first so that this worker
+            // meshes the back half (delivered earlier) next. Inline, the order of the calls is the order.
+            if (workers) {
+                spawn(f);
+                spawn(b);
+            } else {
+                spawn(b);
+                spawn(f);
+            }
+            return;
+        }
+        Record* record = nullptr;
+        {
+            std::lock_guard lock(frame.mutex);
+            record = &newRecord();
+        }
+        record->slab = node->slab;
+        meshSlab(frame, *record);
+        std::lock_guard lock(frame.mutex);
+        node->record = record;
+        node->state = Node::State::Leaf;
+        frame.changed.notify_all();
+    };
+    spawn(root);
+
+    // The consumer: an in-order walk of the halving tree, waiting for each node to be decided.
+    std::vector<Node*> stack{root};
+    const std::stop_token token = frame.stopSource.get_token();
+    try {
+        while (!stack.empty() && !frame.stopped()) {
+            Node* node = stack.back();
+            stack.pop_back();
+            {
+                std::unique_lock lock(frame.mutex);
+                if (!frame.changed.wait(lock, token, [&] { return node->state != Node::State::Pending; }))
+                    break;
+            }
+            if (node->state == Node::State::Split) {
+                stack.push_back(node->front);
+                stack.push_back(node->back);
+                continue;
+            }
+            m_order.push_back(node->record);
+            deliver(*node->record, consumer, stats);
+        }
+    } catch (...) {
+        // The tasks use this function's locals: let them finish before the exception leaves.
+        frame.stopSource.request_stop();
+        std::unique_lock lock(frame.mutex);
+        frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+        throw;
+    }
+    std::unique_lock lock(frame.mutex);
+    frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+    if (frame.error) std::rethrow_exception(frame.error);
+}
+
+void FramePipeline::deliverCached(Frame& frame, SlabConsumer& consumer, FrameStats& stats) {
+    stats.points = m_points.size();
+    stats.clippedPoints = m_volume->pointCount() - m_points.size();
+    const bool newField = m_field != m_cachedField;
+    const bool culling = m_settings.transferFunctionCulling && m_table;
+    const bool recull = newField || culling != m_cachedCulling ||
+                        (culling && m_table->opacityKey() != m_cachedOpacityKey);
+    if (newField) {
+        const std::vector<float>& field = m_volume->fields[m_field].values;
+        for (std::size_t i = 0; i < m_points.size(); ++i)
+            m_points.value[i] = field[m_points.index[i]];
+    }
+    if (newField || recull) {
+        const auto t0 = Clock::now();
+        WorkerPool* workers = frame.serial ? nullptr : m_pool.get();
+        const auto work = [this, newField](Record* r) {
+            if (newField) readValues(*r);
+            cullSlab(*r);
+        };
+        if (!workers) {
+            for (Record* r : m_order)
+                work(r);
+        } else {
+            // Slabs in chunks of about equal triangle counts would balance better; slabs are many and
+            // similar, so one task per slab is enough.
+            for (Record* r : m_order) {
+                {
+                    std::lock_guard lock(frame.mutex);
+                    ++frame.outstanding;
+                }
+                workers->submit([&frame, &work, r] {
+                    work(r);
+                    std::lock_guard lock(frame.mutex);
+                    --frame.outstanding;
+                    frame.changed.notify_all();
+                });
+            }
+            std::unique_lock lock(frame.mutex);
+            frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+        }
+        frame.cullSeconds += secondsSince(t0);
+    }
+    for (const Record* r : m_order) {
+        if (frame.stopped()) return;
+        deliver(*r, consumer, stats);
+    }
+}
+
+} // namespace slabcast

@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "data/volume.h"
+#include "model/camera.h"
+#include "model/transfer_function.h"
+#include "pipeline/slab_consumer.h"
+#include "pipeline/slab_mesher.h"
+#include "pipeline/slab_slicer.h"
+#include "pipeline/view_points.h"
+
+#include <glm/mat3x3.hpp>
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <stop_token>
+#include <vector>
+
+namespace slabcast {
+
+class WorkerPool;
+
+/// What decides a frame's slabs and meshes, besides the view. Changing any of these re-meshes.
+struct PipelineSettings {
+    SlicingParameters slicing;
+    BoundaryMode boundary = BoundaryMode::Hull;
+    std::optional<Bounds> clipBox; ///< absolute data coordinates; points outside are dropped
+    /// Worker threads for slicing and meshing: 0 = one per hardware thread; 1 = everything on the thread
+    /// that calls render(), in order (the serial reference). In [0, 256].
+    int threads = 0;
+    /// Drop triangles (and slabs) that the transfer function makes invisible. The image does not change.
+    bool transferFunctionCulling = true;
+
+    /// Throws RangeError for slicing parameters or a thread count outside their ranges, or an inverted clip
+    /// box.
+    void validate() const;
+};
+
+/// Counts and times of one render() call. Times are wall-clock seconds; the per-stage times of the worker
+/// stages (slice, mesh, cull) are summed over the workers, so they can exceed the frame's wall time.
+struct FrameStats {
+    bool complete = false;     ///< false when the frame was cancelled
+    bool reusedMeshes = false; ///< the slabs and meshes of the previous frame were re-used
+    int threads = 0;
+    std::size_t points = 0;        ///< points sliced (after the clip box and the near plane)
+    std::size_t clippedPoints = 0; ///< dropped by the clip box, the near plane or a non-finite position
+    std::size_t slabs = 0;         ///< slabs of the slicing, empty ones included
+    std::size_t emptySlabs = 0;
+    std::size_t deliveredSlabs = 0; ///< slabs with a visible triangle, handed to the consumer
+    std::size_t triangles = 0;      ///< visible triangles delivered
+    std::size_t culledTriangles = 0;
+    std::size_t culledSlabs = 0; ///< non-empty slabs left with nothing visible
+    std::size_t duplicatePoints = 0; ///< points equal to another of their slab after projection
+    double transformSeconds = 0.0;
+    double sliceSeconds = 0.0;
+    double meshSeconds = 0.0;
+    double cullSeconds = 0.0;
+    double consumeSeconds = 0.0; ///< inside the consumer, on the calling thread
+    double totalSeconds = 0.0;
+};
+
+/// The slab pipeline of sections 2 and 3 of the paper, for one volume and one field at a time: transform
+/// (stage 1), adaptive slicing (2) and per-slab Delaunay meshing (3) in parallel, delivering every slab's
+/// mesh to a SlabConsumer strictly back to front as soon as it and every slab behind it are ready (4).
+///
+/// Parallelism: the calling thread transforms the points and then consumes; a work-stealing pool slices
+/// (a split hands both halves back to the pool) and meshes (every slab independently). Serial and parallel
+/// runs give identical meshes. A stop requested on render()'s stop token ends the frame within
+/// milliseconds (meshing polls it every few thousand insertions); render() returns only once no task of
+/// the frame is running.
+///
+/// Re-use: slabs and meshes depend only on the view rotation, the eye position (perspective only), the
+/// volume, the clip box and the slicing and boundary settings. A frame that changes none of these (a new
+/// transfer function, a zoom or pan of an orthographic camera, a change of view angle, window size or
+/// background) re-delivers the previous frame's meshes; a new field re-reads the values into them.
+/// Transfer-function culling is recomputed only when the opacity (TransferTable::opacityKey) or the field
+/// changes.
+///
+/// Not thread-safe: one render() at a time, and the setters only between frames.
+class FramePipeline {
+  public:
+    FramePipeline();
+    ~FramePipeline();
+    FramePipeline(const FramePipeline&) = delete;
+    FramePipeline& operator=(const FramePipeline&) = delete;
+
+    /// The volume to draw (shared: a hierarchy level, say) and the index of the field whose values the
+    /// meshes carry. Drops the cached meshes when the volume changes. Throws RangeError for a null volume
+    /// or a field index outside [0, fields).
+    void setVolume(std::shared_ptr<const Volume> volume, std::size_t field = 0);
+    /// Selects another field of the current volume; the meshes are kept. Throws RangeError as setVolume().
+    void setField(std::size_t field);
+    /// Throws RangeError as PipelineSettings::validate().
+    void setSettings(const PipelineSettings& settings);
+    /// The table whose opacity decides transfer-function culling; null disables culling.
+    void setTransferTable(std::shared_ptr<const TransferTable> table);
+
+    const PipelineSettings& settings() const { return m_settings; }
+    const std::shared_ptr<const Volume>& volume() const { return m_volume; }
+
+    /// Renders one frame for `camera`: beginFrame, the visible slabs back to front, endFrame, all on the
+    /// calling thread. Returns the frame's counts and times; FrameStats::complete is false when `stop` was
+    /// requested before the frame was done (the consumer then got endFrame(false)). Exceptions from the
+    /// consumer or the pipeline propagate after every task has stopped.
+    /// Throws RangeError for an invalid camera and Error when no volume is set.
+    FrameStats render(const Camera& camera, SlabConsumer& consumer, std::stop_token stop = {});
+
+    /// Drops the cached slabs and meshes (the next frame re-meshes), e.g. after editing the volume.
+    void invalidate();
+
+    /// The view-space points of the last built frame, as the slicer left them (for tests and diagnostics).
+    const ViewPoints& viewPoints() const { return m_points; }
+    /// The slabs of the last complete frame, back to front, empty ones included; empty after a cancelled
+    /// build. With viewPoints() they satisfy isValid(points, slabs, settings().slicing).
+    std::vector<Slab> slabs() const;
+
+    /// Tasks of this pipeline's pool still queued or running; 0 between frames.
+    std::size_t busyTasks() const;
+
+  private:
+    struct Node;
+    struct Record;
+    struct Frame;
+    struct GeometryKey {
+        const Volume* volume = nullptr;
+        glm::dmat3 rotation{0.0};
+        Projection projection = Projection::Orthographic;
+        glm::dvec3 eye{0.0}; ///< compared for perspective only
+        SlicingParameters slicing;
+        BoundaryMode boundary = BoundaryMode::Hull;
+        std::optional<Bounds> clipBox;
+    };
+
+    bool sameGeometry(const GeometryKey& a, const GeometryKey& b) const;
+    void buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats& stats);
+    void deliverCached(Frame& frame, SlabConsumer& consumer, FrameStats& stats);
+    void meshSlab(Frame& frame, Record& record);
+    void cullSlab(Record& record) const;
+    void readValues(Record& record) const;
+    Record& newRecord();
+    WorkerPool* pool();
+
+    std::shared_ptr<const Volume> m_volume;
+    std::size_t m_field = 0;
+    PipelineSettings m_settings;
+    std::shared_ptr<const TransferTable> m_table;
+
+    ViewPoints m_points; ///< reused every frame
+    std::vector<std::unique_ptr<Record>> m_records; ///< slab storage, reused frame to frame
+    std::size_t m_recordsUsed = 0;
+    std::vector<Record*> m_order; ///< the last complete frame's slabs, back to front
+    std::optional<GeometryKey> m_cachedGeometry;
+    std::size_t m_cachedField = 0;
+    std::uint64_t m_cachedOpacityKey = 0;
+    bool m_cachedCulling = false;
+    std::unique_ptr<WorkerPool> m_pool;
+};
+
+} // namespace slabcast

@@ -1,0 +1,556 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "data/error.h"
+#include "demo/demo_scenes.h"
+#include "pipeline/frame_pipeline.h"
+#include "pipeline/worker_pool.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <set>
+#include <thread>
+
+namespace slabcast {
+namespace {
+
+// Copies every delivered slab, so that frames can be compared after the spans have gone.
+struct RecordedSlab {
+    MeshedSlab info;
+    std::vector<glm::vec2> positions;
+    std::vector<float> values;
+    std::vector<std::uint32_t> triangles;
+};
+
+class RecordingConsumer : public SlabConsumer {
+  public:
+    void beginFrame(const FrameInfo& frame) override {
+        ++begins;
+        info = frame;
+        slabs.clear();
+    }
+    void consumeSlab(const MeshedSlab& s) override {
+        RecordedSlab r{s, {s.positions.begin(), s.positions.end()}, {s.values.begin(), s.values.end()},
+                       {s.triangles.begin(), s.triangles.end()}};
+        r.info.positions = {};
+        r.info.values = {};
+        r.info.triangles = {};
+        slabs.push_back(std::move(r));
+        if (onSlab) onSlab(slabs.size());
+    }
+    void endFrame(bool complete) override {
+        ++ends;
+        lastComplete = complete;
+    }
+
+    FrameInfo info;
+    std::vector<RecordedSlab> slabs;
+    int begins = 0, ends = 0;
+    bool lastComplete = false;
+    std::function<void(std::size_t)> onSlab;
+};
+
+std::shared_ptr<const Volume> demo(std::size_t points, std::uint32_t seed = 3) {
+    DemoOptions options;
+    options.scene = DemoScene::Halos;
+    options.points = points;
+    options.seed = seed;
+    return std::make_shared<const Volume>(generateDemoScene(options));
+}
+
+Camera isoCamera(const Volume& v, Projection projection = Projection::Orthographic) {
+    return Camera::isometric(v.bounds(), projection);
+}
+
+PipelineSettings settings(int threads, std::size_t maxPoints = 500,
+                          BoundaryMode boundary = BoundaryMode::Nearest) {
+    PipelineSettings s;
+    s.threads = threads;
+    s.slicing.maxPointsPerSlab = maxPoints;
+    s.boundary = boundary;
+    s.transferFunctionCulling = false;
+    return s;
+}
+
+void expectSameFrames(const std::vector<RecordedSlab>& a, const std::vector<RecordedSlab>& b) {
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+        EXPECT_EQ(a[k].info.order, b[k].info.order);
+        EXPECT_EQ(a[k].info.zFar, b[k].info.zFar);
+        EXPECT_EQ(a[k].info.thickness, b[k].info.thickness);
+        EXPECT_EQ(a[k].positions, b[k].positions) << "slab " << k;
+        EXPECT_EQ(a[k].triangles, b[k].triangles) << "slab " << k;
+        ASSERT_EQ(a[k].values.size(), b[k].values.size());
+        for (std::size_t i = 0; i < a[k].values.size(); ++i)
+            EXPECT_TRUE(a[k].values[i] == b[k].values[i] ||
+                        (std::isnan(a[k].values[i]) && std::isnan(b[k].values[i])));
+    }
+}
+
+TEST(WorkerPool, RunsEveryTaskIncludingNestedOnes) {
+    WorkerPool pool(3);
+    EXPECT_EQ(pool.threadCount(), 3);
+    std::atomic<int> done{0};
+    for (int i = 0; i < 200; ++i) {
+        pool.submit([&] {
+            EXPECT_TRUE(pool.isWorkerThread());
+            for (int k = 0; k < 5; ++k)
+                pool.submit([&] { done.fetch_add(1); });
+            done.fetch_add(1);
+        });
+    }
+    while (pool.busy() > 0)
+        std::this_thread::yield();
+    EXPECT_EQ(done.load(), 200 * 6);
+    EXPECT_FALSE(pool.isWorkerThread());
+    EXPECT_THROW(WorkerPool(-1), RangeError);
+    EXPECT_THROW(WorkerPool(1000), RangeError);
+}
+
+TEST(WorkerPool, DestructorRunsQueuedTasks) {
+    std::atomic<int> done{0};
+    {
+        WorkerPool pool(2);
+        for (int i = 0; i < 100; ++i)
+            pool.submit([&] { done.fetch_add(1); });
+    }
+    EXPECT_EQ(done.load(), 100);
+}
+
+TEST(FramePipeline, SlabsTileThePointsBackToFront) {
+    const auto volume = demo(20000);
+    for (Projection projection : {Projection::Orthographic, Projection::Perspective}) {
+        FramePipeline pipeline;
+        pipeline.setVolume(volume);
+        pipeline.setSettings(settings(2));
+        RecordingConsumer consumer;
+        const FrameStats stats = pipeline.render(isoCamera(*volume, projection), consumer);
+        EXPECT_TRUE(stats.complete);
+        EXPECT_TRUE(consumer.lastComplete);
+        EXPECT_EQ(consumer.begins, 1);
+        EXPECT_EQ(consumer.ends, 1);
+        EXPECT_EQ(stats.points, volume->pointCount());
+        const std::vector<Slab> slabs = pipeline.slabs();
+        EXPECT_EQ(stats.slabs, slabs.size());
+        EXPECT_GT(slabs.size(), 20u);
+        EXPECT_TRUE(isValid(pipeline.viewPoints(), slabs, pipeline.settings().slicing));
+        // Delivered back to front, numbered in order, each on its mid-plane.
+        ASSERT_FALSE(consumer.slabs.empty());
+        for (std::size_t k = 0; k < consumer.slabs.size(); ++k) {
+            const MeshedSlab& s = consumer.slabs[k].info;
+            EXPECT_EQ(s.order, k);
+            EXPECT_DOUBLE_EQ(s.planeZ, 0.5 * (s.zFar + s.zNear));
+            EXPECT_DOUBLE_EQ(s.thickness, s.zNear - s.zFar);
+            if (k > 0) {
+                EXPECT_LE(consumer.slabs[k - 1].info.zNear, s.zFar);
+            }
+        }
+        // The slabs' thicknesses add up to the first slab's: the opacity integral sees the whole depth.
+        double total = 0.0;
+        for (const Slab& s : slabs)
+            total += s.thickness;
+        EXPECT_NEAR(total, slabs.back().zNear - slabs.front().zFar, 1e-9 * total);
+    }
+}
+
+TEST(FramePipeline, SerialEqualsParallel) {
+    const auto volume = demo(30000, 5);
+    for (BoundaryMode mode : {BoundaryMode::Nearest, BoundaryMode::Transparent, BoundaryMode::Hull}) {
+        for (Projection projection : {Projection::Orthographic, Projection::Perspective}) {
+            std::vector<std::vector<RecordedSlab>> frames;
+            for (int threads : {1, 2, 4}) {
+                FramePipeline pipeline;
+                pipeline.setVolume(volume);
+                pipeline.setSettings(settings(threads, 800, mode));
+                RecordingConsumer consumer;
+                const FrameStats stats = pipeline.render(isoCamera(*volume, projection), consumer);
+                EXPECT_EQ(stats.threads, threads);
+                frames.push_back(consumer.slabs);
+            }
+            expectSameFrames(frames[0], frames[1]);
+            expectSameFrames(frames[0], frames[2]);
+        }
+    }
+}
+
+TEST(FramePipeline, MeshesAreDelaunayAndCoverTheBox) {
+    const auto volume = demo(3000);
+    FramePipeline pipeline;
+    pipeline.setVolume(volume);
+    pipeline.setSettings(settings(2, 200, BoundaryMode::Nearest));
+    RecordingConsumer consumer;
+    const Camera camera = Camera::axisView(volume->bounds(), ViewAxis::MinusZ, Projection::Orthographic);
+    pipeline.render(camera, consumer);
+    ASSERT_FALSE(consumer.slabs.empty());
+    const glm::dvec3 size = volume->bounds().size();
+    for (const RecordedSlab& r : consumer.slabs) {
+        SlabMesh mesh;
+        mesh.positions = r.positions;
+        mesh.values = r.values;
+        mesh.triangles = r.triangles;
+        EXPECT_TRUE(isDelaunay(mesh));
+        // Looking down -z, the polygon is the box's x-y rectangle: the mesh's area is the box's.
+        double area = 0.0;
+        for (std::size_t t = 0; t < r.triangles.size(); t += 3) {
+            const glm::dvec2 a = r.positions[r.triangles[t]], b = r.positions[r.triangles[t + 1]],
+                             c = r.positions[r.triangles[t + 2]];
+            area += 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+        }
+        EXPECT_NEAR(area, size.x * size.y, 1e-4 * size.x * size.y);
+    }
+}
+
+TEST(FramePipeline, TargetSlabCountFollowsTheLevelSize) {
+    for (std::size_t n : {2000u, 40000u}) {
+        const auto volume = demo(n);
+        FramePipeline pipeline;
+        pipeline.setVolume(volume);
+        PipelineSettings s = settings(2);
+        s.slicing.targetSlabCount = 50;
+        pipeline.setSettings(s);
+        RecordingConsumer consumer;
+        const FrameStats stats = pipeline.render(isoCamera(*volume), consumer);
+        EXPECT_GE(stats.slabs, 50u) << n;
+        EXPECT_LE(stats.slabs, 400u) << n;
+    }
+}
+
+TEST(FramePipeline, ReusesMeshesWhenOnlyTheTransferFunctionOrAnOrthographicPanChanges) {
+    const auto volume = demo(20000);
+    FramePipeline pipeline;
+    pipeline.setVolume(volume);
+    pipeline.setSettings(settings(2));
+    RecordingConsumer first, second;
+    Camera camera = isoCamera(*volume);
+    const FrameStats a = pipeline.render(camera, first);
+    EXPECT_FALSE(a.reusedMeshes);
+    const FrameStats b = pipeline.render(camera, second);
+    EXPECT_TRUE(b.reusedMeshes);
+    EXPECT_EQ(b.meshSeconds, 0.0);
+    expectSameFrames(first.slabs, second.slabs);
+
+    // Pan and zoom an orthographic camera: same meshes, new origin.
+    const glm::dvec3 right = glm::normalize(glm::cross(camera.viewDirection(), camera.up));
+    Camera panned = camera;
+    panned.eye += 0.3 * right;
+    panned.centre += 0.3 * right;
+    panned.parallelScale *= 0.5;
+    RecordingConsumer third, fresh;
+    EXPECT_TRUE(pipeline.render(panned, third).reusedMeshes);
+    EXPECT_NE(third.info.origin, first.info.origin);
+    FramePipeline other;
+    other.setVolume(volume);
+    other.setSettings(settings(2));
+    other.render(panned, fresh);
+    ASSERT_EQ(third.slabs.size(), fresh.slabs.size());
+    for (std::size_t k = 0; k < fresh.slabs.size(); ++k) {
+        EXPECT_EQ(third.slabs[k].triangles, fresh.slabs[k].triangles);
+        for (std::size_t i = 0; i < fresh.slabs[k].positions.size(); ++i)
+            EXPECT_NEAR(glm::distance(third.slabs[k].positions[i], fresh.slabs[k].positions[i]), 0.0f, 1e-5f);
+    }
+
+    // A rotation, a perspective eye move, a clip box or new slicing re-mesh.
+    Camera rotated = camera;
+    rotated.eye += 0.2 * camera.up;
+    RecordingConsumer c;
+    EXPECT_FALSE(pipeline.render(rotated, c).reusedMeshes);
+    PipelineSettings s = pipeline.settings();
+    s.slicing.maxPointsPerSlab = 700;
+    pipeline.setSettings(s);
+    EXPECT_FALSE(pipeline.render(rotated, c).reusedMeshes);
+    EXPECT_TRUE(pipeline.render(rotated, c).reusedMeshes);
+    Camera persp = isoCamera(*volume, Projection::Perspective);
+    EXPECT_FALSE(pipeline.render(persp, c).reusedMeshes);
+    persp.viewAngle = 20.0; // a zoom by view angle keeps the eye
+    EXPECT_TRUE(pipeline.render(persp, c).reusedMeshes);
+    persp.eye += 0.1 * (persp.centre - persp.eye);
+    EXPECT_FALSE(pipeline.render(persp, c).reusedMeshes);
+}
+
+TEST(FramePipeline, NewFieldReadsValuesIntoTheKeptMeshes) {
+    const auto volume = demo(15000);
+    ASSERT_GE(volume->fields.size(), 2u);
+    for (BoundaryMode mode : {BoundaryMode::Nearest, BoundaryMode::Transparent}) {
+        FramePipeline pipeline;
+        pipeline.setVolume(volume, 0);
+        pipeline.setSettings(settings(2, 500, mode));
+        RecordingConsumer a, b;
+        const Camera camera = isoCamera(*volume);
+        pipeline.render(camera, a);
+        pipeline.setField(1);
+        EXPECT_TRUE(pipeline.render(camera, b).reusedMeshes);
+        FramePipeline fresh;
+        fresh.setVolume(volume, 1);
+        fresh.setSettings(settings(2, 500, mode));
+        RecordingConsumer c;
+        fresh.render(camera, c);
+        expectSameFrames(b.slabs, c.slabs);
+    }
+}
+
+TransferFunction bandTf(const Volume& v) {
+    const FieldStats& st = v.fields[0].stats;
+    TransferFunction tf;
+    tf.colors = {{0.0, {0, 0, 1}}, {1.0, {1, 1, 0}}};
+    tf.opacities = {{0.0, 0.0}, {0.55, 0.0}, {0.6, 1.0}, {0.65, 0.0}, {1.0, 0.0}};
+    tf.rangeMin = st.min;
+    tf.rangeMax = st.max;
+    return tf;
+}
+
+TEST(FramePipeline, CullingDropsOnlyInvisibleTriangles) {
+    const auto volume = demo(20000);
+    const auto table = std::make_shared<const TransferTable>(bandTf(*volume));
+    for (BoundaryMode mode : {BoundaryMode::Nearest, BoundaryMode::Transparent, BoundaryMode::Hull}) {
+        FramePipeline plain, culled;
+        plain.setVolume(volume);
+        culled.setVolume(volume);
+        plain.setSettings(settings(2, 500, mode));
+        PipelineSettings s = settings(2, 500, mode);
+        s.transferFunctionCulling = true;
+        culled.setSettings(s);
+        culled.setTransferTable(table);
+        RecordingConsumer all, visible;
+        const Camera camera = isoCamera(*volume);
+        const FrameStats full = plain.render(camera, all);
+        const FrameStats cut = culled.render(camera, visible);
+        EXPECT_GT(cut.culledTriangles, full.triangles / 4) << "the band should hide most triangles";
+        EXPECT_EQ(cut.triangles + cut.culledTriangles, full.triangles);
+        // Match slabs by depth; every dropped triangle draws nothing anywhere.
+        std::size_t k = 0;
+        for (const RecordedSlab& f : all.slabs) {
+            const RecordedSlab* v = nullptr;
+            while (k < visible.slabs.size() && visible.slabs[k].info.zFar < f.info.zFar)
+                ++k;
+            if (k < visible.slabs.size() && visible.slabs[k].info.zFar == f.info.zFar) v = &visible.slabs[k];
+            std::set<std::array<std::uint32_t, 3>> kept;
+            if (v) {
+                EXPECT_EQ(v->positions, f.positions);
+                for (std::size_t t = 0; t < v->triangles.size(); t += 3)
+                    kept.insert({v->triangles[t], v->triangles[t + 1], v->triangles[t + 2]});
+            }
+            for (std::size_t t = 0; t < f.triangles.size(); t += 3) {
+                if (kept.count({f.triangles[t], f.triangles[t + 1], f.triangles[t + 2]})) continue;
+                const float a = f.values[f.triangles[t]], b = f.values[f.triangles[t + 1]],
+                            c = f.values[f.triangles[t + 2]];
+                for (int i = 0; i <= 20; ++i)
+                    for (int j = 0; i + j <= 20; ++j) {
+                        const double wa = i / 20.0, wb = j / 20.0, wc = 1.0 - wa - wb;
+                        const double value = (std::isnan(a) ? 0 : wa * a) + (std::isnan(b) ? 0 : wb * b) +
+                                             (std::isnan(c) ? 0 : wc * c);
+                        const double weight =
+                            (std::isnan(a) ? 0 : wa) + (std::isnan(b) ? 0 : wb) + (std::isnan(c) ? 0 : wc);
+                        if (weight > 0) {
+                            ASSERT_EQ(table->lookup(value / weight).w, 0.0f);
+                        }
+                    }
+            }
+        }
+    }
+}
+
+TEST(FramePipeline, OpacityEditRecullsWithoutRemeshing) {
+    const auto volume = demo(10000);
+    FramePipeline pipeline;
+    pipeline.setVolume(volume);
+    PipelineSettings s = settings(2);
+    s.transferFunctionCulling = true;
+    pipeline.setSettings(s);
+    TransferFunction tf = bandTf(*volume);
+    pipeline.setTransferTable(std::make_shared<const TransferTable>(tf));
+    RecordingConsumer c;
+    const Camera camera = isoCamera(*volume);
+    const FrameStats a = pipeline.render(camera, c);
+    tf.opacities = {{0.0, 1.0}, {1.0, 1.0}};
+    pipeline.setTransferTable(std::make_shared<const TransferTable>(tf));
+    const FrameStats b = pipeline.render(camera, c);
+    EXPECT_TRUE(b.reusedMeshes);
+    EXPECT_EQ(b.culledTriangles, 0u);
+    EXPECT_EQ(b.triangles, a.triangles + a.culledTriangles);
+    tf.opacities = {{0.0, 0.0}, {1.0, 0.0}};
+    pipeline.setTransferTable(std::make_shared<const TransferTable>(tf));
+    const FrameStats d = pipeline.render(camera, c);
+    EXPECT_EQ(d.deliveredSlabs, 0u);
+    EXPECT_EQ(c.slabs.size(), 0u);
+}
+
+TEST(FramePipeline, ClipBoxDropsPointsAndBoundsTheSlabs) {
+    const auto volume = demo(20000);
+    const Bounds b = volume->bounds();
+    Bounds clip;
+    clip.min = b.min + 0.25 * b.size();
+    clip.max = b.max - 0.25 * b.size();
+    FramePipeline pipeline;
+    pipeline.setVolume(volume);
+    PipelineSettings s = settings(2, 300, BoundaryMode::Nearest);
+    s.clipBox = clip;
+    pipeline.setSettings(s);
+    RecordingConsumer consumer;
+    const Camera camera = Camera::axisView(b, ViewAxis::MinusZ, Projection::Orthographic);
+    const FrameStats stats = pipeline.render(camera, consumer);
+    std::size_t inside = 0;
+    for (std::size_t i = 0; i < volume->pointCount(); ++i) {
+        const glm::dvec3 p = volume->absolutePosition(i);
+        inside += p.x >= clip.min.x && p.x <= clip.max.x && p.y >= clip.min.y && p.y <= clip.max.y &&
+                  p.z >= clip.min.z && p.z <= clip.max.z;
+    }
+    EXPECT_EQ(stats.points, inside);
+    EXPECT_EQ(stats.clippedPoints, volume->pointCount() - inside);
+    // Every slab lies within the clip box's depth, every vertex within its x-y rectangle.
+    const double depth = clip.size().z;
+    const std::vector<Slab> slabs = pipeline.slabs();
+    EXPECT_NEAR(slabs.back().zNear - slabs.front().zFar, depth, 1e-6 * depth);
+    const glm::dvec3 lo = glm::dvec3(camera.viewMatrix() * glm::dvec4(clip.min, 1.0)) - consumer.info.origin;
+    const glm::dvec3 hi = glm::dvec3(camera.viewMatrix() * glm::dvec4(clip.max, 1.0)) - consumer.info.origin;
+    for (const RecordedSlab& r : consumer.slabs)
+        for (const glm::vec2& p : r.positions) {
+            EXPECT_GE(p.x, std::min(lo.x, hi.x) - 1e-5);
+            EXPECT_LE(p.x, std::max(lo.x, hi.x) + 1e-5);
+            EXPECT_GE(p.y, std::min(lo.y, hi.y) - 1e-5);
+            EXPECT_LE(p.y, std::max(lo.y, hi.y) + 1e-5);
+        }
+    // A clip box outside the data: nothing.
+    s.clipBox = Bounds{b.max + 1.0, b.max + 2.0};
+    pipeline.setSettings(s);
+    EXPECT_EQ(pipeline.render(camera, consumer).points, 0u);
+    EXPECT_TRUE(consumer.slabs.empty());
+    s.clipBox = Bounds{b.max, b.min};
+    EXPECT_THROW(pipeline.setSettings(s), RangeError);
+}
+
+TEST(FramePipeline, StopFromTheConsumerCancelsAndLeavesNoWork) {
+    const auto volume = demo(60000);
+    FramePipeline pipeline;
+    pipeline.setVolume(volume);
+    pipeline.setSettings(settings(2, 300));
+    std::stop_source stop;
+    RecordingConsumer consumer;
+    consumer.onSlab = [&](std::size_t n) {
+        if (n == 3) stop.request_stop();
+    };
+    const FrameStats stats = pipeline.render(isoCamera(*volume), consumer, stop.get_token());
+    EXPECT_FALSE(stats.complete);
+    EXPECT_FALSE(consumer.lastComplete);
+    EXPECT_EQ(consumer.ends, 1);
+    EXPECT_EQ(consumer.slabs.size(), 3u);
+    EXPECT_EQ(pipeline.busyTasks(), 0u);
+    EXPECT_TRUE(pipeline.slabs().empty());
+    // The next frame starts afresh and completes.
+    consumer.onSlab = nullptr;
+    const FrameStats next = pipeline.render(isoCamera(*volume), consumer);
+    EXPECT_TRUE(next.complete);
+    EXPECT_FALSE(next.reusedMeshes);
+}
+
+TEST(FramePipeline, StopFromAnotherThreadInterruptsOneBigSlab) {
+    const auto volume = demo(400000);
+    for (int threads : {1, 2}) {
+        FramePipeline pipeline;
+        pipeline.setVolume(volume);
+        PipelineSettings s = settings(threads, 10'000'000); // one slab of every point
+        pipeline.setSettings(s);
+        std::stop_source stop;
+        RecordingConsumer consumer;
+        std::thread canceller([&] {
+            std::this_thread::sleep_for(std::chrono::milliseconds(30));
+            stop.request_stop();
+        });
+        const FrameStats stats = pipeline.render(isoCamera(*volume), consumer, stop.get_token());
+        canceller.join();
+        EXPECT_FALSE(stats.complete) << "meshing 400K points takes far longer than 30 ms";
+        EXPECT_TRUE(consumer.slabs.empty());
+        EXPECT_EQ(pipeline.busyTasks(), 0u);
+    }
+}
+
+TEST(FramePipeline, ConsumerExceptionPropagatesAfterTheTasksStop) {
+    const auto volume = demo(30000);
+    FramePipeline pipeline;
+    pipeline.setVolume(volume);
+    pipeline.setSettings(settings(2, 300));
+    RecordingConsumer consumer;
+    consumer.onSlab = [](std::size_t n) {
+        if (n == 2) throw IoError("frame.exr", "disk full");
+    };
+    EXPECT_THROW(pipeline.render(isoCamera(*volume), consumer), IoError);
+    EXPECT_EQ(pipeline.busyTasks(), 0u);
+    consumer.onSlab = nullptr;
+    EXPECT_TRUE(pipeline.render(isoCamera(*volume), consumer).complete);
+}
+
+TEST(FramePipeline, PerspectiveEyeInsideTheDataDropsWhatIsBehindIt) {
+    const auto volume = demo(20000);
+    Camera camera = isoCamera(*volume, Projection::Perspective);
+    camera.eye = volume->bounds().centre() + 0.1 * volume->bounds().size();
+    FramePipeline pipeline;
+    pipeline.setVolume(volume);
+    pipeline.setSettings(settings(2));
+    RecordingConsumer consumer;
+    const FrameStats stats = pipeline.render(camera, consumer);
+    EXPECT_TRUE(stats.complete);
+    EXPECT_GT(stats.clippedPoints, 1000u);
+    EXPECT_LT(stats.clippedPoints, volume->pointCount());
+    EXPECT_TRUE(isValid(pipeline.viewPoints(), pipeline.slabs()));
+    for (const RecordedSlab& r : consumer.slabs) {
+        EXPECT_LT(consumer.info.origin.z + r.info.zNear, 0.0);
+        for (const glm::vec2& p : r.positions)
+            EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y));
+    }
+}
+
+TEST(FramePipeline, DegenerateVolumesGiveValidFrames) {
+    const auto make = [](std::vector<glm::dvec3> points) {
+        auto v = std::make_shared<Volume>();
+        v->setPositions(points);
+        v->addField("f", std::vector<float>(points.size(), 1.0f));
+        v->finalize();
+        return std::shared_ptr<const Volume>(v);
+    };
+    const std::vector<std::shared_ptr<const Volume>> volumes = {
+        make({{1, 2, 3}}),
+        make({{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}}),        // collinear
+        make(std::vector<glm::dvec3>(100, glm::dvec3(5, 5, 5))), // all duplicates
+        make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}),        // flat
+    };
+    for (const auto& volume : volumes) {
+        for (BoundaryMode mode : {BoundaryMode::Nearest, BoundaryMode::Hull}) {
+            for (Projection projection : {Projection::Orthographic, Projection::Perspective}) {
+                FramePipeline pipeline;
+                pipeline.setVolume(volume);
+                pipeline.setSettings(settings(2, 16, mode));
+                RecordingConsumer consumer;
+                const FrameStats stats = pipeline.render(isoCamera(*volume, projection), consumer);
+                EXPECT_TRUE(stats.complete);
+                for (const RecordedSlab& r : consumer.slabs)
+                    for (std::uint32_t i : r.triangles)
+                        EXPECT_LT(i, r.positions.size());
+            }
+        }
+    }
+}
+
+TEST(FramePipeline, RejectsBadSetup) {
+    FramePipeline pipeline;
+    RecordingConsumer consumer;
+    EXPECT_THROW(pipeline.render(Camera{}, consumer), Error);
+    EXPECT_THROW(pipeline.setVolume(nullptr), RangeError);
+    const auto volume = demo(100);
+    EXPECT_THROW(pipeline.setVolume(volume, 99), RangeError);
+    pipeline.setVolume(volume);
+    EXPECT_THROW(pipeline.setField(99), RangeError);
+    PipelineSettings s;
+    s.threads = -1;
+    EXPECT_THROW(pipeline.setSettings(s), RangeError);
+    s.threads = 0;
+    s.slicing.maxPointsPerSlab = 0;
+    EXPECT_THROW(pipeline.setSettings(s), RangeError);
+    Camera bad;
+    bad.eye = bad.centre;
+    EXPECT_THROW(pipeline.render(bad, consumer), RangeError);
+    EXPECT_EQ(consumer.begins, 0);
+}
+
+} // namespace
+} // namespace slabcast
