@@ -80,6 +80,12 @@ class TransferTable {
     const std::vector<glm::vec4>& samples() const { return m_rgba; }
     double unitDistance() const { return m_unitDistance; }
 
+    /// The mapping behind coordinate(), for shaders: coordinate = clamp((m - offset) * factor, 0, size - 1)
+    /// with m = log10(value) for a log scale (values <= 0 give 0), m = value otherwise.
+    double coordinateOffset() const { return m_offset; }
+    double coordinateFactor() const { return m_factor; }
+    bool logScale() const { return m_log; }
+
     /// Continuous table coordinate of a data value in [0, size() - 1]; NaN for NaN.
     double coordinate(double value) const;
     /// Interpolated sample for a data value; (0, 0, 0, 0) for NaN.

@@ -95,6 +95,7 @@ struct FramePipeline::Frame {
     std::mutex mutex;
     std::condition_variable_any changed;
     std::size_t outstanding = 0;
+    const Node* awaited = nullptr; ///< the node the consumer waits for; only its change wakes the consumer
     std::exception_ptr error;
     std::deque<Node> nodes; ///< stable addresses
     double sliceSeconds = 0.0;
@@ -276,7 +277,7 @@ FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, s
     const Bounds box =
         m_settings.clipBox ? intersect(m_volume->bounds(), *m_settings.clipBox) : m_volume->bounds();
     frame.info.depth = camera.nearFar(box);
-    WorkerPool* workers = pool();
+    WorkerPool* workers = m_volume->pointCount() >= m_settings.parallelMinPoints ? pool() : nullptr;
     frame.serial = workers == nullptr;
     stats.threads = workers ? workers->threadCount() : 1;
     const std::stop_callback forward(stop, [&frame] { frame.stopSource.request_stop(); });
@@ -301,9 +302,12 @@ FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, s
         frame.stopSource.request_stop();
         std::unique_lock lock(frame.mutex);
         frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+        lock.unlock();
+        if (m_pool) m_pool->waitIdle();
         invalidate();
         throw;
     }
+    if (m_pool) m_pool->waitIdle(); // the tasks' last instructions too: nothing of this frame runs on
     stats.complete = !frame.stopped();
     // A cancelled delivery of cached meshes leaves them intact; a cancelled build does not.
     if (stats.complete || reuse) {
@@ -363,7 +367,8 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
     invalidate();
     m_recordsUsed = 0;
     const auto t0 = Clock::now();
-    transformToView(*m_volume, m_volume->fields[m_field], frame.info.camera, m_points, m_settings.clipBox);
+    transformToView(*m_volume, m_volume->fields[m_field], frame.info.camera, m_points, m_settings.clipBox,
+                    frame.serial ? nullptr : m_pool.get());
     stats.clippedPoints = m_points.clipped + m_points.nonFinite;
 
     const Bounds box =
@@ -431,8 +436,7 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
                 frame.stopSource.request_stop();
             }
             std::lock_guard lock(frame.mutex);
-            --frame.outstanding;
-            frame.changed.notify_all();
+            if (--frame.outstanding == 0) frame.changed.notify_all();
         };
         if (workers)
             workers->submit(std::move(run));
@@ -456,7 +460,7 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
                 node->back = b;
                 node->front = f;
                 node->state = Node::State::Split;
-                frame.changed.notify_all();
+                if (frame.awaited == node) frame.changed.notify_all();
             }
             // The pool's own-queue order is newest first: queue the front half first so that this worker
             // meshes the back half (delivered earlier) next. Inline, the order of the calls is the order.
@@ -479,7 +483,7 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
         std::lock_guard lock(frame.mutex);
         node->record = record;
         node->state = Node::State::Leaf;
-        frame.changed.notify_all();
+        if (frame.awaited == node) frame.changed.notify_all();
     };
     spawn(root);
 
@@ -492,8 +496,11 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
             stack.pop_back();
             {
                 std::unique_lock lock(frame.mutex);
-                if (!frame.changed.wait(lock, token, [&] { return node->state != Node::State::Pending; }))
-                    break;
+                frame.awaited = node;
+                const bool decided =
+                    frame.changed.wait(lock, token, [&] { return node->state != Node::State::Pending; });
+                frame.awaited = nullptr;
+                if (!decided) break;
             }
             if (node->state == Node::State::Split) {
                 stack.push_back(node->front);
@@ -548,8 +555,7 @@ void FramePipeline::deliverCached(Frame& frame, SlabConsumer& consumer, FrameSta
                 workers->submit([&frame, &work, r] {
                     work(r);
                     std::lock_guard lock(frame.mutex);
-                    --frame.outstanding;
-                    frame.changed.notify_all();
+                    if (--frame.outstanding == 0) frame.changed.notify_all();
                 });
             }
             std::unique_lock lock(frame.mutex);

@@ -9,6 +9,8 @@
 
 namespace slabcast {
 
+class WorkerPool;
+
 /// Stage 1 of the slab pipeline: maps a volume's points to view space for `camera` (viewing along -z).
 ///
 /// Computes in double and stores float relative to `out.origin`, the view-space image of the volume's
@@ -23,5 +25,10 @@ namespace slabcast {
 /// than 2^32 - 1 points.
 void transformToView(const Volume& volume, const Field& field, const Camera& camera, ViewPoints& out,
                      const std::optional<Bounds>& clipBox = std::nullopt);
+
+/// As above, in chunks on `pool` (null: on the calling thread), with the same result. Must not be called
+/// from one of the pool's workers (it would run serially).
+void transformToView(const Volume& volume, const Field& field, const Camera& camera, ViewPoints& out,
+                     const std::optional<Bounds>& clipBox, WorkerPool* pool);
 
 } // namespace slabcast

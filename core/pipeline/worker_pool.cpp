@@ -3,6 +3,7 @@
 
 #include "data/error.h"
 
+#include <exception>
 #include <string>
 
 namespace slabcast {
@@ -61,6 +62,45 @@ void WorkerPool::submit(std::function<void()> task) {
     m_wake.notify_one();
 }
 
+void WorkerPool::waitIdle() {
+    std::unique_lock lock(m_sleepMutex);
+    m_idle.wait(lock, [&] { return m_busy.load() == 0; });
+}
+
+void WorkerPool::parallelFor(std::size_t count, const std::function<void(std::size_t)>& body) {
+    if (count == 0) return;
+    if (isWorkerThread() || count == 1) {
+        for (std::size_t i = 0; i < count; ++i)
+            body(i);
+        return;
+    }
+    // Shared, so that a task still unlocking the mutex after the last decrement never touches a dead stack.
+    struct State {
+        std::mutex mutex;
+        std::condition_variable done;
+        std::size_t remaining = 0;
+        std::exception_ptr error;
+    };
+    const auto state = std::make_shared<State>();
+    state->remaining = count;
+    for (std::size_t i = 0; i < count; ++i) {
+        submit([state, &body, i] {
+            std::exception_ptr e;
+            try {
+                body(i);
+            } catch (...) {
+                e = std::current_exception();
+            }
+            std::lock_guard lock(state->mutex);
+            if (e && !state->error) state->error = e;
+            if (--state->remaining == 0) state->done.notify_all();
+        });
+    }
+    std::unique_lock lock(state->mutex);
+    state->done.wait(lock, [&] { return state->remaining == 0; });
+    if (state->error) std::rethrow_exception(state->error);
+}
+
 bool WorkerPool::tryTake(std::size_t self, std::function<void()>& task) {
     {
         Queue& own = *m_queues[self];
@@ -92,7 +132,10 @@ void WorkerPool::workerLoop(std::size_t self) {
         if (tryTake(self, task)) {
             task();
             task = nullptr; // release captures before counting the task as done
-            m_busy.fetch_sub(1);
+            if (m_busy.fetch_sub(1) == 1) {
+                std::lock_guard lock(m_sleepMutex);
+                m_idle.notify_all();
+            }
             continue;
         }
         std::unique_lock lock(m_sleepMutex);

@@ -36,6 +36,15 @@ class WorkerPool {
     /// Queues `task` to run on one of the workers. Thread-safe.
     void submit(std::function<void()> task);
 
+    /// Runs body(i) for every i in [0, count) on the workers and returns when all are done; the first
+    /// exception a body throws is rethrown after every body has finished. Called from one of this pool's
+    /// own workers it runs the bodies inline (blocking a worker could starve the pool).
+    void parallelFor(std::size_t count, const std::function<void(std::size_t)>& body);
+
+    /// Blocks until no task is queued or running (a task's last instructions included). Must not be called
+    /// from a worker.
+    void waitIdle();
+
     /// Tasks queued and not yet started, plus tasks running now; 0 when the pool is idle.
     std::size_t busy() const { return m_busy.load(); }
 
@@ -55,6 +64,7 @@ class WorkerPool {
     std::vector<std::thread> m_workers;
     std::mutex m_sleepMutex;
     std::condition_variable m_wake;
+    std::condition_variable m_idle;
     std::atomic<std::size_t> m_queued{0}; ///< tasks in the deques
     std::atomic<std::size_t> m_busy{0};   ///< queued + running
     std::atomic<std::size_t> m_nextQueue{0};

@@ -3,3 +3,5 @@
 find_package(benchmark REQUIRED)
 add_executable(io_bench io_bench.cpp)
 target_link_libraries(io_bench PRIVATE slabcast_core slabcast_test_support benchmark::benchmark)
+add_executable(pipeline_bench pipeline_bench.cpp)
+target_link_libraries(pipeline_bench PRIVATE slabcast_core slabcast_test_support)

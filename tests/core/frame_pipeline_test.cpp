@@ -2,6 +2,7 @@
 #include "data/error.h"
 #include "demo/demo_scenes.h"
 #include "pipeline/frame_pipeline.h"
+#include "pipeline/transform.h"
 #include "pipeline/worker_pool.h"
 
 #include <gtest/gtest.h>
@@ -71,6 +72,7 @@ PipelineSettings settings(int threads, std::size_t maxPoints = 500,
     s.slicing.maxPointsPerSlab = maxPoints;
     s.boundary = boundary;
     s.transferFunctionCulling = false;
+    s.parallelMinPoints = 0; // parallel whatever the size, so that the tests see the pool at work
     return s;
 }
 
@@ -117,6 +119,45 @@ TEST(WorkerPool, DestructorRunsQueuedTasks) {
             pool.submit([&] { done.fetch_add(1); });
     }
     EXPECT_EQ(done.load(), 100);
+}
+
+TEST(WorkerPool, ParallelForRunsEveryBodyAndRethrows) {
+    WorkerPool pool(2);
+    std::vector<int> hits(1000, 0);
+    pool.parallelFor(hits.size(), [&](std::size_t i) { hits[i] += 1; });
+    EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), 1000);
+    EXPECT_THROW(pool.parallelFor(10,
+                                  [](std::size_t i) {
+                                      if (i == 7) throw RangeError("seven");
+                                  }),
+                 RangeError);
+    pool.waitIdle();
+    EXPECT_EQ(pool.busy(), 0u);
+}
+
+TEST(Transform, ParallelEqualsSerial) {
+    const auto volume = demo(300000);
+    const Camera camera = isoCamera(*volume, Projection::Perspective);
+    WorkerPool pool(3);
+    const Bounds b = volume->bounds();
+    for (const std::optional<Bounds>& clip : {std::optional<Bounds>{}, std::optional<Bounds>{Bounds{
+                                                  b.min + 0.3 * b.size(), b.max - 0.1 * b.size()}}}) {
+        ViewPoints serial, parallel;
+        transformToView(*volume, volume->fields[1], camera, serial, clip);
+        transformToView(*volume, volume->fields[1], camera, parallel, clip, &pool);
+        EXPECT_EQ(serial.x, parallel.x);
+        EXPECT_EQ(serial.y, parallel.y);
+        EXPECT_EQ(serial.z, parallel.z);
+        EXPECT_EQ(serial.index, parallel.index);
+        EXPECT_EQ(serial.value, parallel.value);
+        EXPECT_EQ(serial.clipped, parallel.clipped);
+        EXPECT_EQ(serial.origin, parallel.origin);
+        if (clip) {
+            EXPECT_GT(serial.clipped, 1000u);
+        } else {
+            EXPECT_EQ(serial.size(), volume->pointCount());
+        }
+    }
 }
 
 TEST(FramePipeline, SlabsTileThePointsBackToFront) {
@@ -529,6 +570,20 @@ TEST(FramePipeline, DegenerateVolumesGiveValidFrames) {
             }
         }
     }
+}
+
+TEST(FramePipeline, SmallFramesRunSerially) {
+    const auto volume = demo(5000);
+    FramePipeline pipeline;
+    pipeline.setVolume(volume);
+    PipelineSettings s = settings(2);
+    s.parallelMinPoints = 10000;
+    pipeline.setSettings(s);
+    RecordingConsumer consumer;
+    EXPECT_EQ(pipeline.render(isoCamera(*volume), consumer).threads, 1);
+    s.parallelMinPoints = 5000;
+    pipeline.setSettings(s);
+    EXPECT_EQ(pipeline.render(isoCamera(*volume), consumer).threads, 2);
 }
 
 TEST(FramePipeline, RejectsBadSetup) {

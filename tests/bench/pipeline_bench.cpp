@@ -1,0 +1,167 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The slab pipeline, stage by stage, against raw CGAL insertion of the same points, serial against
+// parallel, and re-used meshes after a transfer-function edit: every figure of a row measured side by side,
+// interleaved, median of --repeats runs, so that the ratios survive a noisy machine.
+//
+// Run: build/tests/bench/pipeline_bench [--repeats 5] [--points 10000,100000,1000000,3000000] [--threads 2]
+//                                       [--slabs 100]
+// Prints a Markdown table (the README's).
+#include "demo/demo_scenes.h"
+#include "io/volume_reader.h"
+#include "pipeline/frame_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace slabcast;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+class CountingConsumer : public SlabConsumer {
+  public:
+    void beginFrame(const FrameInfo&) override { triangles = 0; }
+    void consumeSlab(const MeshedSlab& s) override { triangles += s.triangles.size() / 3; }
+    void endFrame(bool) override {}
+    std::size_t triangles = 0;
+};
+
+struct Options {
+    int repeats = 5;
+    int threads = 2;
+    int slabs = 100;
+    std::vector<std::size_t> points{10'000, 100'000, 1'000'000, 3'000'000};
+};
+
+// Raw single-threaded CGAL insertion of every slab's points as the pipeline projected them
+// (orthographic: x, y), the yardstick for the meshing stage.
+double rawCgalSeconds(const FramePipeline& pipeline) {
+    const ViewPoints& p = pipeline.viewPoints();
+    const std::vector<Slab> slabs = pipeline.slabs();
+    std::vector<glm::vec2> xy;
+    const auto t0 = Clock::now();
+    std::size_t faces = 0;
+    for (const Slab& s : slabs) {
+        xy.resize(s.size());
+        for (std::size_t i = 0; i < s.size(); ++i)
+            xy[i] = {p.x[s.begin + i], p.y[s.begin + i]};
+        faces += rawDelaunayFaceCount(xy);
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (faces == 0) std::fprintf(stderr, "no faces?\n");
+    return seconds;
+}
+
+void row(const std::string& name, const std::shared_ptr<const Volume>& volume, const Options& o) {
+    PipelineSettings base;
+    base.slicing.targetSlabCount = o.slabs;
+    base.boundary = BoundaryMode::Hull;
+    const FieldStats& st = volume->fields[0].stats;
+    TransferFunction tf = TransferFunction::ramp(st.min, st.max, 0.8);
+    tf.opacities = {{0.0, 0.0}, {0.3, 0.0}, {0.7, 0.8}, {1.0, 0.8}};
+    const auto table = std::make_shared<const TransferTable>(tf);
+    TransferFunction tf2 = tf;
+    tf2.opacities = {{0.0, 0.0}, {0.2, 0.0}, {0.6, 0.8}, {1.0, 0.8}};
+    const auto table2 = std::make_shared<const TransferTable>(tf2);
+
+    FramePipeline serial, parallel;
+    PipelineSettings s1 = base, s2 = base;
+    s1.threads = 1;
+    s2.threads = o.threads;
+    serial.setSettings(s1);
+    parallel.setSettings(s2);
+    serial.setVolume(volume);
+    parallel.setVolume(volume);
+    serial.setTransferTable(table);
+    parallel.setTransferTable(table);
+    const Camera camera = Camera::isometric(volume->bounds(), Projection::Orthographic);
+
+    std::vector<double> transform, slice, mesh, cull, frame1, frame2, raw, reused, recolour;
+    FrameStats last;
+    CountingConsumer consumer;
+    for (int r = 0; r < o.repeats; ++r) {
+        serial.invalidate();
+        parallel.invalidate();
+        last = serial.render(camera, consumer);
+        transform.push_back(last.transformSeconds);
+        slice.push_back(last.sliceSeconds);
+        mesh.push_back(last.meshSeconds);
+        cull.push_back(last.cullSeconds);
+        frame1.push_back(last.totalSeconds);
+        raw.push_back(rawCgalSeconds(serial));
+        frame2.push_back(parallel.render(camera, consumer).totalSeconds);
+        // An opacity edit (re-cull, no re-mesh), then a colour-only edit (nothing but delivery).
+        parallel.setTransferTable(r % 2 ? table : table2);
+        const FrameStats edited = parallel.render(camera, consumer);
+        if (!edited.reusedMeshes) std::fprintf(stderr, "meshes were not reused\n");
+        reused.push_back(edited.totalSeconds);
+        recolour.push_back(parallel.render(camera, consumer).totalSeconds);
+    }
+    const double n = double(last.points);
+    const double meshS = median(mesh), rawS = median(raw), f1 = median(frame1), f2 = median(frame2);
+    std::printf("| %s | %zu | %zu | %zu | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f "
+                "| %.0f |\n",
+                name.c_str(), last.points, last.slabs, last.triangles + last.culledTriangles,
+                1e3 * median(transform), 1e3 * median(slice), 1e3 * meshS, 1e3 * rawS, rawS / meshS, 1e3 * f1,
+                1e3 * f2, f1 / f2, rawS / (f2 * o.threads), n / f2 / 1e6, 1e3 * median(reused),
+                1.0 / std::max(1e-9, median(recolour)));
+    std::fflush(stdout);
+}
+
+std::vector<std::size_t> parseList(const char* s) {
+    std::vector<std::size_t> out;
+    std::stringstream in(s);
+    std::string item;
+    while (std::getline(in, item, ','))
+        out.push_back(std::stoul(item));
+    return out;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    Options o;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        const std::string a = argv[i];
+        if (a == "--repeats") o.repeats = std::atoi(argv[i + 1]);
+        else if (a == "--threads") o.threads = std::atoi(argv[i + 1]);
+        else if (a == "--slabs") o.slabs = std::atoi(argv[i + 1]);
+        else if (a == "--points") o.points = parseList(argv[i + 1]);
+        else {
+            std::fprintf(stderr, "unknown option %s\n", argv[i]);
+            return 2;
+        }
+    }
+    std::printf("target %d slabs, hull boundary, orthographic isometric view, %d threads vs 1, median of %d\n\n",
+                o.slabs, o.threads, o.repeats);
+    std::printf("| data | points | slabs | triangles | transform ms | slice ms | mesh ms (1 thread) | raw CGAL ms "
+                "| raw/mesh | frame ms, 1 thread | frame ms, %d threads | speed-up | mesh throughput per core "
+                "vs raw | Mpoints/s | opacity edit ms | colour edit fps |\n",
+                o.threads);
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (std::size_t n : o.points) {
+        DemoOptions d;
+        d.scene = DemoScene::Halos;
+        d.points = n;
+        row("halos " + std::to_string(n / 1000) + "K", std::make_shared<const Volume>(generateDemoScene(d)), o);
+    }
+    const std::filesystem::path blunt = std::filesystem::path(SLABCAST_SHARED_DATA) / "bluntfin/bluntfinxyz.bin";
+    if (std::filesystem::exists(blunt))
+        row("bluntfin", std::make_shared<const Volume>(readVolume(blunt)), o);
+    else
+        std::printf("(bluntfin skipped: %s not found)\n", blunt.c_str());
+    return 0;
+}
