@@ -28,6 +28,10 @@ add_library(slabcast_core STATIC
   pipeline/slab_mesher.cpp
   pipeline/worker_pool.cpp
   pipeline/frame_pipeline.cpp
+  render/image.cpp
+  io/exr_writer.cpp
+  render/compositor_settings.cpp
+  render/cpu_compositor.cpp
 )
 target_include_directories(slabcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_core
@@ -41,6 +45,15 @@ set_source_files_properties(hierarchy/delaunay_3d.cpp PROPERTIES COMPILE_OPTIONS
 # slabcast_gl: the Qt OpenGL compositor (issue 4); for now the GL context probe it will grow from.
 add_library(slabcast_gl STATIC
   render/gl_info.cpp
+  render/gl_compositor.cpp
 )
+qt_add_resources(slabcast_gl "slabcast_shaders"
+  PREFIX "/shaders"
+  BASE "${PROJECT_SOURCE_DIR}/resources/shaders"
+  FILES
+    ${PROJECT_SOURCE_DIR}/resources/shaders/slab.vert
+    ${PROJECT_SOURCE_DIR}/resources/shaders/slab.frag
+    ${PROJECT_SOURCE_DIR}/resources/shaders/lines.vert
+    ${PROJECT_SOURCE_DIR}/resources/shaders/lines.frag)
 target_include_directories(slabcast_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_gl PUBLIC slabcast_core Qt6::Gui Qt6::OpenGL slabcast_warnings)

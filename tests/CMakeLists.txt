@@ -33,6 +33,8 @@ slabcast_core_test(real_data_test)
 slabcast_core_test(camera_test)
 slabcast_core_test(slab_slicer_test)
 slabcast_core_test(slab_mesher_test)
+slabcast_core_test(exr_writer_test)
+slabcast_core_test(cpu_compositor_test)
 slabcast_core_test(transfer_function_test)
 slabcast_core_test(frame_pipeline_test)
 

@@ -4,3 +4,8 @@ add_executable(gl_context_test gl_context_test.cpp)
 target_link_libraries(gl_context_test PRIVATE slabcast_gl Qt6::Gui)
 add_test(NAME render.gl_context COMMAND gl_context_test)
 set_tests_properties(render.gl_context PROPERTIES LABELS render TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+add_executable(gl_compositor_test gl_compositor_test.cpp)
+target_link_libraries(gl_compositor_test PRIVATE slabcast_gl slabcast_test_support Qt6::Gui GTest::gtest)
+add_test(NAME render.gl_compositor COMMAND gl_compositor_test)
+set_tests_properties(render.gl_compositor PROPERTIES LABELS render TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -1,0 +1,462 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "render/cpu_compositor.h"
+
+#include "data/error.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace slabcast {
+namespace {
+
+// Vertices are snapped to a 1/256-pixel grid and edge functions evaluated in 64-bit integers: exact, so
+// that the fill rule decides every pixel centre on a shared edge or vertex the same way for both sides.
+constexpr int kSubpixelBits = 8;
+constexpr std::int64_t kSubpixels = std::int64_t{1} << kSubpixelBits;
+// Triangles reaching further than this beyond the image are clipped to that band first, which keeps the
+// snapped coordinates below 2^28 and the edge-function products below 2^58. The clip edges lie far outside
+// the image, so they never decide a pixel.
+constexpr double kGuardPixels = 524288.0; // 2^19
+
+std::int64_t floorDiv(std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+std::int64_t ceilDiv(std::int64_t a, std::int64_t b) { return -floorDiv(-a, b); }
+
+struct ScreenVertex {
+    double x = 0.0, y = 0.0;     // pixels, (0, 0) = top-left corner of the image
+    std::int64_t qx = 0, qy = 0; // snapped, in 1/256 pixel; valid when inGuard
+    bool finite = false;
+    bool inGuard = false;
+    glm::vec4 premultiplied{0.0f}; // per-vertex classification only
+};
+
+// One triangle ready to rasterize. The coverage corners (snapped, counter-clockwise in a y-down frame, i.e.
+// positive edge functions inside) may be a clipped piece of the mesh triangle; the barycentric planes
+// always belong to the whole mesh triangle with corners v[0], v[1], v[2].
+struct RasterTriangle {
+    std::array<std::int64_t, 3> x{}, y{};
+    std::array<std::uint32_t, 3> v{};
+    int col0 = 0, col1 = -1, row0 = 0, row1 = -1; // inclusive pixel bounds, clamped to the image
+    double ox = 0.0, oy = 0.0;                     // plane origin, pixels
+    double a1 = 0.0, c1 = 0.0, a2 = 0.0, c2 = 0.0; // b1 = a1 dx + c1 dy, b2 = a2 dx + c2 dy, b0 = 1 - b1 - b2
+    bool anyNan = false;
+    bool needsClip = false;
+    bool valid = false;
+};
+
+struct Point {
+    double x, y;
+};
+
+bool lexLess(const Point& a, const Point& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
+
+// Intersection of segment a-b with the line coordinate[axis] == value, computed from the lexicographically
+// smaller end, so that two triangles sharing the edge get the same point bit for bit.
+Point intersect(Point a, Point b, int axis, double value) {
+    if (lexLess(b, a)) std::swap(a, b);
+    const double pa = axis == 0 ? a.x : a.y, pb = axis == 0 ? b.x : b.y;
+    const double t = (value - pa) / (pb - pa);
+    Point p{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
+    (axis == 0 ? p.x : p.y) = value;
+    return p;
+}
+
+// Sutherland-Hodgman against the guard rectangle.
+std::vector<Point> clipToRect(std::vector<Point> poly, double x0, double y0, double x1, double y1) {
+    const struct {
+        int axis;
+        double value;
+        bool keepAbove;
+    } planes[4] = {{0, x0, true}, {0, x1, false}, {1, y0, true}, {1, y1, false}};
+    for (const auto& plane : planes) {
+        std::vector<Point> out;
+        const auto inside = [&](const Point& p) {
+            const double c = plane.axis == 0 ? p.x : p.y;
+            return plane.keepAbove ? c >= plane.value : c <= plane.value;
+        };
+        for (std::size_t i = 0; i < poly.size(); ++i) {
+            const Point& a = poly[i];
+            const Point& b = poly[(i + 1) % poly.size()];
+            const bool ina = inside(a), inb = inside(b);
+            if (ina) out.push_back(a);
+            if (ina != inb) out.push_back(intersect(a, b, plane.axis, plane.value));
+        }
+        poly = std::move(out);
+        if (poly.empty()) break;
+    }
+    return poly;
+}
+
+std::int64_t snap(double pixels) { return std::llround(pixels * double(kSubpixels)); }
+
+// Sets coverage corners, orientation and pixel bounds; false when the piece covers no pixel centre.
+bool setCoverage(RasterTriangle& t, std::array<std::int64_t, 3> x, std::array<std::int64_t, 3> y, int width,
+                 int height) {
+    const std::int64_t area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+    if (area == 0) return false;
+    if (area < 0) {
+        std::swap(x[1], x[2]);
+        std::swap(y[1], y[2]);
+    }
+    t.x = x;
+    t.y = y;
+    const auto [xmin, xmax] = std::minmax({x[0], x[1], x[2]});
+    const auto [ymin, ymax] = std::minmax({y[0], y[1], y[2]});
+    // Pixel centres are at (col + 1/2) * kSubpixels.
+    const std::int64_t half = kSubpixels / 2;
+    t.col0 = int(std::max<std::int64_t>(0, ceilDiv(xmin - half, kSubpixels)));
+    t.col1 = int(std::min<std::int64_t>(width - 1, floorDiv(xmax - half, kSubpixels)));
+    t.row0 = int(std::max<std::int64_t>(0, ceilDiv(ymin - half, kSubpixels)));
+    t.row1 = int(std::min<std::int64_t>(height - 1, floorDiv(ymax - half, kSubpixels)));
+    return t.col0 <= t.col1 && t.row0 <= t.row1;
+}
+
+// Barycentric planes of the triangle p0 p1 p2 (pixels); false when degenerate.
+bool setPlanes(RasterTriangle& t, Point p0, Point p1, Point p2) {
+    const double ex = p1.x - p0.x, ey = p1.y - p0.y; // p1 - p0
+    const double fx = p2.x - p0.x, fy = p2.y - p0.y; // p2 - p0
+    const double area = ex * fy - ey * fx;
+    if (!(area != 0.0) || !std::isfinite(area)) return false;
+    t.ox = p0.x;
+    t.oy = p0.y;
+    // b1 = cross(d, f) / area, b2 = cross(e, d) / area for d = p - p0.
+    t.a1 = fy / area;
+    t.c1 = -fx / area;
+    t.a2 = -ey / area;
+    t.c2 = ex / area;
+    return true;
+}
+
+} // namespace
+
+namespace {
+
+// What a frame and its current slab need, shared by the setup and the tile rasterizer.
+struct FrameState {
+    std::unique_ptr<tbb::task_arena> arena;
+    int arenaThreads = -1;
+
+    FrameInfo frame;
+    bool perspective = false;
+    glm::dmat4 projection{1.0};
+    int width = 0, height = 0;
+    int tilesX = 0, tilesY = 0;
+    std::vector<float> tanX2, tanY2; // squared tangents of the pixel rays' angles to the view axis, per column/row
+
+    std::vector<ScreenVertex> vertices;
+    std::vector<RasterTriangle> triangles;
+    std::vector<std::vector<std::uint32_t>> bins;
+};
+
+} // namespace
+
+struct CpuCompositor::Impl : FrameState {
+    template <typename F>
+    void parallel(std::size_t n, std::size_t grain, F&& body) {
+        arena->execute([&] {
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
+                              [&](const tbb::blocked_range<std::size_t>& r) {
+                                  for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
+                              });
+        });
+    }
+};
+
+namespace {
+
+struct RasterContext {
+    const MeshedSlab& slab;
+    const TransferTable& table;
+    const FrameState& d;
+    float depthScale; // thickness / unitDistance
+};
+
+template <bool kPerVertex, bool kPerspective>
+void rasterizeTile(const RasterContext& ctx, std::size_t tile, ImageRgba& image) {
+    const FrameState& d = ctx.d;
+    const std::vector<std::uint32_t>& bin = d.bins[tile];
+    if (bin.empty()) return;
+    constexpr int kTile = CpuCompositor::kTileSize;
+    const int tileCol0 = int(tile % std::size_t(d.tilesX)) * kTile;
+    const int tileRow0 = int(tile / std::size_t(d.tilesX)) * kTile;
+    const int tileCol1 = std::min(tileCol0 + kTile, d.width) - 1;
+    const int tileRow1 = std::min(tileRow0 + kTile, d.height) - 1;
+    for (std::uint32_t index : bin) {
+        const RasterTriangle& rt = d.triangles[index];
+        const int c0 = std::max(rt.col0, tileCol0), c1 = std::min(rt.col1, tileCol1);
+        const int r0 = std::max(rt.row0, tileRow0), r1 = std::min(rt.row1, tileRow1);
+        if (c0 > c1 || r0 > r1) continue;
+        // Edge k runs from corner k to corner k + 1; E = dx (py - ay) - dy (px - ax) > 0 inside. On an edge
+        // (E == 0) the pixel belongs to the triangle the centre would enter when nudged by (+eps, +eps^2):
+        // the edge owns it when dy < 0, or dy == 0 and dx > 0. Non-owning edges get E - 1 (E is an integer).
+        std::int64_t ex[3], ey[3], e0[3];
+        const std::int64_t px0 = std::int64_t(c0) * kSubpixels + kSubpixels / 2;
+        const std::int64_t py0 = std::int64_t(r0) * kSubpixels + kSubpixels / 2;
+        for (int k = 0; k < 3; ++k) {
+            const int n = (k + 1) % 3;
+            const std::int64_t dx = rt.x[n] - rt.x[k], dy = rt.y[n] - rt.y[k];
+            const bool owns = dy < 0 || (dy == 0 && dx > 0);
+            ex[k] = -dy * kSubpixels; // step per column
+            ey[k] = dx * kSubpixels;  // step per row
+            e0[k] = dx * (py0 - rt.y[k]) - dy * (px0 - rt.x[k]) - (owns ? 0 : 1);
+        }
+        const float v0 = ctx.slab.values[rt.v[0]], v1 = ctx.slab.values[rt.v[1]], v2 = ctx.slab.values[rt.v[2]];
+        const glm::vec4 pv0 = d.vertices[rt.v[0]].premultiplied, pv1 = d.vertices[rt.v[1]].premultiplied,
+                        pv2 = d.vertices[rt.v[2]].premultiplied;
+        for (int row = r0; row <= r1; ++row) {
+            std::int64_t e[3];
+            for (int k = 0; k < 3; ++k) e[k] = e0[k] + std::int64_t(row - r0) * ey[k];
+            glm::vec4* out = &image.at(0, row);
+            const double fy = row + 0.5 - rt.oy, fx0 = c0 + 0.5 - rt.ox;
+            const double b1Row = rt.a1 * fx0 + rt.c1 * fy, b2Row = rt.a2 * fx0 + rt.c2 * fy;
+            [[maybe_unused]] const float tanY2 = kPerspective ? d.tanY2[std::size_t(row)] : 0.0f;
+            // The columns where all three e + k ex >= 0, from exact integer divisions: no per-pixel test.
+            std::int64_t kMin = 0, kMax = c1 - c0;
+            for (int k = 0; k < 3; ++k) {
+                if (ex[k] > 0)
+                    kMin = std::max(kMin, ceilDiv(-e[k], ex[k]));
+                else if (ex[k] < 0)
+                    kMax = std::min(kMax, floorDiv(e[k], -ex[k]));
+                else if (e[k] < 0)
+                    kMax = -1;
+            }
+            for (int col = c0 + int(kMin); col <= c0 + int(std::min<std::int64_t>(kMax, c1 - c0)); ++col) {
+                const double step = double(col - c0);
+                const double b1 = std::clamp(b1Row + rt.a1 * step, 0.0, 1.0);
+                const double b2 = std::clamp(b2Row + rt.a2 * step, 0.0, 1.0);
+                const double b0 = std::max(0.0, 1.0 - b1 - b2);
+                glm::vec4 src;
+                if constexpr (kPerVertex) {
+                    src = pv0 * float(b0) + pv1 * float(b1) + pv2 * float(b2);
+                } else {
+                    double value, weight = 1.0;
+                    if (!rt.anyNan) {
+                        value = b0 * v0 + b1 * v1 + b2 * v2;
+                    } else {
+                        // Zero opacity at NaN vertices: interpolate over the finite ones, fade by their weight.
+                        double sum = 0.0, w = 0.0;
+                        if (!std::isnan(v0)) sum += b0 * v0, w += b0;
+                        if (!std::isnan(v1)) sum += b1 * v1, w += b1;
+                        if (!std::isnan(v2)) sum += b2 * v2, w += b2;
+                        if (!(w > 0.0)) continue;
+                        value = sum / w;
+                        weight = std::min(w, 1.0);
+                    }
+                    const glm::vec4 c = ctx.table.lookup(value);
+                    if (!(c.w > 0.0f)) continue;
+                    float length = ctx.depthScale;
+                    if constexpr (kPerspective) length *= std::sqrt(1.0f + d.tanX2[std::size_t(col)] + tanY2);
+                    const float alpha = -std::expm1(-c.w * length) * float(weight);
+                    src = glm::vec4(glm::vec3(c) * alpha, alpha);
+                }
+                glm::vec4& dst = out[col];
+                dst = src + (1.0f - src.w) * dst;
+            }
+        }
+    }
+}
+
+} // namespace
+
+CpuCompositor::CpuCompositor(const CompositorSettings& settings) : m_impl(std::make_unique<Impl>()) {
+    setSettings(settings);
+    m_frameSettings = m_settings;
+}
+
+CpuCompositor::~CpuCompositor() = default;
+
+void CpuCompositor::setSettings(const CompositorSettings& settings) {
+    settings.validate();
+    m_settings = settings;
+}
+
+void CpuCompositor::setTransferTable(std::shared_ptr<const TransferTable> table) { m_table = std::move(table); }
+
+void CpuCompositor::beginFrame(const FrameInfo& frame) {
+    if (!m_table) throw RangeError("CpuCompositor: no transfer table set before beginFrame");
+    Impl& d = *m_impl;
+    const CompositorSettings& s = m_settings;
+    const double aspect = double(s.width) / double(s.height);
+    // The x and y rows of both projections do not depend on near and far; a degenerate depth range (nothing
+    // to see) must not make the frame fail.
+    NearFar depth = frame.depth;
+    const bool perspective = frame.camera.projection == Projection::Perspective;
+    if (!(depth.nearDistance < depth.farDistance) || !std::isfinite(depth.nearDistance) ||
+        !std::isfinite(depth.farDistance) || (perspective && !(depth.nearDistance > 0.0)))
+        depth = {1.0, 2.0};
+    d.projection = frame.camera.projectionMatrix(aspect, depth.nearDistance, depth.farDistance); // validates
+
+    m_frameSettings = s;
+    m_inFrame = true;
+    m_complete = false;
+    m_slabCount = 0;
+    m_triangleCount = 0;
+    d.frame = frame;
+    d.perspective = perspective;
+    if (d.arenaThreads != s.threads || !d.arena) {
+        d.arena = std::make_unique<tbb::task_arena>(s.threads == 0 ? int(tbb::task_arena::automatic) : s.threads);
+        d.arenaThreads = s.threads;
+    }
+    if (m_image.width() != s.width || m_image.height() != s.height)
+        m_image = ImageRgba(s.width, s.height);
+    else
+        m_image.fill(glm::vec4(0.0f));
+    d.width = s.width;
+    d.height = s.height;
+    d.tilesX = (s.width + kTileSize - 1) / kTileSize;
+    d.tilesY = (s.height + kTileSize - 1) / kTileSize;
+    d.bins.resize(std::size_t(d.tilesX) * std::size_t(d.tilesY));
+
+    // Pixel ray through NDC (nx, ny): view-space direction (nx / P00, ny / P11, -1) for the symmetric
+    // frustum of Camera::projectionMatrix; 1 / cos(angle) = sqrt(1 + tan^2 x + tan^2 y).
+    d.tanX2.assign(std::size_t(s.width), 0.0f);
+    d.tanY2.assign(std::size_t(s.height), 0.0f);
+    if (perspective) {
+        for (int col = 0; col < s.width; ++col) {
+            const double t = (2.0 * (col + 0.5) / s.width - 1.0) / d.projection[0][0];
+            d.tanX2[std::size_t(col)] = float(t * t);
+        }
+        for (int row = 0; row < s.height; ++row) {
+            const double t = (1.0 - 2.0 * (row + 0.5) / s.height) / d.projection[1][1];
+            d.tanY2[std::size_t(row)] = float(t * t);
+        }
+    }
+}
+
+void CpuCompositor::endFrame(bool complete) {
+    m_inFrame = false;
+    m_complete = complete;
+}
+
+void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
+    if (!m_inFrame) throw RangeError("CpuCompositor: consumeSlab outside beginFrame/endFrame");
+    const std::size_t nv = slab.positions.size();
+    if (slab.values.size() != nv)
+        throw RangeError("slab values " + std::to_string(slab.values.size()) + " != positions " +
+                         std::to_string(nv));
+    if (slab.triangles.size() % 3 != 0)
+        throw RangeError("slab triangle index count " + std::to_string(slab.triangles.size()) +
+                         " is not a multiple of 3");
+    for (std::uint32_t index : slab.triangles)
+        if (index >= nv)
+            throw RangeError("slab triangle index " + std::to_string(index) + " outside [0, " +
+                             std::to_string(nv) + ")");
+    Impl& d = *m_impl;
+    const glm::dvec3 origin = d.frame.origin;
+    const double z = origin.z + slab.planeZ; // view-space depth of the plane (negative in front)
+    if (!(slab.thickness > 0.0) || !std::isfinite(z) || (d.perspective && !(z < 0.0)) ||
+        slab.triangles.empty())
+        return;
+    ++m_slabCount;
+
+    const TransferTable& table = *m_table;
+    const bool perVertex = m_frameSettings.classification == Classification::PerVertex;
+    const int width = d.width, height = d.height;
+    const glm::dmat4& P = d.projection;
+    // Optical depth per unit opacity along the view axis: thickness / unitDistance.
+    const double depthScale = slab.thickness / table.unitDistance();
+
+    // 1. Vertices: screen position, snapped position, per-vertex colour.
+    d.vertices.resize(nv);
+    d.parallel(nv, 2048, [&](std::size_t i) {
+        ScreenVertex& sv = d.vertices[i];
+        const glm::dvec3 p(origin.x + double(slab.positions[i].x), origin.y + double(slab.positions[i].y), z);
+        const glm::dvec4 clip = P * glm::dvec4(p, 1.0);
+        sv.x = (clip.x / clip.w + 1.0) * 0.5 * width;
+        sv.y = (1.0 - clip.y / clip.w) * 0.5 * height;
+        sv.finite = std::isfinite(sv.x) && std::isfinite(sv.y);
+        sv.inGuard = sv.finite && sv.x >= -kGuardPixels && sv.x <= width + kGuardPixels &&
+                     sv.y >= -kGuardPixels && sv.y <= height + kGuardPixels;
+        if (sv.inGuard) {
+            sv.qx = snap(sv.x);
+            sv.qy = snap(sv.y);
+        }
+        if (perVertex) {
+            const float value = slab.values[i];
+            sv.premultiplied = glm::vec4(0.0f);
+            if (!std::isnan(value)) {
+                const glm::vec4 c = table.lookup(value);
+                const double length = depthScale * (d.perspective ? glm::length(p) / -z : 1.0);
+                const double alpha = slabAlpha(c.w, 1.0, length);
+                sv.premultiplied = glm::vec4(glm::vec3(c) * float(alpha), float(alpha));
+            }
+        }
+    });
+
+    // 2. Triangle setup, in parallel; the rare triangles reaching beyond the guard band are clipped after.
+    const std::size_t nt = slab.triangles.size() / 3;
+    d.triangles.resize(nt);
+    d.parallel(nt, 1024, [&](std::size_t t) {
+        RasterTriangle& rt = d.triangles[t];
+        rt = RasterTriangle{};
+        for (int k = 0; k < 3; ++k) rt.v[k] = slab.triangles[3 * t + k];
+        const ScreenVertex& a = d.vertices[rt.v[0]];
+        const ScreenVertex& b = d.vertices[rt.v[1]];
+        const ScreenVertex& c = d.vertices[rt.v[2]];
+        if (!a.finite || !b.finite || !c.finite) return;
+        rt.anyNan = std::isnan(slab.values[rt.v[0]]) || std::isnan(slab.values[rt.v[1]]) ||
+                    std::isnan(slab.values[rt.v[2]]);
+        if (!a.inGuard || !b.inGuard || !c.inGuard) {
+            rt.needsClip = true;
+            return;
+        }
+        // Planes from the snapped corners: a covered pixel then has barycentrics in [0, 1] (up to rounding).
+        const double s = 1.0 / double(kSubpixels);
+        if (!setPlanes(rt, {double(a.qx) * s, double(a.qy) * s}, {double(b.qx) * s, double(b.qy) * s},
+                       {double(c.qx) * s, double(c.qy) * s}))
+            return;
+        rt.valid = setCoverage(rt, {a.qx, b.qx, c.qx}, {a.qy, b.qy, c.qy}, width, height);
+    });
+    const double gx0 = -kGuardPixels, gy0 = -kGuardPixels, gx1 = width + kGuardPixels, gy1 = height + kGuardPixels;
+    for (std::size_t t = 0; t < nt; ++t) {
+        if (!d.triangles[t].needsClip) continue;
+        RasterTriangle base = d.triangles[t];
+        d.triangles[t].valid = false;
+        const ScreenVertex* sv[3] = {&d.vertices[base.v[0]], &d.vertices[base.v[1]], &d.vertices[base.v[2]]};
+        const Point p0{sv[0]->x, sv[0]->y}, p1{sv[1]->x, sv[1]->y}, p2{sv[2]->x, sv[2]->y};
+        if (!setPlanes(base, p0, p1, p2)) continue;
+        const std::vector<Point> poly = clipToRect({p0, p1, p2}, gx0, gy0, gx1, gy1);
+        for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
+            RasterTriangle piece = base;
+            piece.needsClip = false;
+            if (setCoverage(piece, {snap(poly[0].x), snap(poly[k].x), snap(poly[k + 1].x)},
+                            {snap(poly[0].y), snap(poly[k].y), snap(poly[k + 1].y)}, width, height)) {
+                piece.valid = true;
+                d.triangles.push_back(piece);
+            }
+        }
+    }
+
+    // 3. Binning by bounding box, in triangle order.
+    for (auto& bin : d.bins) bin.clear();
+    for (std::size_t t = 0; t < d.triangles.size(); ++t) {
+        const RasterTriangle& rt = d.triangles[t];
+        if (!rt.valid) continue;
+        ++m_triangleCount;
+        for (int ty = rt.row0 / kTileSize; ty <= rt.row1 / kTileSize; ++ty)
+            for (int tx = rt.col0 / kTileSize; tx <= rt.col1 / kTileSize; ++tx)
+                d.bins[std::size_t(ty) * std::size_t(d.tilesX) + std::size_t(tx)].push_back(std::uint32_t(t));
+    }
+
+    // 4. Tiles in parallel: every pixel is written by the task of its tile alone.
+    const RasterContext ctx{slab, table, d, float(depthScale)};
+    d.parallel(d.bins.size(), 1, [&](std::size_t tile) {
+        if (perVertex)
+            rasterizeTile<true, false>(ctx, tile, m_image);
+        else if (d.perspective)
+            rasterizeTile<false, true>(ctx, tile, m_image);
+        else
+            rasterizeTile<false, false>(ctx, tile, m_image);
+    });
+}
+
+} // namespace slabcast

@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "model/transfer_function.h"
+#include "pipeline/slab_consumer.h"
+#include "render/compositor_settings.h"
+#include "render/image.h"
+
+#include <cstddef>
+#include <memory>
+
+namespace slabcast {
+
+/// A multithreaded tile rasterizer that composites a frame's slabs, back to front, with premultiplied
+/// "over" (C = c + (1 - a) C) into a float RGBA image: Slabcast's renderer without GL, and the independent
+/// check of every GL image.
+///
+/// Geometry: a slab point (x, y) lies at view-space origin + (x, y, planeZ) and is projected with the frame
+/// camera's projectionMatrix(width / height, near, far); pixel (col, row) is sampled at its centre
+/// (col + 0.5, row + 0.5), row 0 at the top (NDC y up). Triangles are rasterized with exact integer edge
+/// functions on a 1/256-pixel grid and a top-left fill rule, so the triangles of a mesh that do not overlap
+/// cover each pixel at most once and shared edges are neither doubled nor missed.
+///
+/// Classification (settings().classification):
+/// - PerFragment: the value is interpolated at the pixel and looked up in the transfer table; the alpha is
+///   slabAlpha(opacity, unitDistance, length) with length = thickness (orthographic) or thickness / cos of
+///   the angle between the pixel's ray and the view axis (perspective). NaN vertices (zero opacity): the
+///   value is interpolated over the finite vertices alone and the alpha scaled by their barycentric weight.
+/// - PerVertex: each vertex is classified (alpha from that vertex's ray angle; NaN -> transparent black) and
+///   the premultiplied colours are interpolated.
+///
+/// Parallel over 64 x 64 tiles, each pixel written by one task, so images are bitwise identical for any
+/// thread count. Not thread-safe itself: one frame at a time, from one thread.
+class CpuCompositor : public SlabConsumer {
+  public:
+    static constexpr int kTileSize = 64;
+
+    /// Throws RangeError as CompositorSettings::validate().
+    explicit CpuCompositor(const CompositorSettings& settings = {});
+    ~CpuCompositor() override;
+    CpuCompositor(const CpuCompositor&) = delete;
+    CpuCompositor& operator=(const CpuCompositor&) = delete;
+
+    /// Takes effect at the next beginFrame(). Throws RangeError as CompositorSettings::validate().
+    void setSettings(const CompositorSettings& settings);
+    const CompositorSettings& settings() const { return m_settings; }
+
+    /// The transfer function used from the next beginFrame() on (a null table is allowed until then).
+    void setTransferTable(std::shared_ptr<const TransferTable> table);
+
+    /// Clears the image to transparent black at the settings' size. Throws RangeError when no transfer table
+    /// is set or the frame's camera is invalid.
+    void beginFrame(const FrameInfo& frame) override;
+    /// Composites one slab over the image. Slabs with a non-positive thickness, or (perspective) whose plane
+    /// is not in front of the eye, draw nothing. Throws RangeError when called outside a frame, or when
+    /// values and positions differ in size or a triangle index is out of range (nothing is drawn then).
+    void consumeSlab(const MeshedSlab& slab) override;
+    void endFrame(bool complete) override;
+
+    /// The last frame: the volume's premultiplied RGBA over transparent black (partial while a frame runs).
+    const ImageRgba& image() const { return m_image; }
+    /// image() over the settings' background, opaque.
+    ImageRgba flattened() const { return m_image.flattenOver(m_frameSettings.background); }
+    /// False while a frame runs or when the last one was cancelled.
+    bool frameComplete() const { return m_complete; }
+    /// Slabs composited into the current or last frame.
+    std::size_t slabCount() const { return m_slabCount; }
+    /// Triangles (or clipped pieces) that reached the rasterizer in the current or last frame.
+    std::size_t triangleCount() const { return m_triangleCount; }
+
+  private:
+    struct Impl;
+    CompositorSettings m_settings;
+    CompositorSettings m_frameSettings; ///< the settings the current frame runs with
+    std::shared_ptr<const TransferTable> m_table;
+    ImageRgba m_image;
+    bool m_inFrame = false;
+    bool m_complete = false;
+    std::size_t m_slabCount = 0;
+    std::size_t m_triangleCount = 0;
+    std::unique_ptr<Impl> m_impl;
+};
+
+} // namespace slabcast

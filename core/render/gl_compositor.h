@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "model/transfer_function.h"
+#include "pipeline/slab_consumer.h"
+#include "render/compositor_settings.h"
+#include "render/image.h"
+
+#include <memory>
+#include <string>
+
+namespace slabcast {
+
+/// The OpenGL compositor (core profile 3.3): uploads each slab's mesh as it arrives and draws it back to
+/// front with premultiplied-alpha "over" blending into an RGBA32F framebuffer (8-bit blending drifts 6% after
+/// 100 slabs of alpha 0.01, see ../shared/REFERENCE.md). Classification per fragment (the value interpolated
+/// and looked up in a linearly filtered 1D float texture of the TransferTable) or per vertex; the slab's
+/// thickness enters the opacity as slabAlpha() does, per pixel ray for a perspective camera. A NaN vertex
+/// value is transparent: the value is interpolated over the finite vertices and the alpha faded by their
+/// weight, exactly as the CPU compositor does. Optional bounding-box and clip-box wireframes are drawn first,
+/// opaque, with depth, so that slabs in front of a line cover it and slabs behind it do not.
+///
+/// Every call needs the same current OpenGL 3.3 core context (a QOpenGLWidget's, or an OffscreenGl's), and so
+/// does the destructor, to free the GL objects.
+class GlCompositor : public SlabConsumer {
+  public:
+    GlCompositor();
+    ~GlCompositor() override;
+    GlCompositor(const GlCompositor&) = delete;
+    GlCompositor& operator=(const GlCompositor&) = delete;
+
+    /// Compiles the shaders. Throws Error with the GL log when the context cannot run them (not 3.3 core).
+    void initialize();
+
+    /// Throws RangeError as CompositorSettings::validate(), or when the size exceeds the GL limit
+    /// (maxFramebufferSize(); render larger frames in tiles).
+    void setSettings(const CompositorSettings& settings);
+    const CompositorSettings& settings() const { return m_settings; }
+    void setTransferTable(std::shared_ptr<const TransferTable> table);
+    /// Draw the data's bounding box and/or the clip box (when the frame has one) as wireframes.
+    void setWireframes(bool boundingBox, bool clipBox);
+
+    void beginFrame(const FrameInfo& frame) override;
+    void consumeSlab(const MeshedSlab& slab) override;
+    void endFrame(bool complete) override;
+
+    /// Reads the frame back: premultiplied RGBA over transparent black, row 0 at the top.
+    ImageRgba image() const;
+    /// The frame's colour texture (GL_RGBA32F), for a viewport to draw.
+    unsigned int texture() const;
+    /// The largest width or height the context's framebuffers take.
+    int maxFramebufferSize() const;
+    /// Renderer string of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
+    std::string renderer() const;
+
+    /// Triangles drawn in the last frame.
+    std::size_t trianglesDrawn() const { return m_trianglesDrawn; }
+
+  private:
+    struct Gl;
+    void drawWireframes();
+    std::unique_ptr<Gl> m_gl;
+    CompositorSettings m_settings;
+    std::shared_ptr<const TransferTable> m_table;
+    bool m_tableDirty = true;
+    bool m_showBounds = false;
+    bool m_showClip = false;
+    FrameInfo m_frame;
+    std::size_t m_trianglesDrawn = 0;
+};
+
+/// An offscreen OpenGL 3.3 core context made current on the calling thread, for headless rendering (the CLI,
+/// tests). Needs a QGuiApplication and a display (xvfb will do).
+class OffscreenGl {
+  public:
+    OffscreenGl();
+    ~OffscreenGl();
+    OffscreenGl(const OffscreenGl&) = delete;
+    OffscreenGl& operator=(const OffscreenGl&) = delete;
+
+    /// Creates the context and makes it current; false, with reason() set, when there is none to be had.
+    bool create();
+    const std::string& reason() const { return m_reason; }
+    void makeCurrent();
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+    std::string m_reason;
+};
+
+} // namespace slabcast

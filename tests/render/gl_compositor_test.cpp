@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The OpenGL compositor against closed forms and against the CPU compositor. Needs a display (make test runs
+// it under xvfb-run with QT_QPA_PLATFORM=xcb); exits 77 (skipped) when no OpenGL 3.3 context can be made.
+#include "demo/demo_scenes.h"
+#include "io/volume_reader.h"
+#include "pipeline/frame_pipeline.h"
+#include "render/cpu_compositor.h"
+#include "render/gl_compositor.h"
+
+#include <QGuiApplication>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace slabcast {
+namespace {
+
+struct ImageDifference {
+    double rmse = 0.0; ///< over all channels
+    double max = 0.0;
+};
+
+ImageDifference difference(const ImageRgba& a, const ImageRgba& b) {
+    ImageDifference d;
+    if (a.width() != b.width() || a.height() != b.height()) return {1e30, 1e30};
+    double sum = 0.0;
+    for (std::size_t i = 0; i < a.pixelCount(); ++i)
+        for (int c = 0; c < 4; ++c) {
+            const double e = double(a.pixels()[i][c]) - double(b.pixels()[i][c]);
+            sum += e * e;
+            d.max = std::max(d.max, std::abs(e));
+        }
+    d.rmse = std::sqrt(sum / (4.0 * double(a.pixelCount())));
+    return d;
+}
+
+double meanAlpha(const ImageRgba& image) {
+    double sum = 0.0;
+    for (const glm::vec4& p : image.pixels())
+        sum += p.w;
+    return sum / double(image.pixelCount());
+}
+
+// One slab of two triangles covering the whole view.
+class UniformSlab {
+  public:
+    UniformSlab(float value, double thickness) : m_value(value), m_thickness(thickness) {}
+    void drawInto(SlabConsumer& consumer, const Camera& camera, double planeZ) const {
+        FrameInfo info;
+        info.camera = camera;
+        info.view = camera.viewMatrix();
+        info.bounds = Bounds{glm::dvec3(-10.0), glm::dvec3(10.0)};
+        consumer.beginFrame(info);
+        const std::vector<glm::vec2> positions = {{-100, -100}, {100, -100}, {100, 100}, {-100, 100}};
+        const std::vector<float> values(4, m_value);
+        const std::vector<std::uint32_t> triangles = {0, 1, 2, 0, 2, 3};
+        MeshedSlab s;
+        s.planeZ = planeZ;
+        s.zFar = planeZ - 0.5 * m_thickness;
+        s.zNear = planeZ + 0.5 * m_thickness;
+        s.thickness = m_thickness;
+        s.positions = positions;
+        s.values = values;
+        s.triangles = triangles;
+        consumer.consumeSlab(s);
+        consumer.endFrame(true);
+    }
+
+  private:
+    float m_value;
+    double m_thickness;
+};
+
+class GlCompositorTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        m_gl = std::make_unique<GlCompositor>();
+        m_gl->initialize();
+    }
+    std::unique_ptr<GlCompositor> m_gl;
+};
+
+TEST_F(GlCompositorTest, UniformSlabMatchesTheClosedForm) {
+    TransferFunction tf = TransferFunction::ramp(0.0, 1.0, 1.0);
+    tf.unitDistance = 2.0;
+    const auto table = std::make_shared<const TransferTable>(tf);
+    m_gl->setTransferTable(table);
+    CompositorSettings s;
+    s.width = 64;
+    s.height = 48;
+    m_gl->setSettings(s);
+    Camera camera;
+    camera.projection = Projection::Orthographic;
+    camera.eye = {0, 0, 5};
+    camera.parallelScale = 2.0;
+    const double thickness = 0.7;
+    UniformSlab(0.5f, thickness).drawInto(*m_gl, camera, -5.0);
+    const ImageRgba image = m_gl->image();
+    const double expected = 1.0 - std::exp(-0.5 / 2.0 * thickness);
+    for (const glm::vec4& p : image.pixels()) {
+        ASSERT_NEAR(p.w, expected, 1e-5);
+        ASSERT_NEAR(p.x, (0.2 + 0.8 * 0.5) * expected, 1e-5); // ramp colour 0.2..1 at t = 0.5, premultiplied
+    }
+    // Perspective: the off-axis rays cross more of the slab.
+    camera.projection = Projection::Perspective;
+    camera.viewAngle = 60.0;
+    UniformSlab(0.5f, thickness).drawInto(*m_gl, camera, -5.0);
+    const ImageRgba persp = m_gl->image();
+    EXPECT_NEAR(persp.at(32, 24).w, expected, 2e-3);
+    EXPECT_GT(persp.at(0, 0).w, persp.at(32, 24).w * 1.1);
+}
+
+TEST_F(GlCompositorTest, RejectsFramesBeyondTheGlLimit) {
+    CompositorSettings s;
+    s.width = m_gl->maxFramebufferSize() + 1;
+    s.height = 16;
+    EXPECT_THROW(m_gl->setSettings(s), RangeError);
+}
+
+// Renders `volume` through the pipeline with both compositors and compares them.
+void expectGlMatchesCpu(GlCompositor& gl, const std::shared_ptr<const Volume>& volume, std::size_t field,
+                        BoundaryMode mode,
+                        Classification classification, Projection projection, double rmseTolerance,
+                        double maxTolerance) {
+    const FieldStats& st = volume->fields[field].stats;
+    TransferFunction tf;
+    tf.colors = {{0.0, {0.1, 0.2, 0.9}}, {0.5, {0.9, 0.9, 0.9}}, {1.0, {0.9, 0.2, 0.1}}};
+    tf.opacities = {{0.0, 0.0}, {0.2, 0.05}, {0.5, 0.6}, {0.55, 0.0}, {0.8, 0.9}, {1.0, 1.0}};
+    tf.rangeMin = st.min;
+    tf.rangeMax = st.max;
+    tf.unitDistance = volume->bounds().diagonal() / 50.0;
+    const auto table = std::make_shared<const TransferTable>(tf);
+
+    FramePipeline pipeline;
+    pipeline.setVolume(volume, field);
+    PipelineSettings ps;
+    ps.boundary = mode;
+    ps.slicing.targetSlabCount = 40;
+    pipeline.setSettings(ps);
+    pipeline.setTransferTable(table);
+    CompositorSettings cs;
+    cs.width = 200;
+    cs.height = 150;
+    cs.classification = classification;
+    CpuCompositor cpu(cs);
+    cpu.setTransferTable(table);
+    gl.setSettings(cs);
+    gl.setTransferTable(table);
+    const Camera camera = Camera::isometric(volume->bounds(), projection);
+    pipeline.render(camera, cpu);
+    pipeline.render(camera, gl); // re-uses the meshes: the same slabs for both
+    const ImageRgba g = gl.image();
+    const ImageDifference d = difference(g, cpu.image());
+    std::printf("  GL vs CPU (%s, mode %d, class %d, proj %d): RMSE %.2e, max %.2e, mean alpha %.3f\n",
+                volume->sourcePath.c_str(), int(mode), int(classification), int(projection), d.rmse, d.max,
+                meanAlpha(g));
+    EXPECT_GT(meanAlpha(g), 0.02) << "the test scene must draw something";
+    EXPECT_LT(d.rmse, rmseTolerance);
+    EXPECT_LT(d.max, maxTolerance);
+}
+
+TEST_F(GlCompositorTest, MatchesTheCpuCompositorOnADemoScene) {
+    DemoOptions d;
+    d.points = 20000;
+    const auto volume = std::make_shared<const Volume>(generateDemoScene(d));
+    for (BoundaryMode mode : {BoundaryMode::Nearest, BoundaryMode::Transparent, BoundaryMode::Hull})
+        for (Classification c : {Classification::PerFragment, Classification::PerVertex})
+            for (Projection p : {Projection::Orthographic, Projection::Perspective})
+                expectGlMatchesCpu(*m_gl, volume, 1, mode, c, p, 2e-4, 0.03); // temperature
+}
+
+TEST_F(GlCompositorTest, MatchesTheCpuCompositorOnBluntfin) {
+    const std::filesystem::path path = std::filesystem::path(SLABCAST_SHARED_DATA) / "bluntfin/bluntfinxyz.bin";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "real data not found: " << path;
+    const auto volume = std::make_shared<const Volume>(readVolume(path));
+    for (Classification c : {Classification::PerFragment, Classification::PerVertex})
+        expectGlMatchesCpu(*m_gl, volume, 0, BoundaryMode::Hull, c, Projection::Perspective, 2e-4, 0.03);
+}
+
+TEST_F(GlCompositorTest, WireframesAreOpaqueAndHiddenBehindNothing) {
+    TransferFunction tf = TransferFunction::ramp(0.0, 1.0, 0.0); // a fully transparent volume
+    m_gl->setTransferTable(std::make_shared<const TransferTable>(tf));
+    CompositorSettings s;
+    s.width = 128;
+    s.height = 128;
+    m_gl->setSettings(s);
+    m_gl->setWireframes(true, false);
+    Camera camera = Camera::isometric(Bounds{glm::dvec3(-10.0), glm::dvec3(10.0)}, Projection::Orthographic);
+    UniformSlab(0.5f, 1.0).drawInto(*m_gl, camera, -camera.distance());
+    const ImageRgba image = m_gl->image();
+    std::size_t opaque = 0;
+    for (const glm::vec4& p : image.pixels())
+        opaque += p.w == 1.0f;
+    EXPECT_GT(opaque, 200u);
+    m_gl->setWireframes(false, false);
+    UniformSlab(0.5f, 1.0).drawInto(*m_gl, camera, -camera.distance());
+    EXPECT_EQ(meanAlpha(m_gl->image()), 0.0);
+}
+
+} // namespace
+} // namespace slabcast
+
+int main(int argc, char** argv) {
+    QGuiApplication app(argc, argv);
+    slabcast::OffscreenGl context;
+    if (!context.create()) {
+        std::printf("skipped: %s\n", context.reason().c_str());
+        return 77;
+    }
+    ::testing::InitGoogleTest(&argc, argv);
+    return RUN_ALL_TESTS();
+}
