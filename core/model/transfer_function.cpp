@@ -166,6 +166,20 @@ TransferTable::TransferTable(const TransferFunction& tf) : m_unitDistance(tf.uni
         m_rangeMax.push_back(std::move(next));
     }
 
+    m_run.resize(n);
+    std::int32_t runs = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (m_rgba[i].w != 0.0f) {
+            m_run[i] = kVisible;
+        } else {
+            if (i > 0 && m_run[i - 1] != kVisible) {
+                m_run[i] = m_run[i - 1];
+            } else {
+                m_run[i] = runs++;
+            }
+        }
+    }
+
     std::uint64_t h = 14695981039346656037ull;
     hashBytes(h, &m_offset, sizeof m_offset);
     hashBytes(h, &m_factor, sizeof m_factor);
@@ -192,6 +206,17 @@ glm::vec4 TransferTable::lookup(double value) const {
     if (i + 1 >= m_rgba.size()) return m_rgba.back();
     const auto f = float(c - double(i));
     return m_rgba[i] + (m_rgba[i + 1] - m_rgba[i]) * f;
+}
+
+std::int32_t TransferTable::zeroRun(double value) const {
+    const double c = coordinate(value);
+    if (std::isnan(c)) return kNoValue;
+    const std::size_t n = m_rgba.size();
+    // The samples invisible() looks at for this value alone, widened by one on each side.
+    const auto first = static_cast<std::size_t>(std::max(0.0, std::floor(c) - 1.0));
+    const auto last = std::min(n - 1, static_cast<std::size_t>(std::ceil(c)) + 1);
+    const std::int32_t run = m_run[first];
+    return run != kVisible && m_run[last] == run ? run : kVisible;
 }
 
 bool TransferTable::invisible(double lo, double hi) const {

@@ -98,6 +98,24 @@ class TransferTable {
     /// draws nothing there either. NaN bounds: the other bound alone decides; both NaN -> true.
     bool invisible(double lo, double hi) const;
 
+    /// The same test split per vertex, for meshes: zeroRun(v) names the maximal run of zero-opacity samples
+    /// that holds v's samples (as invisible() widens them), kVisible when there is none, kNoValue for NaN.
+    /// A triangle is invisible exactly when invisible(lo, hi) is, i.e. when sameZeroRun() of its vertices'
+    /// runs: one coordinate per vertex instead of two per triangle.
+    static constexpr std::int32_t kVisible = -1;
+    static constexpr std::int32_t kNoValue = -2;
+    std::int32_t zeroRun(double value) const;
+    static bool sameZeroRun(std::int32_t a, std::int32_t b, std::int32_t c) {
+        // NaN vertices do not count; every other must be in one run; three NaNs draw nothing.
+        std::int32_t run = kNoValue;
+        for (std::int32_t r : {a, b, c}) {
+            if (r == kNoValue) continue;
+            if (r == kVisible || (run != kNoValue && r != run)) return false;
+            run = r;
+        }
+        return true;
+    }
+
     /// True when every sample's opacity is zero.
     bool fullyTransparent() const { return m_maxOpacity == 0.0f; }
 
@@ -108,6 +126,7 @@ class TransferTable {
   private:
     std::vector<glm::vec4> m_rgba;
     std::vector<std::vector<float>> m_rangeMax; ///< m_rangeMax[k][i] = max opacity of samples [i, i + 2^k)
+    std::vector<std::int32_t> m_run;            ///< per sample: its zero run's id, or kVisible
     double m_unitDistance = 1.0;
     double m_offset = 0.0; ///< coordinate = (mapped value - m_offset) * m_factor, mapped = value or log10
     double m_factor = 0.0;

@@ -188,13 +188,15 @@ void FramePipeline::cullSlab(Record& record) const {
         record.visible.assign(tris.begin(), tris.end());
         return;
     }
+    // The zero-opacity run of every vertex once, then three compares per triangle: the same answer as
+    // TransferTable::invisible() over the triangle's value range, at a fraction of the cost.
+    thread_local std::vector<std::int32_t> runs;
     const std::vector<float>& v = record.mesh.values;
+    runs.resize(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i)
+        runs[i] = m_table->zeroRun(v[i]);
     for (std::size_t t = 0; t < tris.size(); t += 3) {
-        const float a = v[tris[t]], b = v[tris[t + 1]], c = v[tris[t + 2]];
-        // fmin/fmax skip a NaN operand: a NaN vertex is transparent and does not widen the range.
-        const double lo = std::fmin(std::fmin(a, b), c);
-        const double hi = std::fmax(std::fmax(a, b), c);
-        if (m_table->invisible(lo, hi)) {
+        if (TransferTable::sameZeroRun(runs[tris[t]], runs[tris[t + 1]], runs[tris[t + 2]])) {
             ++record.culled;
         } else {
             record.visible.insert(record.visible.end(), tris.begin() + std::ptrdiff_t(t),

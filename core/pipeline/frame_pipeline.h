@@ -29,9 +29,10 @@ struct PipelineSettings {
     /// Worker threads for slicing and meshing: 0 = one per hardware thread; 1 = everything on the thread
     /// that calls render(), in order (the serial reference). In [0, 256].
     int threads = 0;
-    /// Frames of fewer points run serially whatever `threads` says: below about 50,000 points waking the
-    /// workers costs more than it saves (measured: 10,000 points took 6.7 ms on 2 threads, 6.5 ms on 1).
-    std::size_t parallelMinPoints = 50'000;
+    /// Frames of fewer points run serially whatever `threads` says: below about 15,000 points waking the
+    /// workers costs as much as it saves (measured: 10,000 points took 5.8 ms on 2 threads and 5.6 ms on 1;
+    /// 41,000 points 11.8 and 19.9 ms).
+    std::size_t parallelMinPoints = 15'000;
     /// Drop triangles (and slabs) that the transfer function makes invisible. The image does not change.
     bool transferFunctionCulling = true;
 
@@ -46,9 +47,10 @@ struct FrameStats {
     bool complete = false;     ///< false when the frame was cancelled
     bool reusedMeshes = false; ///< the slabs and meshes of the previous frame were re-used
     int threads = 0;
-    /// Frames of fewer points run serially whatever `threads` says: below about 50,000 points waking the
-    /// workers costs more than it saves (measured: 10,000 points took 6.7 ms on 2 threads, 6.5 ms on 1).
-    std::size_t parallelMinPoints = 50'000;
+    /// Frames of fewer points run serially whatever `threads` says: below about 15,000 points waking the
+    /// workers costs as much as it saves (measured: 10,000 points took 5.8 ms on 2 threads and 5.6 ms on 1;
+    /// 41,000 points 11.8 and 19.9 ms).
+    std::size_t parallelMinPoints = 15'000;
     std::size_t points = 0;        ///< points sliced (after the clip box and the near plane)
     std::size_t clippedPoints = 0; ///< dropped by the clip box, the near plane or a non-finite position
     std::size_t slabs = 0;         ///< slabs of the slicing, empty ones included

@@ -90,17 +90,35 @@ void transformToView(const Volume& volume, const Field& field, const Camera& cam
         out.resize(kept);
         return;
     }
+    const auto chunkBegin = [&](std::size_t c) { return n * c / chunks; };
+    if (!clipBox) {
+        // Every position is normally finite (Volume::setPositions refuses others): one pass writing each
+        // point at its own index, and the serial loop only if a chunk finds a non-finite one after all.
+        out.resize(n);
+        std::vector<char> complete(chunks, 0);
+        pool->parallelFor(chunks, [&](std::size_t c) {
+            const std::size_t begin = chunkBegin(c), end = chunkBegin(c + 1);
+            complete[c] = context.write(begin, end, out, begin) == end;
+        });
+        if (std::all_of(complete.begin(), complete.end(), [](char ok) { return ok != 0; })) return;
+        transformToView(volume, field, camera, out, clipBox, nullptr);
+        return;
+    }
     // Two passes: count the kept points of every chunk, then write each chunk at its prefix offset, so
     // that the kept points stay in source order as in the serial version.
-    const auto chunkBegin = [&](std::size_t c) { return n * c / chunks; };
     std::vector<std::size_t> kept(chunks), nonFinite(chunks), clipped(chunks);
     pool->parallelFor(chunks, [&](std::size_t c) {
+        // Count in locals: neighbouring chunks' counters share a cache line.
+        std::size_t k0 = 0, k1 = 0, k2 = 0;
         for (std::size_t i = chunkBegin(c); i < chunkBegin(c + 1); ++i) {
             const int k = context.classify(i);
-            kept[c] += k == 0;
-            nonFinite[c] += k == 1;
-            clipped[c] += k == 2;
+            k0 += k == 0;
+            k1 += k == 1;
+            k2 += k == 2;
         }
+        kept[c] = k0;
+        nonFinite[c] = k1;
+        clipped[c] = k2;
     });
     std::vector<std::size_t> offset(chunks + 1, 0);
     for (std::size_t c = 0; c < chunks; ++c) {

@@ -18,6 +18,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 using namespace slabcast;
@@ -48,21 +49,31 @@ struct Options {
 
 // Raw single-threaded CGAL insertion of every slab's points as the pipeline projected them
 // (orthographic: x, y), the yardstick for the meshing stage.
-double rawCgalSeconds(const FramePipeline& pipeline) {
+// With `threads` > 1, the slabs are dealt to that many plain threads: the speed-up this machine gives
+// CGAL insertion itself, the ceiling for the pipeline's.
+double rawCgalSeconds(const FramePipeline& pipeline, int threads = 1) {
     const ViewPoints& p = pipeline.viewPoints();
     const std::vector<Slab> slabs = pipeline.slabs();
-    std::vector<glm::vec2> xy;
+    const auto work = [&](int self) {
+        std::vector<glm::vec2> xy;
+        std::size_t faces = 0;
+        for (std::size_t k = std::size_t(self); k < slabs.size(); k += std::size_t(threads)) {
+            const Slab& s = slabs[k];
+            xy.resize(s.size());
+            for (std::size_t i = 0; i < s.size(); ++i)
+                xy[i] = {p.x[s.begin + i], p.y[s.begin + i]};
+            faces += rawDelaunayFaceCount(xy);
+        }
+        if (faces == 0 && !slabs.empty()) std::fprintf(stderr, "no faces?\n");
+    };
     const auto t0 = Clock::now();
-    std::size_t faces = 0;
-    for (const Slab& s : slabs) {
-        xy.resize(s.size());
-        for (std::size_t i = 0; i < s.size(); ++i)
-            xy[i] = {p.x[s.begin + i], p.y[s.begin + i]};
-        faces += rawDelaunayFaceCount(xy);
-    }
-    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (faces == 0) std::fprintf(stderr, "no faces?\n");
-    return seconds;
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t)
+        pool.emplace_back(work, t);
+    work(0);
+    for (std::thread& t : pool)
+        t.join();
+    return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
 void row(const std::string& name, const std::shared_ptr<const Volume>& volume, const Options& o) {
@@ -89,7 +100,7 @@ void row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
     parallel.setTransferTable(table);
     const Camera camera = Camera::isometric(volume->bounds(), Projection::Orthographic);
 
-    std::vector<double> transform, slice, mesh, cull, frame1, frame2, raw, reused, recolour;
+    std::vector<double> transform, slice, mesh, cull, frame1, frame2, raw, rawParallel, reused, recolour;
     FrameStats last;
     CountingConsumer consumer;
     for (int r = 0; r < o.repeats; ++r) {
@@ -102,6 +113,7 @@ void row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
         cull.push_back(last.cullSeconds);
         frame1.push_back(last.totalSeconds);
         raw.push_back(rawCgalSeconds(serial));
+        rawParallel.push_back(rawCgalSeconds(serial, o.threads));
         frame2.push_back(parallel.render(camera, consumer).totalSeconds);
         // An opacity edit (re-cull, no re-mesh), then a colour-only edit (nothing but delivery).
         parallel.setTransferTable(r % 2 ? table : table2);
@@ -112,12 +124,12 @@ void row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
     }
     const double n = double(last.points);
     const double meshS = median(mesh), rawS = median(raw), f1 = median(frame1), f2 = median(frame2);
-    std::printf("| %s | %zu | %zu | %zu | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f "
-                "| %.0f |\n",
+    std::printf("| %s | %zu | %zu | %zu | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f | %.2f | %.2f | %.2f | %.1f "
+                "| %.2f | %.0f |\n",
                 name.c_str(), last.points, last.slabs, last.triangles + last.culledTriangles,
-                1e3 * median(transform), 1e3 * median(slice), 1e3 * meshS, 1e3 * rawS, rawS / meshS, 1e3 * f1,
-                1e3 * f2, f1 / f2, rawS / (f2 * o.threads), n / f2 / 1e6, 1e3 * median(reused),
-                1.0 / std::max(1e-9, median(recolour)));
+                1e3 * median(transform), 1e3 * median(slice), 1e3 * median(cull), 1e3 * meshS, 1e3 * rawS, rawS / meshS, 1e3 * f1,
+                1e3 * f2, f1 / f2, rawS / median(rawParallel), rawS / (f2 * o.threads), n / f2 / 1e6,
+                1e3 * median(reused), 1.0 / std::max(1e-9, median(recolour)));
     std::fflush(stdout);
 }
 
@@ -147,11 +159,11 @@ int main(int argc, char** argv) {
     }
     std::printf("target %d slabs, hull boundary, orthographic isometric view, %d threads vs 1, median of %d\n\n",
                 o.slabs, o.threads, o.repeats);
-    std::printf("| data | points | slabs | triangles | transform ms | slice ms | mesh ms (1 thread) | raw CGAL ms "
-                "| raw/mesh | frame ms, 1 thread | frame ms, %d threads | speed-up | mesh throughput per core "
-                "vs raw | Mpoints/s | opacity edit ms | colour edit fps |\n",
+    std::printf("| data | points | slabs | triangles | transform ms | slice ms | cull ms | mesh ms (1 thread) | raw CGAL ms "
+                "| raw/mesh | frame ms, 1 thread | frame ms, %d threads | speed-up | raw CGAL speed-up | "
+                "throughput per core vs raw | Mpoints/s | opacity edit ms | colour edit fps |\n",
                 o.threads);
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (std::size_t n : o.points) {
         DemoOptions d;
         d.scene = DemoScene::Halos;

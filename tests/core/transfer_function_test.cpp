@@ -154,6 +154,32 @@ TEST(TransferTable, InvisibleMatchesDenseSampling) {
     EXPECT_FALSE(table.invisible(40.0, 20.0)); // either order
 }
 
+// The per-vertex form of the test agrees with invisible() on every triangle.
+TEST(TransferTable, ZeroRunsAgreeWithInvisible) {
+    TransferFunction tf = bandTf(0.3, 0.35);
+    tf.opacities = {{0.0, 0.0}, {0.1, 0.0}, {0.12, 0.5}, {0.14, 0.0}, {0.3, 0.0},
+                    {0.32, 0.9}, {0.35, 0.0}, {0.9, 0.0}, {1.0, 0.4}};
+    const TransferTable table(tf);
+    std::mt19937 rng(11);
+    const auto uniform = [&](double a, double b) { return a + (b - a) * (double(rng()) / 4294967296.0); };
+    int invisibleCount = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+        double v[3];
+        const double centre = uniform(-5, 105), spread = trial % 2 ? uniform(0, 1) : uniform(0, 30);
+        for (double& x : v)
+            x = trial % 50 == 0 ? kNaN : centre + uniform(-spread, spread);
+        if (trial % 7 == 0) v[trial % 3] = kNaN;
+        const double lo = std::fmin(std::fmin(v[0], v[1]), v[2]);
+        const double hi = std::fmax(std::fmax(v[0], v[1]), v[2]);
+        const bool expected = table.invisible(lo, hi);
+        const bool split = TransferTable::sameZeroRun(table.zeroRun(v[0]), table.zeroRun(v[1]), table.zeroRun(v[2]));
+        ASSERT_EQ(split, expected) << v[0] << " " << v[1] << " " << v[2];
+        invisibleCount += expected;
+    }
+    EXPECT_GT(invisibleCount, 2000);
+    EXPECT_LT(invisibleCount, 18000);
+}
+
 TEST(TransferTable, OpacityKeyIgnoresColours) {
     TransferFunction tf = bandTf(0.3, 0.35);
     const TransferTable a(tf);
