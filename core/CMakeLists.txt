@@ -32,6 +32,7 @@ add_library(slabcast_core STATIC
   io/exr_writer.cpp
   render/compositor_settings.cpp
   render/cpu_compositor.cpp
+  render/frame_export.cpp
 )
 target_include_directories(slabcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_core

@@ -37,6 +37,7 @@ slabcast_core_test(exr_writer_test)
 slabcast_core_test(cpu_compositor_test)
 slabcast_core_test(transfer_function_test)
 slabcast_core_test(frame_pipeline_test)
+slabcast_core_test(frame_export_test)
 
 add_subdirectory(widgets)
 add_subdirectory(render)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 namespace slabcast {
@@ -22,8 +23,23 @@ struct CompositorSettings {
     glm::dvec3 background{0.0}; ///< linear rgb the image is flattened over
     int threads = 0;            ///< worker threads, [0, 1024]; 0 = as many as the hardware has
 
+    /// A frame larger than one image is rendered region by region: the image is the width x height window
+    /// at (regionX, regionY) (pixels, row 0 at the top) of a frameWidth x frameHeight frame. 0 for the frame
+    /// size means the image is the whole frame.
+    int frameWidth = 0;  ///< [0, 2^20]
+    int frameHeight = 0; ///< [0, 2^20]
+    int regionX = 0;
+    int regionY = 0;
+
+    int fullWidth() const { return frameWidth > 0 ? frameWidth : width; }
+    int fullHeight() const { return frameHeight > 0 ? frameHeight : height; }
+    /// Maps the whole frame's clip space onto the region's: applied after the camera's projection (whose
+    /// aspect is fullWidth / fullHeight), a pixel of the frame lands on the same pixel of the region.
+    glm::dmat4 regionMatrix() const;
+
     /// Throws RangeError, naming the member and its range, when a size is not a valid ImageRgba size,
-    /// threads is outside [0, 1024], or a background component is not finite.
+    /// threads is outside [0, 1024], a background component is not finite, a frame side is outside
+    /// [0, 2^20], or the region does not lie inside the frame.
     void validate() const;
 };
 

@@ -285,7 +285,7 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
     if (!m_table) throw RangeError("CpuCompositor: no transfer table set before beginFrame");
     Impl& d = *m_impl;
     const CompositorSettings& s = m_settings;
-    const double aspect = double(s.width) / double(s.height);
+    const double aspect = double(s.fullWidth()) / double(s.fullHeight());
     // The x and y rows of both projections do not depend on near and far; a degenerate depth range (nothing
     // to see) must not make the frame fail.
     NearFar depth = frame.depth;
@@ -293,7 +293,8 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
     if (!(depth.nearDistance < depth.farDistance) || !std::isfinite(depth.nearDistance) ||
         !std::isfinite(depth.farDistance) || (perspective && !(depth.nearDistance > 0.0)))
         depth = {1.0, 2.0};
-    d.projection = frame.camera.projectionMatrix(aspect, depth.nearDistance, depth.farDistance); // validates
+    const glm::dmat4 full = frame.camera.projectionMatrix(aspect, depth.nearDistance, depth.farDistance); // validates
+    d.projection = s.regionMatrix() * full;
 
     m_frameSettings = s;
     m_inFrame = true;
@@ -322,11 +323,11 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
     d.tanY2.assign(std::size_t(s.height), 0.0f);
     if (perspective) {
         for (int col = 0; col < s.width; ++col) {
-            const double t = (2.0 * (col + 0.5) / s.width - 1.0) / d.projection[0][0];
+            const double t = (2.0 * (s.regionX + col + 0.5) / s.fullWidth() - 1.0) / full[0][0];
             d.tanX2[std::size_t(col)] = float(t * t);
         }
         for (int row = 0; row < s.height; ++row) {
-            const double t = (1.0 - 2.0 * (row + 0.5) / s.height) / d.projection[1][1];
+            const double t = (1.0 - 2.0 * (s.regionY + row + 0.5) / s.fullHeight()) / full[1][1];
             d.tanY2[std::size_t(row)] = float(t * t);
         }
     }

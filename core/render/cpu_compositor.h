@@ -5,9 +5,11 @@
 #include "pipeline/slab_consumer.h"
 #include "render/compositor_settings.h"
 #include "render/image.h"
+#include "render/image_compositor.h"
 
 #include <cstddef>
 #include <memory>
+#include <string>
 
 namespace slabcast {
 
@@ -31,7 +33,7 @@ namespace slabcast {
 ///
 /// Parallel over 64 x 64 tiles, each pixel written by one task, so images are bitwise identical for any
 /// thread count. Not thread-safe itself: one frame at a time, from one thread.
-class CpuCompositor : public SlabConsumer {
+class CpuCompositor : public ImageCompositor {
   public:
     static constexpr int kTileSize = 64;
 
@@ -42,11 +44,11 @@ class CpuCompositor : public SlabConsumer {
     CpuCompositor& operator=(const CpuCompositor&) = delete;
 
     /// Takes effect at the next beginFrame(). Throws RangeError as CompositorSettings::validate().
-    void setSettings(const CompositorSettings& settings);
-    const CompositorSettings& settings() const { return m_settings; }
+    void setSettings(const CompositorSettings& settings) override;
+    const CompositorSettings& settings() const override { return m_settings; }
 
     /// The transfer function used from the next beginFrame() on (a null table is allowed until then).
-    void setTransferTable(std::shared_ptr<const TransferTable> table);
+    void setTransferTable(std::shared_ptr<const TransferTable> table) override;
 
     /// Clears the image to transparent black at the settings' size. Throws RangeError when no transfer table
     /// is set or the frame's camera is invalid.
@@ -61,6 +63,9 @@ class CpuCompositor : public SlabConsumer {
     const ImageRgba& image() const { return m_image; }
     /// image() over the settings' background, opaque.
     ImageRgba flattened() const { return m_image.flattenOver(m_frameSettings.background); }
+    void readImage(ImageRgba& out) const override { out = m_image; }
+    int maxImageSide() const override { return ImageRgba::kMaxImageSide; }
+    std::string name() const override { return "cpu"; }
     /// False while a frame runs or when the last one was cancelled.
     bool frameComplete() const { return m_complete; }
     /// Slabs composited into the current or last frame.

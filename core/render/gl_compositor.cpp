@@ -188,9 +188,10 @@ void GlCompositor::beginFrame(const FrameInfo& frame) {
     f.glDepthMask(GL_TRUE);
     f.glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
-    const double aspect = double(g.width) / double(g.height);
+    const double aspect = double(m_settings.fullWidth()) / double(m_settings.fullHeight());
     const NearFar depth = frame.camera.nearFar(frame.bounds);
-    g.projection = glm::mat4(frame.camera.projectionMatrix(aspect, depth.nearDistance, depth.farDistance));
+    g.projection = glm::mat4(m_settings.regionMatrix() *
+                             frame.camera.projectionMatrix(aspect, depth.nearDistance, depth.farDistance));
 
     const bool lines = m_showBounds || (m_showClip && frame.clipBox);
     if (lines) drawWireframes();

@@ -5,6 +5,7 @@
 #include "pipeline/slab_consumer.h"
 #include "render/compositor_settings.h"
 #include "render/image.h"
+#include "render/image_compositor.h"
 
 #include <memory>
 #include <string>
@@ -22,7 +23,7 @@ namespace slabcast {
 ///
 /// Every call needs the same current OpenGL 3.3 core context (a QOpenGLWidget's, or an OffscreenGl's), and so
 /// does the destructor, to free the GL objects.
-class GlCompositor : public SlabConsumer {
+class GlCompositor : public ImageCompositor {
   public:
     GlCompositor();
     ~GlCompositor() override;
@@ -34,9 +35,9 @@ class GlCompositor : public SlabConsumer {
 
     /// Throws RangeError as CompositorSettings::validate(), or when the size exceeds the GL limit
     /// (maxFramebufferSize(); render larger frames in tiles).
-    void setSettings(const CompositorSettings& settings);
-    const CompositorSettings& settings() const { return m_settings; }
-    void setTransferTable(std::shared_ptr<const TransferTable> table);
+    void setSettings(const CompositorSettings& settings) override;
+    const CompositorSettings& settings() const override { return m_settings; }
+    void setTransferTable(std::shared_ptr<const TransferTable> table) override;
     /// Draw the data's bounding box and/or the clip box (when the frame has one) as wireframes.
     void setWireframes(bool boundingBox, bool clipBox);
 
@@ -46,6 +47,9 @@ class GlCompositor : public SlabConsumer {
 
     /// Reads the frame back: premultiplied RGBA over transparent black, row 0 at the top.
     ImageRgba image() const;
+    void readImage(ImageRgba& out) const override { out = image(); }
+    int maxImageSide() const override { return maxFramebufferSize(); }
+    std::string name() const override { return "gl (" + renderer() + ")"; }
     /// The frame's colour texture (GL_RGBA32F), for a viewport to draw.
     unsigned int texture() const;
     /// The largest width or height the context's framebuffers take.

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "model/transfer_function.h"
+#include "pipeline/slab_consumer.h"
+#include "render/compositor_settings.h"
+#include "render/image.h"
+
+#include <memory>
+#include <string>
+
+namespace slabcast {
+
+/// A compositor that produces an image: the CPU one (CpuCompositor) and the OpenGL one (GlCompositor). Frame
+/// export and the CLI drive either through this interface.
+class ImageCompositor : public SlabConsumer {
+  public:
+    /// Throws RangeError for invalid settings or an image larger than maxImageSide().
+    virtual void setSettings(const CompositorSettings& settings) = 0;
+    virtual const CompositorSettings& settings() const = 0;
+    virtual void setTransferTable(std::shared_ptr<const TransferTable> table) = 0;
+    /// The last frame's image (premultiplied linear RGBA over transparent black, row 0 at the top) into
+    /// `out`, resized as needed.
+    virtual void readImage(ImageRgba& out) const = 0;
+    /// The largest image side one frame may have; larger frames are rendered region by region.
+    virtual int maxImageSide() const = 0;
+    /// "cpu" or "gl", with the renderer for GL, for messages and file attributes.
+    virtual std::string name() const = 0;
+};
+
+} // namespace slabcast
