@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# slabcast_core: data model, readers, demo scenes, pipeline. No Qt Widgets; CGAL stays in the few .cpp files
+# slabcast_core: data model, readers, demo scenes, pipeline. Qt Core only (JSON), privately; no Qt GUI; CGAL stays in the few .cpp files
 # named *_cgal or delaunay_* below, behind plain functions.
 add_library(slabcast_core STATIC
   data/error.cpp
@@ -22,6 +22,7 @@ add_library(slabcast_core STATIC
   hierarchy/delaunay_3d.cpp
   model/camera.cpp
   model/transfer_function.cpp
+  model/transfer_function_io.cpp
   pipeline/transform.cpp
   pipeline/slab_slicer.cpp
   pipeline/plane_box_polygon.cpp
@@ -37,7 +38,7 @@ add_library(slabcast_core STATIC
 target_include_directories(slabcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_core
   PUBLIC glm::glm slabcast_warnings
-  PRIVATE CGAL::CGAL TBB::tbb ZLIB::ZLIB OpenEXR::OpenEXR ${HDF5_C_LIBRARIES})
+  PRIVATE CGAL::CGAL TBB::tbb ZLIB::ZLIB OpenEXR::OpenEXR ${HDF5_C_LIBRARIES} Qt6::Core)
 target_include_directories(slabcast_core PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(slabcast_core PRIVATE ${HDF5_C_DEFINITIONS})
 # CGAL's translation units are the heavy ones; keep them optimised but do not let them slow the others.

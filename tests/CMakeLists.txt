@@ -36,6 +36,7 @@ slabcast_core_test(slab_mesher_test)
 slabcast_core_test(exr_writer_test)
 slabcast_core_test(cpu_compositor_test)
 slabcast_core_test(transfer_function_test)
+slabcast_core_test(transfer_function_io_test)
 slabcast_core_test(frame_pipeline_test)
 slabcast_core_test(frame_export_test)
 
