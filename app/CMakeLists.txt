@@ -1,9 +1,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
 add_library(slabcast_cli_lib STATIC
-  cli/cli.cpp cli/cli.h
+  cli/cli.cpp cli/cli.h cli/options.h cli/render_command.cpp cli/render_command.h
 )
 target_include_directories(slabcast_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(slabcast_cli_lib PUBLIC slabcast_core slabcast_warnings)
+target_compile_definitions(slabcast_cli_lib PRIVATE SLABCAST_VERSION="${PROJECT_VERSION}")
+target_link_libraries(slabcast_cli_lib PUBLIC slabcast_core slabcast_gl Qt6::Gui slabcast_warnings)
 
 add_executable(slabcast-cli cli/main.cpp)
 target_link_libraries(slabcast-cli PRIVATE slabcast_cli_lib)

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "cli/cli.h"
 
+#include "cli/options.h"
+#include "cli/render_command.h"
+
 #include "data/error.h"
 #include "data/volume_summary.h"
 #include "demo/demo_scenes.h"
@@ -17,7 +20,7 @@ namespace slabcast::cli {
 
 namespace {
 
-constexpr const char* kUsage = R"(Usage: slabcast-cli COMMAND [OPTIONS]
+constexpr const char* kUsageHead = R"(Usage: slabcast-cli COMMAND [OPTIONS]
 
 Commands:
   info FILE [--json] [--q SOLUTION.q] [--no-cells]
@@ -27,63 +30,15 @@ Commands:
            [--encoding appended|binary|ascii] [--no-compress] -o OUT.vtu
       Writes a built-in demo scene as a VTK XML unstructured grid; --tets adds
       the 3D Delaunay tetrahedra of its points.
-  help
+)";
+constexpr const char* kUsageTail = R"(  help
       This text.
 
 Exit status: 0 on success, 2 for bad input or options, 1 for an internal error.
 )";
 
-/// Options of one command: flags ("--json"), valued options ("--points 10") and positional arguments.
-struct Parsed {
-    std::map<std::string, std::string> values;
-    std::vector<std::string> flags;
-    std::vector<std::string> positional;
-
-    bool has(const std::string& flag) const {
-        return std::find(flags.begin(), flags.end(), flag) != flags.end();
-    }
-    std::optional<std::string> value(const std::string& key) const {
-        auto it = values.find(key);
-        return it == values.end() ? std::nullopt : std::optional(it->second);
-    }
-};
-
-class UsageError : public Error {
-public:
-    using Error::Error;
-};
-
-Parsed parse(std::span<const std::string> args, std::initializer_list<std::string_view> valued,
-             std::initializer_list<std::string_view> flags) {
-    Parsed p;
-    for (std::size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        if (a.size() > 1 && a[0] == '-') {
-            if (std::find(valued.begin(), valued.end(), a) != valued.end()) {
-                if (i + 1 >= args.size()) throw UsageError("option " + a + " needs a value");
-                p.values[a] = args[++i];
-            } else if (std::find(flags.begin(), flags.end(), a) != flags.end()) {
-                p.flags.push_back(a);
-            } else {
-                throw UsageError("unknown option " + a);
-            }
-        } else {
-            p.positional.push_back(a);
-        }
-    }
-    return p;
-}
-
-std::int64_t integerOption(const Parsed& p, const std::string& key, std::int64_t fallback, std::int64_t lo,
-                           std::int64_t hi) {
-    auto text = p.value(key);
-    if (!text) return fallback;
-    auto v = TextScanner::parseInt(*text);
-    if (!v) throw UsageError("option " + key + " expects an integer, got '" + *text + "'");
-    if (*v < lo || *v > hi)
-        throw RangeError("option " + key + " " + *text + " outside [" + std::to_string(lo) + ", " +
-                         std::to_string(hi) + "]");
-    return *v;
+std::string usage() {
+    return std::string(kUsageHead) + kRenderUsage + kUsageTail;
 }
 
 int info(std::span<const std::string> args, std::ostream& out) {
@@ -137,7 +92,7 @@ int generate(std::span<const std::string> args, std::ostream& out) {
 
 int run(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
     if (args.empty()) {
-        err << kUsage;
+        err << usage();
         return kExitBadInput;
     }
     const std::string& command = args[0];
@@ -145,11 +100,12 @@ int run(std::span<const std::string> args, std::ostream& out, std::ostream& err)
     try {
         if (command == "info") return info(rest, out);
         if (command == "generate") return generate(rest, out);
+        if (command == "render") return render(rest, out);
         if (command == "help" || command == "--help" || command == "-h") {
-            out << kUsage;
+            out << usage();
             return kExitOk;
         }
-        err << "slabcast-cli: unknown command '" << command << "'\n\n" << kUsage;
+        err << "slabcast-cli: unknown command '" << command << "'\n\n" << usage();
         return kExitBadInput;
     } catch (const UsageError& e) {
         err << "slabcast-cli " << command << ": " << e.what() << "\n(see slabcast-cli help)\n";

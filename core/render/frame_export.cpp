@@ -100,14 +100,17 @@ FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compo
 
 ImageRgba renderFrame(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera, int width,
                       int height, const FrameTiling& tiling, const FrameProgress& progress,
-                      std::stop_token stop) {
+                      std::stop_token stop, FrameExportResult* resultOut) {
+    const auto t0 = std::chrono::steady_clock::now();
     validateImageSize(width, height);
     const CompositorSettings base = compositor.settings();
     const int maxSide = tileSide(compositor, tiling);
     const std::vector<Band> bs = bands(width, height, tiling, maxSide);
     const int total = tileCount(bs, width, maxSide);
     ImageRgba image(width, height), band, tile;
-    FrameExportResult result;
+    FrameExportResult scratch;
+    FrameExportResult& result = resultOut ? *resultOut : scratch;
+    result = {};
     for (const Band& b : bs) {
         if (band.width() != width || band.height() != b.rows) band = ImageRgba(width, b.rows);
         if (!renderBand(pipeline, compositor, camera, base, width, height, b, maxSide, band, tile, result, total,
@@ -119,6 +122,8 @@ ImageRgba renderFrame(FramePipeline& pipeline, ImageCompositor& compositor, cons
             std::copy_n(&band.at(0, r), width, &image.at(0, b.row0 + r));
     }
     compositor.setSettings(base);
+    result.complete = true;
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return image;
 }
 

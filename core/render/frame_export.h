@@ -43,10 +43,11 @@ FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compo
                                  const ExrWriteOptions& exr = {}, const FrameTiling& tiling = {},
                                  const FrameProgress& progress = {}, std::stop_token stop = {});
 
-/// The same tiling into one image in memory (PNG, tests). Returns an empty image when stopped. Throws
-/// RangeError when width x height is not a valid ImageRgba size.
+/// The same tiling into one image in memory (PNG, tests). Returns an empty image when stopped; `result`, when
+/// given, receives the tiles, time and first tile's stats. Throws RangeError when width x height is not a
+/// valid ImageRgba size.
 ImageRgba renderFrame(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera, int width,
                       int height, const FrameTiling& tiling = {}, const FrameProgress& progress = {},
-                      std::stop_token stop = {});
+                      std::stop_token stop = {}, FrameExportResult* result = nullptr);
 
 } // namespace slabcast

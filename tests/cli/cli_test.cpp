@@ -1,6 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "cli/cli.h"
+#include "io/exr_writer.h"
 #include "test_support.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
 
 #include <sstream>
 
@@ -63,4 +69,109 @@ TEST(Cli, InfoOnRealFiles) {
     EXPECT_NE(r.out.find("Points:   2,288"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("tetra 8,750"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("Pressure"), std::string::npos) << r.out;
+}
+
+namespace {
+
+double meanAbsDifference(const ImageRgba& a, const ImageRgba& b) {
+    if (a.width() != b.width() || a.height() != b.height()) return 1e30;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < a.pixelCount(); ++i)
+        for (int c = 0; c < 4; ++c)
+            sum += std::abs(a.pixels()[i][c] - b.pixels()[i][c]);
+    return sum / (4.0 * double(a.pixelCount()));
+}
+
+} // namespace
+
+TEST(CliRender, CpuExrWithAttributesAndPng) {
+    const auto dir = test::scratchDir();
+    const std::string exr = (dir / "halos.exr").string();
+    const Result r = runCli({"render", "demo:halos", "--points", "5000", "--compositor", "cpu", "--size", "96x64",
+                             "--field", "temperature", "--view", "-z", "--float", "-o", exr});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("with cpu"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("transform "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("Wrote "), std::string::npos) << r.out;
+    const ExrInfo info = readExrInfo(exr);
+    EXPECT_EQ(info.width, 96);
+    EXPECT_EQ(info.height, 64);
+    EXPECT_EQ(info.pixelType, ExrPixelType::Float);
+    std::map<std::string, std::string> attributes(info.attributes.begin(), info.attributes.end());
+    EXPECT_EQ(attributes["slabcast.field"], "temperature");
+    EXPECT_EQ(attributes["slabcast.compositor"], "cpu");
+    EXPECT_NE(attributes["slabcast.camera"].find("projection perspective"), std::string::npos);
+    EXPECT_EQ(attributes["slabcast.transferFunctionHash"].size(), 16u);
+    const ImageRgba image = readExr(exr);
+    double alpha = 0.0;
+    for (const glm::vec4& p : image.pixels())
+        alpha += p.w;
+    EXPECT_GT(alpha, 100.0) << "the frame shows the data";
+
+    const std::string png = (dir / "halos.png").string();
+    const Result q = runCli({"render", "demo:halos", "--points", "5000", "--compositor", "cpu", "--size", "40x30",
+                             "--ortho", "-o", png});
+    ASSERT_EQ(q.code, 0) << q.err;
+    EXPECT_EQ(test::readFileBytes(png).substr(1, 3), "PNG");
+}
+
+TEST(CliRender, PresetFromParaViewIsUsed) {
+    const auto dir = test::scratchDir();
+    const auto preset = test::writeFile(dir / "p.json", R"([{"Name": "band", "RGBPoints": [0, 1, 0, 0, 1, 1, 0, 0],
+        "Points": [0, 0, 0.5, 0, 1, 0, 0.5, 0]}])");
+    const std::string exr = (dir / "empty.exr").string();
+    const Result r = runCli({"render", "demo:halos", "--points", "3000", "--compositor", "cpu", "--size", "32x32",
+                             "--tf", preset.string(), "-o", exr});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const ImageRgba image = readExr(exr);
+    double alpha = 0.0;
+    for (const glm::vec4& p : image.pixels())
+        alpha += p.w;
+    EXPECT_EQ(alpha, 0.0) << "a preset of zero opacity draws nothing";
+    EXPECT_NE(r.out.find("culled"), std::string::npos);
+}
+
+TEST(CliRender, BadOptionsExitTwoAndWriteNothing) {
+    const auto dir = test::scratchDir();
+    const std::string exr = (dir / "x.exr").string();
+    const std::vector<std::vector<std::string>> bad = {
+        {"render", "demo:halos", "--view", "sideways", "-o", exr},
+        {"render", "demo:halos", "--size", "0x10", "-o", exr},
+        {"render", "demo:halos", "--size", "big", "-o", exr},
+        {"render", "demo:halos", "-o", (dir / "x.tiff").string()},
+        {"render", "demo:halos", "--level", "2", "-o", exr},
+        {"render", "demo:halos", "--points", "1000", "--field", "nope", "-o", exr},
+        {"render", "demo:halos", "--tf", (dir / "missing.json").string(), "-o", exr},
+        {"render", "demo:halos", "--compositor", "vulkan", "-o", exr},
+        {"render", "demo:halos", "--camera", "1,2,3", "-o", exr},
+        {"render", "demo:halos", "--slabs", "0", "-o", exr},
+        {"render", (dir / "missing.vtu").string(), "-o", exr},
+        {"render", "demo:halos"},
+    };
+    for (const auto& args : bad) {
+        const Result r = runCli(args);
+        EXPECT_EQ(r.code, cli::kExitBadInput) << args[2] << ": " << r.err;
+        EXPECT_FALSE(r.err.empty());
+    }
+    EXPECT_NE(runCli(bad[5]).err.find("fields: density, temperature"), std::string::npos);
+    EXPECT_NE(runCli(bad[6]).err.find("missing.json"), std::string::npos);
+    EXPECT_FALSE(std::filesystem::exists(exr));
+}
+
+// Under xvfb (make test) the default picks GL; the picture matches the CPU one.
+TEST(CliRender, GlWhenADisplayIsThereMatchingCpu) {
+    if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no display: the GL compositor cannot run";
+    const auto dir = test::scratchDir();
+    const std::string gl = (dir / "gl.exr").string(), cpu = (dir / "cpu.exr").string();
+    const std::vector<std::string> common = {"render", "demo:halos", "--points", "8000", "--size", "80x60",
+                                             "--field", "temperature", "--float"};
+    std::vector<std::string> a = common, b = common;
+    a.insert(a.end(), {"-o", gl});
+    b.insert(b.end(), {"--compositor", "cpu", "-o", cpu});
+    const Result rg = runCli(a);
+    if (rg.out.find("with cpu") != std::string::npos) GTEST_SKIP() << "no GL context: " << rg.out;
+    ASSERT_EQ(rg.code, 0) << rg.err;
+    EXPECT_NE(rg.out.find("with gl"), std::string::npos) << rg.out;
+    ASSERT_EQ(runCli(b).code, 0);
+    EXPECT_LT(meanAbsDifference(readExr(gl), readExr(cpu)), 1e-4);
 }
