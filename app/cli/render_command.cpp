@@ -307,7 +307,6 @@ int render(std::span<const std::string> args, std::ostream& out) {
         if (context->create()) {
             auto gl = std::make_unique<GlCompositor>();
             gl->initialize();
-            gl->setWireframes(p.has("--bounds-box"), p.has("--clip-box"));
             compositor = std::move(gl);
         } else if (compositorName == "gl") {
             throw Error("--compositor gl: " + context->reason());
@@ -317,11 +316,8 @@ int render(std::span<const std::string> args, std::ostream& out) {
     } else if (compositorName == "auto") {
         why = " (no display)";
     }
-    if (!compositor) {
-        compositor = std::make_unique<CpuCompositor>();
-        if (p.has("--bounds-box") || p.has("--clip-box"))
-            out << "warning: wireframes are drawn by the gl compositor only\n";
-    }
+    if (!compositor) compositor = std::make_unique<CpuCompositor>();
+    compositor->setWireframes(p.has("--bounds-box"), p.has("--clip-box"));
     compositor->setSettings(cs);
     compositor->setTransferTable(table);
 

@@ -10,6 +10,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -154,6 +155,10 @@ struct FrameState {
 
     std::vector<ScreenVertex> vertices;
     std::vector<RasterTriangle> triangles;
+    // Wireframes: the view-space z of the nearest line at each pixel (-inf where there is none). A slab
+    // fragment behind a line is hidden by it, one in front covers it, as the GL compositor's depth test does.
+    bool lines = false;
+    std::vector<float> lineDepth;
     std::vector<std::vector<std::uint32_t>> bins;
 };
 
@@ -178,6 +183,7 @@ struct RasterContext {
     const TransferTable& table;
     const FrameState& d;
     float depthScale; // thickness / unitDistance
+    float planeViewZ; // the slab's plane in view space, for the wireframes' depth
 };
 
 template <bool kPerVertex, bool kPerspective>
@@ -258,11 +264,62 @@ void rasterizeTile(const RasterContext& ctx, std::size_t tile, ImageRgba& image)
                     const float alpha = -std::expm1(-c.w * length) * float(weight);
                     src = glm::vec4(glm::vec3(c) * alpha, alpha);
                 }
+                if (d.lines && d.lineDepth[std::size_t(row) * std::size_t(d.width) + std::size_t(col)] >
+                                   ctx.planeViewZ)
+                    continue; // behind an opaque wireframe line
                 glm::vec4& dst = out[col];
                 dst = src + (1.0f - src.w) * dst;
             }
         }
     }
+}
+
+} // namespace
+
+namespace {
+
+// Draws the segment a-b (view space) one pixel wide, opaque, keeping the nearest depth per pixel: clipped
+// to the near side of the eye for a perspective camera, stepped along its major axis (the pixel centres the
+// segment passes closest to, as GL's diamond rule does for most pixels).
+void drawLine(FrameState& d, ImageRgba& image, glm::dvec3 a, glm::dvec3 b, const glm::vec4& colour) {
+    if (d.perspective) {
+        const double nearZ = -1e-6 * std::max(1.0, std::max(std::abs(a.z), std::abs(b.z)));
+        if (a.z > nearZ && b.z > nearZ) return;
+        if (a.z > nearZ) a = b + (a - b) * ((nearZ - b.z) / (a.z - b.z));
+        if (b.z > nearZ) b = a + (b - a) * ((nearZ - a.z) / (b.z - a.z));
+    }
+    const auto screen = [&](const glm::dvec3& v) {
+        const glm::dvec4 c = d.projection * glm::dvec4(v, 1.0);
+        return glm::dvec3((c.x / c.w + 1.0) * 0.5 * d.width, (1.0 - c.y / c.w) * 0.5 * d.height, 1.0 / c.w);
+    };
+    const glm::dvec3 sa = screen(a), sb = screen(b);
+    const double dx = sb.x - sa.x, dy = sb.y - sa.y;
+    const double steps = std::ceil(std::max(std::abs(dx), std::abs(dy)));
+    if (!std::isfinite(steps) || steps > 1e6) return;
+    const int n = std::max(1, int(steps));
+    for (int i = 0; i <= n; ++i) {
+        const double t = double(i) / n;
+        const int col = int(std::floor(sa.x + t * dx)), row = int(std::floor(sa.y + t * dy));
+        if (col < 0 || row < 0 || col >= d.width || row >= d.height) continue;
+        // View-space z along the segment: linear in screen space for a parallel view, 1/w is for a pinhole.
+        const double z = d.perspective ? -1.0 / (sa.z + t * (sb.z - sa.z)) : a.z + t * (b.z - a.z);
+        float& depth = d.lineDepth[std::size_t(row) * std::size_t(d.width) + std::size_t(col)];
+        if (float(z) > depth) {
+            depth = float(z);
+            image.at(col, row) = colour;
+        }
+    }
+}
+
+void drawBox(FrameState& d, ImageRgba& image, const Bounds& box, const glm::vec4& colour) {
+    if (box.isEmpty()) return;
+    glm::dvec3 c[8];
+    for (int i = 0; i < 8; ++i)
+        c[i] = glm::dvec3(d.frame.view * glm::dvec4((i & 1) ? box.max.x : box.min.x, (i & 2) ? box.max.y : box.min.y,
+                                                    (i & 4) ? box.max.z : box.min.z, 1.0));
+    for (int i = 0; i < 8; ++i)
+        for (int bit = 1; bit < 8; bit <<= 1)
+            if (!(i & bit)) drawLine(d, image, c[i], c[i | bit], colour);
 }
 
 } // namespace
@@ -298,6 +355,7 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
 
     m_frameSettings = s;
     m_inFrame = true;
+    d.lines = false;
     m_complete = false;
     m_slabCount = 0;
     m_triangleCount = 0;
@@ -331,7 +389,21 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
             d.tanY2[std::size_t(row)] = float(t * t);
         }
     }
+
+    const bool clipLines = m_showClip && frame.clipBox.has_value();
+    d.lines = m_showBounds || clipLines;
+    if (d.lines) {
+        d.lineDepth.assign(std::size_t(s.width) * std::size_t(s.height), -std::numeric_limits<float>::infinity());
+        if (m_showBounds) drawBox(d, m_image, frame.bounds, glm::vec4(0.75f, 0.75f, 0.75f, 1.0f));
+        if (clipLines) drawBox(d, m_image, *frame.clipBox, glm::vec4(1.0f, 0.8f, 0.2f, 1.0f));
+    }
 }
+
+void CpuCompositor::setWireframes(bool boundingBox, bool clipBox) {
+    m_showBounds = boundingBox;
+    m_showClip = clipBox;
+}
+
 
 void CpuCompositor::endFrame(bool complete) {
     m_inFrame = false;
@@ -449,7 +521,7 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
     }
 
     // 4. Tiles in parallel: every pixel is written by the task of its tile alone.
-    const RasterContext ctx{slab, table, d, float(depthScale)};
+    const RasterContext ctx{slab, table, d, float(depthScale), float(d.frame.origin.z + slab.planeZ)};
     d.parallel(d.bins.size(), 1, [&](std::size_t tile) {
         if (perVertex)
             rasterizeTile<true, false>(ctx, tile, m_image);

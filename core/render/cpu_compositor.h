@@ -63,6 +63,9 @@ class CpuCompositor : public ImageCompositor {
     const ImageRgba& image() const { return m_image; }
     /// image() over the settings' background, opaque.
     ImageRgba flattened() const { return m_image.flattenOver(m_frameSettings.background); }
+    /// Draw the data's bounding box and/or the frame's clip box as opaque one-pixel wireframes (light grey and
+    /// amber, as the GL compositor), hidden by nothing in front of them and covering the slabs behind them.
+    void setWireframes(bool boundingBox, bool clipBox) override;
     void readImage(ImageRgba& out) const override { out = m_image; }
     int maxImageSide() const override { return ImageRgba::kMaxImageSide; }
     std::string name() const override { return "cpu"; }
@@ -80,6 +83,8 @@ class CpuCompositor : public ImageCompositor {
     std::shared_ptr<const TransferTable> m_table;
     ImageRgba m_image;
     bool m_inFrame = false;
+    bool m_showBounds = false;
+    bool m_showClip = false;
     bool m_complete = false;
     std::size_t m_slabCount = 0;
     std::size_t m_triangleCount = 0;

@@ -39,7 +39,7 @@ class GlCompositor : public ImageCompositor {
     const CompositorSettings& settings() const override { return m_settings; }
     void setTransferTable(std::shared_ptr<const TransferTable> table) override;
     /// Draw the data's bounding box and/or the clip box (when the frame has one) as wireframes.
-    void setWireframes(bool boundingBox, bool clipBox);
+    void setWireframes(bool boundingBox, bool clipBox) override;
 
     void beginFrame(const FrameInfo& frame) override;
     void consumeSlab(const MeshedSlab& slab) override;

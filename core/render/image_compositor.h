@@ -19,6 +19,8 @@ class ImageCompositor : public SlabConsumer {
     virtual void setSettings(const CompositorSettings& settings) = 0;
     virtual const CompositorSettings& settings() const = 0;
     virtual void setTransferTable(std::shared_ptr<const TransferTable> table) = 0;
+    /// Draw the data's bounding box and/or the frame's clip box (when it has one) as wireframes.
+    virtual void setWireframes(bool boundingBox, bool clipBox) = 0;
     /// The last frame's image (premultiplied linear RGBA over transparent black, row 0 at the top) into
     /// `out`, resized as needed.
     virtual void readImage(ImageRgba& out) const = 0;

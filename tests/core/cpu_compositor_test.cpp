@@ -565,3 +565,63 @@ TEST(CpuCompositor, FrameRestartsCleanAndFollowsNewSettings) {
 
 } // namespace
 } // namespace slabcast
+
+namespace slabcast {
+namespace {
+
+// Wireframes: a box from z = -1 to z = 1 seen down -z from z = 10 (orthographic): its front square's edges
+// (view z = -9) lie in front of a slab at the centre plane (view z = -10), its back square's (view z = -11)
+// behind it. The slab covers the back edges and leaves the front ones as they are.
+TEST(CpuCompositor, WireframesHideWhatIsBehindThemAndAreCoveredByWhatIsInFront) {
+    Scene scene(64, 64, Projection::Orthographic);
+    scene.frame.bounds = Bounds{{-0.5, -0.5, -1.0}, {0.5, 0.5, 1.0}};
+    const auto table = constantTable({0.2, 0.4, 0.9}, 0.5);
+    CompositorSettings settings;
+    settings.width = settings.height = 64;
+    CpuCompositor compositor(settings);
+    compositor.setTransferTable(table);
+    compositor.setWireframes(true, false);
+    compositor.beginFrame(scene.frame);
+    compositor.endFrame(true);
+    const ImageRgba lines = compositor.image();
+    std::size_t linePixels = 0;
+    for (const glm::vec4& p : lines.pixels())
+        linePixels += p == glm::vec4(0.75f, 0.75f, 0.75f, 1.0f);
+    // The front and back squares coincide in this view: the 4 sides of a 32-pixel square.
+    EXPECT_GE(linePixels, 4u * 30u);
+    EXPECT_LE(linePixels, 4u * 34u);
+
+    const Mesh full = quad(scene, -1, -1, 65, 65, 0.5f);
+    compositor.beginFrame(scene.frame);
+    compositor.consumeSlab(full.slab(0.0, 0.5));
+    compositor.endFrame(true);
+    const ImageRgba covered = compositor.image();
+    std::size_t unchanged = 0, inside = 0;
+    for (std::size_t i = 0; i < lines.pixelCount(); ++i) {
+        if (lines.pixels()[i].w != 1.0f) {
+            inside += covered.pixels()[i].w > 0.0f; // the slab is drawn where there is no line
+            continue;
+        }
+        unchanged += covered.pixels()[i] == lines.pixels()[i];
+    }
+    // The front edges hide the slab: those pixels stay line grey.
+    EXPECT_EQ(unchanged, linePixels);
+    EXPECT_EQ(inside, lines.pixelCount() - linePixels);
+
+    // Move the slab in front of the front face: it now covers the lines.
+    compositor.beginFrame(scene.frame);
+    compositor.consumeSlab(full.slab(5.0, 0.5));
+    compositor.endFrame(true);
+    std::size_t stillGrey = 0;
+    for (std::size_t i = 0; i < lines.pixelCount(); ++i)
+        stillGrey += lines.pixels()[i].w == 1.0f && compositor.image().pixels()[i] == lines.pixels()[i];
+    EXPECT_EQ(stillGrey, 0u);
+    compositor.setWireframes(false, true); // no clip box in the frame: nothing
+    compositor.beginFrame(scene.frame);
+    compositor.endFrame(true);
+    for (const glm::vec4& p : compositor.image().pixels())
+        ASSERT_EQ(p.w, 0.0f);
+}
+
+} // namespace
+} // namespace slabcast

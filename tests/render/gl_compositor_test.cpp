@@ -200,6 +200,78 @@ TEST_F(GlCompositorTest, WireframesAreOpaqueAndHiddenBehindNothing) {
     EXPECT_EQ(meanAlpha(m_gl->image()), 0.0);
 }
 
+// The CPU compositor draws the same wireframes: the same pixels, give or take the line rasterization rule
+// at a few steps, and both let a slab in front cover a line and a line in front hide a slab.
+TEST_F(GlCompositorTest, WireframesAgreeWithTheCpuCompositor) {
+    DemoOptions d;
+    d.points = 10000;
+    const auto volume = std::make_shared<const Volume>(generateDemoScene(d));
+    const FieldStats& st = volume->fields[1].stats;
+    TransferFunction tf = TransferFunction::ramp(st.min, st.max, 1.0);
+    tf.unitDistance = volume->bounds().diagonal() / 5.0;
+    const auto table = std::make_shared<const TransferTable>(tf);
+    FramePipeline pipeline;
+    PipelineSettings ps;
+    const Bounds b = volume->bounds();
+    ps.clipBox = Bounds{b.min + 0.2 * b.size(), b.max - 0.2 * b.size()};
+    pipeline.setSettings(ps);
+    pipeline.setVolume(volume, 1);
+    pipeline.setTransferTable(table);
+    CompositorSettings cs;
+    cs.width = 160;
+    cs.height = 120;
+    CpuCompositor cpu(cs);
+    cpu.setTransferTable(table);
+    cpu.setWireframes(true, true);
+    m_gl->setSettings(cs);
+    m_gl->setTransferTable(table);
+    m_gl->setWireframes(true, true);
+    const Camera camera = Camera::isometric(b, Projection::Perspective);
+    pipeline.render(camera, cpu);
+    pipeline.render(camera, *m_gl);
+    const ImageRgba g = m_gl->image();
+    const ImageRgba c = cpu.image();
+    cpu.setWireframes(false, false);
+    m_gl->setWireframes(false, false);
+    pipeline.render(camera, cpu);
+    pipeline.render(camera, *m_gl);
+    const ImageRgba g0 = m_gl->image();
+    const ImageRgba c0 = cpu.image();
+    m_gl->setWireframes(false, false);
+    // The pixels each compositor's lines changed.
+    std::size_t gl = 0, both = 0, cpuOnly = 0;
+    std::vector<char> mask(g.pixelCount(), 0);
+    for (std::size_t i = 0; i < g.pixelCount(); ++i) {
+        const bool inGl = g.pixels()[i] != g0.pixels()[i], inCpu = c.pixels()[i] != c0.pixels()[i];
+        gl += inGl;
+        both += inGl && inCpu;
+        cpuOnly += inCpu && !inGl;
+        mask[i] = inGl || inCpu;
+    }
+    std::printf("  wireframe pixels: GL %zu, both %zu, CPU only %zu\n", gl, both, cpuOnly);
+    EXPECT_GT(gl, 300u);
+    EXPECT_GT(double(both), 0.75 * double(gl));
+    EXPECT_LT(double(cpuOnly), 0.25 * double(gl));
+    // Away from the lines and their neighbours the images agree as without lines.
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (int row = 1; row + 1 < g.height(); ++row)
+        for (int col = 1; col + 1 < g.width(); ++col) {
+            bool nearLine = false;
+            for (int dr = -1; dr <= 1; ++dr)
+                for (int dc = -1; dc <= 1; ++dc)
+                    nearLine |= mask[std::size_t(row + dr) * std::size_t(g.width()) + std::size_t(col + dc)] != 0;
+            if (nearLine) continue;
+            for (int k = 0; k < 4; ++k) {
+                const double e = g.at(col, row)[k] - c.at(col, row)[k];
+                sum += e * e;
+            }
+            ++count;
+        }
+    EXPECT_GT(count, g.pixelCount() / 2);
+    EXPECT_LT(std::sqrt(sum / (4.0 * double(count))), 1e-3);
+}
+
 } // namespace
 } // namespace slabcast
 
