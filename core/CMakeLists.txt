@@ -7,6 +7,7 @@ add_library(slabcast_core STATIC
   data/volume.cpp
   data/volume_summary.cpp
   io/file_buffer.cpp
+  io/atomic_file.cpp
   io/text_scanner.cpp
   io/vtk_cell_types.cpp
   io/volume_reader.cpp
@@ -20,6 +21,8 @@ add_library(slabcast_core STATIC
   io/enzo_reader.cpp
   demo/demo_scenes.cpp
   hierarchy/delaunay_3d.cpp
+  hierarchy/hierarchy.cpp
+  hierarchy/hierarchy_file.cpp
   model/camera.cpp
   model/transfer_function.cpp
   model/transfer_function_io.cpp

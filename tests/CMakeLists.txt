@@ -39,6 +39,7 @@ slabcast_core_test(transfer_function_test)
 slabcast_core_test(transfer_function_io_test)
 slabcast_core_test(frame_pipeline_test)
 slabcast_core_test(frame_export_test)
+slabcast_core_test(hierarchy_test)
 
 add_subdirectory(widgets)
 add_subdirectory(render)

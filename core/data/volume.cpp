@@ -125,7 +125,45 @@ const Field* Volume::findField(std::string_view name) const {
     return nullptr;
 }
 
+void Volume::setRelativePositions(const glm::dvec3& newOrigin, std::vector<glm::vec3> relative,
+                                  const Bounds& bounds) {
+    for (std::size_t i = 0; i < relative.size(); ++i) {
+        const glm::vec3& p = relative[i];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+            throw Error("point " + std::to_string(i) + " has a non-finite coordinate");
+    }
+    origin = newOrigin;
+    positions = std::move(relative);
+    m_bounds = bounds;
+}
+
+Volume Volume::gather(std::span<const std::uint32_t> indices) const {
+    Volume out;
+    out.sourcePath = sourcePath;
+    out.format = format;
+    out.origin = origin;
+    out.m_bounds = m_bounds;
+    out.positions.resize(indices.size());
+    for (std::size_t i = 0; i < indices.size(); ++i) {
+        if (indices[i] >= positions.size())
+            throw Error("gather: point " + std::to_string(indices[i]) + " outside the " +
+                        std::to_string(positions.size()) + " points");
+        out.positions[i] = positions[indices[i]];
+    }
+    for (const Field& f : fields) {
+        std::vector<float> values(indices.size());
+        for (std::size_t i = 0; i < indices.size(); ++i)
+            values[i] = f.values[indices[i]];
+        out.addField(f.name, std::move(values), f.array, f.component);
+    }
+    return out;
+}
+
 void Volume::finalize() {
+    finalize(true);
+}
+
+void Volume::finalize(bool computeSpacingStatistics) {
     const std::size_t n = positions.size();
     for (std::size_t c = 0; c < cells.size(); ++c)
         for (std::uint32_t v : cells.corners(c))
@@ -138,7 +176,7 @@ void Volume::finalize() {
             warnings.push_back("field '" + f.name + "': " + std::to_string(f.stats.nanCount) + " NaN and " +
                                std::to_string(f.stats.infCount) + " Inf values (ignored in ranges)");
     }
-    m_spacing = computeSpacing(positions);
+    m_spacing = computeSpacingStatistics ? computeSpacing(positions) : SpacingStats{};
     if (m_spacing.duplicates > 0)
         warnings.push_back(std::to_string(m_spacing.duplicates) + " points duplicate an earlier point exactly");
     if (skippedCells > 0)

@@ -95,6 +95,13 @@ public:
     /// the first bad point.
     void setPositions(std::size_t count, const std::function<glm::dvec3(std::size_t)>& get);
     void setPositions(std::span<const glm::dvec3> points);
+    /// Sets positions already relative to `origin`, and the bounds of the data they belong to (hierarchy
+    /// levels and files that store relative coordinates keep the whole data set's origin and bounds).
+    /// Throws Error for a non-finite coordinate, naming the point.
+    void setRelativePositions(const glm::dvec3& origin, std::vector<glm::vec3> relative, const Bounds& bounds);
+    /// The points `indices` of this volume (in that order) with every field, the same origin and bounds,
+    /// no cells, not finalized. Throws Error for an index out of range.
+    Volume gather(std::span<const std::uint32_t> indices) const;
 
     /// Absolute position of point i, in double.
     glm::dvec3 absolutePosition(std::size_t i) const { return origin + glm::dvec3(positions[i]); }
@@ -111,6 +118,9 @@ public:
     /// Computes every field's statistics and the spacing statistics, and checks the cells' indices.
     /// Readers call it once, last. Throws Error when a cell refers to a point that does not exist.
     void finalize();
+    /// As finalize(), optionally without the nearest-neighbour spacing statistics (0.6 s per million points),
+    /// for hierarchy levels that must be drawable at once.
+    void finalize(bool computeSpacingStatistics);
 
     const SpacingStats& spacing() const { return m_spacing; }
 
