@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/vtk_xml_writer.h"
 
+#include "io/atomic_file.h"
+
 #include "data/error.h"
 #include "io/codec.h"
 #include "io/file_buffer.h"
@@ -241,38 +243,7 @@ std::string vtkXmlBytes(const Volume& volume, const VtkXmlWriteOptions& o) {
 }
 
 void writeVtkXml(const Volume& volume, const std::filesystem::path& path, const VtkXmlWriteOptions& options) {
-    const std::string bytes = vtkXmlBytes(volume, options);
-    auto fail = [&](const std::string& message) -> void { throw Error(path.string() + ": " + message); };
-
-    std::random_device device;
-    std::mt19937 rng(device() ^ static_cast<unsigned>(::getpid()));
-    std::string tmp;
-    std::FILE* f = nullptr;
-    for (int attempt = 0; attempt < 16 && !f; ++attempt) {
-        char suffix[16];
-        std::snprintf(suffix, sizeof suffix, ".tmp-%08x", static_cast<unsigned>(rng()));
-        tmp = path.string() + suffix;
-        f = std::fopen(tmp.c_str(), "wbx"); // 'x': never open a file that already exists
-        if (!f && errno != EEXIST)
-            fail("cannot create the temporary file " + tmp + ": " + std::generic_category().message(errno));
-    }
-    if (!f) fail("cannot find a free temporary file name beside it");
-
-    bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-    int err = ok ? 0 : errno;
-    if (ok && std::fflush(f) != 0) ok = false, err = errno;
-    if (ok && ::fsync(::fileno(f)) != 0) ok = false, err = errno;
-    if (std::fclose(f) != 0 && ok) ok = false, err = errno;
-    if (!ok) {
-        std::remove(tmp.c_str());
-        fail("cannot write the temporary file " + tmp + ": " + std::generic_category().message(err));
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::remove(tmp.c_str());
-        fail("cannot replace the file with " + tmp + ": " + ec.message());
-    }
+    writeFileAtomically(path, vtkXmlBytes(volume, options));
 }
 
 } // namespace slabcast
