@@ -62,3 +62,12 @@ qt_add_resources(slabcast_gl "slabcast_shaders"
     ${PROJECT_SOURCE_DIR}/resources/shaders/lines.frag)
 target_include_directories(slabcast_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_gl PUBLIC slabcast_core Qt6::Gui Qt6::OpenGL slabcast_warnings)
+
+# slabcast_net: progressive hierarchy loading from files and http(s) URLs (Qt Network).
+add_library(slabcast_net STATIC
+  net/hierarchy_loader.cpp
+  net/hierarchy_loader.h
+)
+set_target_properties(slabcast_net PROPERTIES AUTOMOC ON)
+target_include_directories(slabcast_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(slabcast_net PUBLIC slabcast_core Qt6::Core Qt6::Network Qt6::Concurrent slabcast_warnings)

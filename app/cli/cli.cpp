@@ -10,6 +10,12 @@
 #include "io/text_scanner.h"
 #include "io/volume_reader.h"
 #include "io/vtk_xml_writer.h"
+#include "hierarchy/hierarchy.h"
+#include "hierarchy/hierarchy_file.h"
+
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
 
 #include <chrono>
 #include <map>
@@ -30,6 +36,10 @@ Commands:
            [--encoding appended|binary|ascii] [--no-compress] -o OUT.vtu
       Writes a built-in demo scene as a VTK XML unstructured grid; --tets adds
       the 3D Delaunay tetrahedra of its points.
+  build FILE [--min-points N] [--q SOLUTION.q] -o OUT.slabh
+      Builds the multi-resolution hierarchy (maximal independent sets of the
+      3D Delaunay graph, down to N points, default 4000) and writes it as a
+      progressive .slabh file, coarsest level first. info OUT.slabh lists it.
 )";
 constexpr const char* kUsageTail = R"(  help
       This text.
@@ -41,9 +51,81 @@ std::string usage() {
     return std::string(kUsageHead) + kRenderUsage + kUsageTail;
 }
 
+std::string seconds(double s) {
+    std::ostringstream o;
+    o << std::fixed << std::setprecision(s < 10 ? 2 : 1) << s << " s";
+    return o.str();
+}
+
+// `info` on a hierarchy: the header and the levels, finest first.
+int hierarchyInfo(const std::string& path, std::ostream& out) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Hierarchy h = readHierarchy(path);
+    const double readSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Volume& finest = *h.levels[0];
+    out << "File:     " << path << "\nFormat:   Slabcast hierarchy (.slabh), " << h.levelCount() << " levels (read in "
+        << seconds(readSeconds) << ")\n";
+    for (const std::string& w : h.warnings)
+        out << "Warning:  " << w << "\n";
+    out << "Points:   " << withThousands(finest.pointCount()) << " (" << withThousands(h.duplicatesMerged)
+        << " duplicates merged when it was built)\nLevels:\n";
+    for (std::size_t k = 0; k < h.levelCount(); ++k) {
+        out << "  " << k << (k == 0 ? " (finest)  " : "            ") << withThousands(h.levelCounts[k]) << " points";
+        if (k > 0) out << ", 1/" << std::fixed << std::setprecision(2) << double(h.levelCounts[k - 1]) / double(h.levelCounts[k]) << " of level " << k - 1;
+        out << std::defaultfloat << "\n";
+    }
+    out << "Fields:   " << finest.fields.size() << "\n";
+    for (const Field& f : finest.fields)
+        out << "  " << f.name << "  " << f.stats.min << " .. " << f.stats.max << "\n";
+    return kExitOk;
+}
+
+int build(std::span<const std::string> args, std::ostream& out) {
+    const Parsed p = parse(args, {"-o", "--output", "--min-points", "--q"}, {});
+    if (p.positional.size() != 1) throw UsageError("build takes one input FILE");
+    const auto output = p.value("-o") ? p.value("-o") : p.value("--output");
+    if (!output) throw UsageError("build needs -o OUT.slabh");
+    HierarchyOptions options;
+    options.minPoints = std::size_t(integerOption(p, "--min-points", 4000, 4, 1000000000));
+    ReadOptions read;
+    if (auto q = p.value("--q")) read.plot3dSolution = *q;
+    read.keepCells = false;
+    const std::string& input = p.positional[0];
+    const auto t0 = std::chrono::steady_clock::now();
+    const Volume volume = readVolume(input, read);
+    const double readSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out << "Read " << input << ": " << withThousands(volume.pointCount()) << " points in " << seconds(readSeconds)
+        << "\n  level       points    ratio     time   adjacency\n";
+    out.flush();
+    options.progress = [&](std::size_t level, const LevelReport& r) {
+        out << "  " << std::setw(5) << level << std::setw(13) << withThousands(r.points) << std::setw(9)
+            << (level == 0 ? std::string("-") : [&] {
+                   std::ostringstream o;
+                   o << std::fixed << std::setprecision(2) << r.ratio;
+                   return o.str();
+               }())
+            << std::setw(9) << seconds(r.seconds) << std::setw(9) << humanBytes(r.adjacencyBytes) << "\n";
+        out.flush();
+    };
+    const Hierarchy h = buildHierarchy(volume, options);
+    const double buildSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - readSeconds;
+    HierarchySource source;
+    source.name = std::filesystem::path(input).filename().string();
+    std::error_code ec;
+    source.bytes = std::filesystem::file_size(input, ec);
+    source.crc32 = ec ? 0 : fileCrc32(input);
+    writeHierarchy(*output, h, source);
+    out << "Wrote " << *output << ": " << h.levelCount() << " levels, " << withThousands(h.levelCounts[0])
+        << " points (" << withThousands(h.duplicatesMerged) << " duplicates merged), built in "
+        << seconds(buildSeconds) << ", " << humanBytes(std::filesystem::file_size(*output)) << "\n";
+    return kExitOk;
+}
+
 int info(std::span<const std::string> args, std::ostream& out) {
     const Parsed p = parse(args, {"--q"}, {"--json", "--no-cells"});
     if (p.positional.size() != 1) throw UsageError("info takes one FILE");
+    if (looksLikeHierarchy(p.positional[0])) return hierarchyInfo(p.positional[0], out);
     ReadOptions options;
     if (auto q = p.value("--q")) options.plot3dSolution = *q;
     options.keepCells = !p.has("--no-cells");
@@ -101,6 +183,7 @@ int run(std::span<const std::string> args, std::ostream& out, std::ostream& err)
         if (command == "info") return info(rest, out);
         if (command == "generate") return generate(rest, out);
         if (command == "render") return render(rest, out);
+        if (command == "build") return build(rest, out);
         if (command == "help" || command == "--help" || command == "-h") {
             out << usage();
             return kExitOk;

@@ -5,6 +5,7 @@
 #include "cli/options.h"
 #include "data/volume_summary.h"
 #include "demo/demo_scenes.h"
+#include "hierarchy/hierarchy_file.h"
 #include "io/exr_writer.h"
 #include "io/volume_reader.h"
 #include "model/transfer_function_io.h"
@@ -32,10 +33,10 @@ const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-
          [--size WxH] [--compositor auto|gl|cpu] [--classification fragment|vertex]
          [--boundary hull|nearest|transparent] [--slabs N | --max-points-per-slab N]
          [--clip x0,y0,z0,x1,y1,z1] [--background r,g,b] [--bounds-box] [--clip-box]
-         [--threads N] [--level 0] [--float] [--compression zip|piz|none|...] [--tiled]
+         [--threads N] [--level N] [--float] [--compression zip|piz|none|...] [--tiled]
          [--q SOLUTION.q] -o OUT.exr|OUT.png
-      Renders one frame. DATA is a file or demo:halos / demo:marschner-lobb (with
-      --points N). The transfer function is a ParaView preset (--tf) or a default
+      Renders one frame. DATA is a file, a .slabh hierarchy (--level N, 0 the
+      finest) or demo:halos / demo:marschner-lobb (with --points N). The transfer function is a ParaView preset (--tf) or a default
       ramp over the field's range (log scale with --log, or when the field spans
       more than 3 decades above 0). --compositor auto picks gl when a display is
       there, cpu otherwise. EXR: premultiplied linear RGBA, half by default;
@@ -61,7 +62,21 @@ std::vector<double> numberList(const std::string& option, const std::string& tex
     return out;
 }
 
-Volume loadData(const std::string& data, const Parsed& p) {
+// A hierarchy file gives its level `--level` (0 = finest); any other file only level 0.
+Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std::ostream& out) {
+    if (data.rfind("demo:", 0) != 0 && looksLikeHierarchy(data)) {
+        const Hierarchy h = readHierarchy(data);
+        for (const std::string& w : h.warnings)
+            out << "warning: " << w << "\n";
+        if (level >= h.levelCount())
+            throw RangeError("--level " + std::to_string(level) + " outside [0, " + std::to_string(h.levelCount() - 1) +
+                             "]: " + data + " holds " + std::to_string(h.levelCount()) + " levels");
+        Volume v = *h.levels[level];
+        return v;
+    }
+    if (level != 0)
+        throw UsageError("--level " + std::to_string(level) + ": " + data +
+                         " is not a hierarchy; build one with slabcast-cli build");
     if (data.rfind("demo:", 0) == 0) {
         const auto scene = demoSceneFromName(data.substr(5));
         if (!scene) throw UsageError("unknown demo scene '" + data.substr(5) + "': expected halos or marschner-lobb");
@@ -226,8 +241,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     std::transform(extension.begin(), extension.end(), extension.begin(), ::tolower);
     if (extension != ".exr" && extension != ".png")
         throw UsageError("output '" + *output + "' must end in .exr or .png");
-    if (integerOption(p, "--level", 0, 0, 1000) != 0)
-        throw UsageError("--level: this data has no hierarchy (hierarchies come with .slabh files); only level 0");
+    const auto level = std::size_t(integerOption(p, "--level", 0, 0, 64));
 
     // Everything that can be checked before the data is read.
     const auto [width, height] = parseSize(p.value("--size").value_or("1024x768"));
@@ -270,7 +284,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     exr.tiled = p.has("--tiled");
 
     const auto t0 = std::chrono::steady_clock::now();
-    const auto volume = std::make_shared<const Volume>(loadData(p.positional[0], p));
+    const auto volume = std::make_shared<const Volume>(loadData(p.positional[0], p, level, out));
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (volume->fields.empty()) throw RangeError(p.positional[0] + " has no point field to render");
     std::size_t field = 0;
@@ -335,7 +349,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
                           {"slabcast.transferFunctionHash", transferFunctionHash(tf)},
                           {"slabcast.data", volume->sourcePath},
                           {"slabcast.field", volume->fields[field].name},
-                          {"slabcast.level", "0"},
+                          {"slabcast.level", std::to_string(level)},
                           {"slabcast.compositor", compositor->name()}};
         result = exportFrameExr(pipeline, *compositor, camera, width, height, outPath, exr);
     } else {
