@@ -37,6 +37,9 @@ add_library(slabcast_core STATIC
   render/compositor_settings.cpp
   render/cpu_compositor.cpp
   render/frame_export.cpp
+  reference/tet_mesh.cpp
+  reference/reference_renderer.cpp
+  reference/image_metrics.cpp
 )
 target_include_directories(slabcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_core

@@ -39,6 +39,8 @@ slabcast_core_test(transfer_function_test)
 slabcast_core_test(transfer_function_io_test)
 slabcast_core_test(frame_pipeline_test)
 slabcast_core_test(frame_export_test)
+slabcast_core_test(reference_renderer_test)
+slabcast_core_test(image_metrics_test)
 slabcast_core_test(hierarchy_test)
 
 add_subdirectory(widgets)

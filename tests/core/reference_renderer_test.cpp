@@ -1,0 +1,623 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "reference/reference_renderer.h"
+
+#include "data/error.h"
+#include "demo/demo_scenes.h"
+#include "io/volume_reader.h"
+#include "pipeline/frame_pipeline.h"
+#include "reference/image_metrics.h"
+#include "reference/tet_mesh.h"
+#include "render/cpu_compositor.h"
+#include "test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <random>
+#include <vector>
+
+namespace slabcast {
+namespace {
+
+// A volume of nx x ny x nz hexahedra over [lo, hi], values from `f`.
+Volume hexGrid(glm::ivec3 n, glm::dvec3 lo, glm::dvec3 hi, double (*f)(const glm::dvec3&),
+               CellType type = CellType::Hexahedron) {
+    Volume v;
+    std::vector<glm::dvec3> points;
+    const auto index = [&](int i, int j, int k) { return std::uint32_t((k * (n.y + 1) + j) * (n.x + 1) + i); };
+    for (int k = 0; k <= n.z; ++k)
+        for (int j = 0; j <= n.y; ++j)
+            for (int i = 0; i <= n.x; ++i)
+                points.push_back(lo + (hi - lo) * glm::dvec3(double(i) / n.x, double(j) / n.y, double(k) / n.z));
+    v.setPositions(points);
+    std::vector<float> values;
+    for (const auto& p : points) values.push_back(float(f(p)));
+    v.addField("f", values);
+    for (int k = 0; k < n.z; ++k)
+        for (int j = 0; j < n.y; ++j)
+            for (int i = 0; i < n.x; ++i) {
+                if (type == CellType::Hexahedron) {
+                    const std::uint32_t c[8] = {index(i, j, k),         index(i + 1, j, k),         index(i + 1, j + 1, k),
+                                                index(i, j + 1, k),     index(i, j, k + 1),         index(i + 1, j, k + 1),
+                                                index(i + 1, j + 1, k + 1), index(i, j + 1, k + 1)};
+                    v.cells.add(CellType::Hexahedron, c);
+                } else {
+                    const std::uint32_t c[8] = {index(i, j, k),         index(i + 1, j, k),     index(i, j + 1, k),
+                                                index(i + 1, j + 1, k), index(i, j, k + 1),     index(i + 1, j, k + 1),
+                                                index(i, j + 1, k + 1), index(i + 1, j + 1, k + 1)};
+                    v.cells.add(CellType::Voxel, c);
+                }
+            }
+    v.finalize();
+    return v;
+}
+
+double constantHalf(const glm::dvec3&) { return 0.5; }
+double alongZ(const glm::dvec3& p) { return p.z; }
+
+TransferFunction constantTf(glm::dvec3 rgb, double opacity, double unitDistance) {
+    TransferFunction tf;
+    tf.colors = {{0.0, rgb}, {1.0, rgb}};
+    tf.opacities = {{0.0, opacity}, {1.0, opacity}};
+    tf.unitDistance = unitDistance;
+    return tf;
+}
+
+CompositorSettings sized(int w, int h, int threads = 2) {
+    CompositorSettings s;
+    s.width = w;
+    s.height = h;
+    s.threads = threads;
+    return s;
+}
+
+// The pixel's ray as a segment between its near and far points, absolute coordinates (independent of the
+// renderer: from the inverse of projection * view).
+struct Ray {
+    glm::dvec3 a, b;
+};
+Ray pixelRay(const Camera& camera, const CompositorSettings& s, int col, int row) {
+    const glm::dmat4 pv = s.regionMatrix() * camera.projectionMatrix(double(s.fullWidth()) / s.fullHeight(), 0.1, 100.0) *
+                          camera.viewMatrix();
+    const glm::dmat4 inv = glm::inverse(pv);
+    const double nx = 2.0 * (col + 0.5) / s.width - 1.0, ny = 1.0 - 2.0 * (row + 0.5) / s.height;
+    const glm::dvec4 n = inv * glm::dvec4(nx, ny, -1.0, 1.0), f = inv * glm::dvec4(nx, ny, 1.0, 1.0);
+    return {glm::dvec3(n) / n.w, glm::dvec3(f) / f.w};
+}
+
+// Length of the part of the (infinite) line through the ray inside the box; `margin` the smallest distance of
+// the entry or exit from a box edge crossing (to skip ambiguous pixels).
+double chord(const Ray& ray, const Bounds& box, double* margin = nullptr) {
+    const glm::dvec3 d = ray.b - ray.a;
+    double t0 = -1e30, t1 = 1e30;
+    for (int k = 0; k < 3; ++k) {
+        if (d[k] == 0.0) {
+            if (ray.a[k] < box.min[k] || ray.a[k] > box.max[k]) return 0.0;
+            if (margin) *margin = std::min(*margin, std::min(ray.a[k] - box.min[k], box.max[k] - ray.a[k]));
+            continue;
+        }
+        double ta = (box.min[k] - ray.a[k]) / d[k], tb = (box.max[k] - ray.a[k]) / d[k];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+    }
+    if (t1 <= t0) return 0.0;
+    if (margin) {
+        // Distance of the entry and exit points from the box's other faces.
+        for (double t : {t0, t1}) {
+            const glm::dvec3 p = ray.a + t * d;
+            int onFace = 0;
+            for (int k = 0; k < 3; ++k) {
+                const double m = std::min(p[k] - box.min[k], box.max[k] - p[k]);
+                if (m < 1e-9) ++onFace;
+                else *margin = std::min(*margin, m);
+            }
+            if (onFace > 1) *margin = 0.0;
+        }
+    }
+    return (t1 - t0) * glm::length(d);
+}
+
+// Riemann sum (midpoints) of the emission-absorption integral with colorAt/opacityAt, front to back, value
+// linear from v0 to v1 over `length`.
+glm::dvec4 riemann(const TransferFunction& tf, double v0, double v1, double length, int steps = 1000000) {
+    const double dx = length / steps;
+    glm::dvec3 c(0.0);
+    double tau = 0.0;
+    for (int i = 0; i < steps; ++i) {
+        const double v = v0 + (v1 - v0) * (i + 0.5) / steps;
+        const double t = tf.normalize(v);
+        const double sigma = tf.opacityAt(t) / tf.unitDistance;
+        // exact within the step for constant sigma
+        c += std::exp(-tau) * -std::expm1(-sigma * dx) * tf.colorAt(t);
+        tau += sigma * dx;
+    }
+    return glm::dvec4(c, -std::expm1(-tau));
+}
+
+double maxAbs(const glm::dvec4& a, const glm::dvec4& b) {
+    double m = 0.0;
+    for (int k = 0; k < 4; ++k) m = std::max(m, std::abs(a[k] - b[k]));
+    return m;
+}
+
+bool bitwiseEqual(const ImageRgba& a, const ImageRgba& b) {
+    return a.width() == b.width() && a.height() == b.height() &&
+           std::memcmp(a.pixels().data(), b.pixels().data(), a.pixelCount() * sizeof(glm::vec4)) == 0;
+}
+
+// ---- TetMesh ----
+
+TEST(TetMesh, SplitsEveryCellTypeIntoTetsThatFillIt) {
+    Volume v;
+    const std::vector<glm::dvec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    v.setPositions(p);
+    v.addField("f", std::vector<float>(8, 1.0f));
+    const std::uint32_t hex[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+    const std::uint32_t voxel[8] = {0, 1, 3, 2, 4, 5, 7, 6};
+    const std::uint32_t wedge[6] = {0, 1, 3, 4, 5, 7};    // half the cube: prism over triangle 0 1 3
+    const std::uint32_t pyramid[5] = {0, 1, 2, 3, 6};     // base z = 0, apex (1,1,1): volume 1/3
+    const std::uint32_t tetra[4] = {0, 1, 3, 4};          // volume 1/6
+    const struct {
+        CellType type;
+        std::span<const std::uint32_t> c;
+        std::size_t tets;
+        double volume;
+    } cases[] = {{CellType::Hexahedron, hex, 6, 1.0}, {CellType::Voxel, voxel, 6, 1.0}, {CellType::Wedge, wedge, 3, 0.5},
+                 {CellType::Pyramid, pyramid, 2, 1.0 / 3.0}, {CellType::Tetra, tetra, 1, 1.0 / 6.0}};
+    for (const auto& c : cases) {
+        Volume one = v;
+        one.cells.add(c.type, c.c);
+        one.finalize();
+        const TetMesh mesh = TetMesh::fromVolume(one, 0);
+        ASSERT_EQ(mesh.tets.size(), c.tets) << cellTypeName(c.type);
+        EXPECT_EQ(mesh.sourceCells, 1u);
+        EXPECT_FALSE(mesh.fromDelaunay);
+        double sum = 0.0;
+        for (const auto& t : mesh.tets) {
+            const double vol = std::abs(orientedVolume6(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]],
+                                                        mesh.positions[t[3]])) / 6.0;
+            EXPECT_GT(vol, 1e-3) << cellTypeName(c.type);
+            sum += vol;
+        }
+        EXPECT_NEAR(sum, c.volume, 1e-12) << cellTypeName(c.type); // no overlap, no gap
+    }
+    EXPECT_THROW(TetMesh::fromVolume(v, 1), RangeError);
+}
+
+TEST(TetMesh, DropsFlatAndNonFiniteTetsAndCountsThem) {
+    Volume v;
+    v.setPositions(std::vector<glm::dvec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}, {1, 1, 1}});
+    v.addField("f", {1.0f, 2.0f, 3.0f, 4.0f, std::numeric_limits<float>::quiet_NaN(), 5.0f});
+    const std::uint32_t flat[4] = {0, 1, 2, 3}, nan[4] = {0, 1, 2, 4}, good[4] = {0, 1, 2, 5};
+    v.cells.add(CellType::Tetra, flat);
+    v.cells.add(CellType::Tetra, nan);
+    v.cells.add(CellType::Tetra, good);
+    v.finalize();
+    const TetMesh mesh = TetMesh::fromVolume(v, 0);
+    EXPECT_EQ(mesh.tets.size(), 1u);
+    EXPECT_EQ(mesh.flatTets, 1u);
+    EXPECT_EQ(mesh.nonFiniteTets, 1u);
+}
+
+// ---- Segment integration against Riemann sums ----
+
+TEST(ReferenceRenderer, SegmentIntegralMatchesRiemannSums) {
+    TransferFunction ramp = TransferFunction::ramp(0.0, 1.0, 0.8);
+    ramp.unitDistance = 0.25;
+    TransferFunction step; // colour and opacity steps at t = 0.5
+    step.colors = {{0.0, {1, 0, 0}}, {0.5, {1, 0, 0}}, {0.5, {0, 0, 1}}, {1.0, {0, 1, 1}}};
+    step.opacities = {{0.0, 0.1}, {0.5, 0.1}, {0.5, 0.9}, {1.0, 0.3}};
+    step.unitDistance = 0.5;
+    TransferFunction log = TransferFunction::ramp(1e-3, 1e2, 1.0);
+    log.scale = ScalarScale::Log;
+    log.opacities = {{0.0, 0.0}, {0.3, 1.0}, {0.6, 0.2}, {1.0, 0.7}};
+    log.colors = {{0.0, {0, 0, 0}}, {0.5, {1, 0.5, 0}}, {1.0, {1, 1, 1}}};
+    TransferFunction zero = constantTf({1, 1, 1}, 0.0, 1.0);
+    const struct {
+        const char* name;
+        const TransferFunction& tf;
+        double v0, v1, length;
+    } cases[] = {{"ramp up", ramp, 0.0, 1.0, 1.0},          {"ramp down", ramp, 1.0, 0.0, 1.0},
+                 {"ramp beyond range", ramp, -0.5, 1.7, 0.8}, {"ramp thick (tau ~ 30)", ramp, 0.2, 0.9, 12.0},
+                 {"step", step, 0.0, 1.0, 1.3},              {"step reversed", step, 1.0, 0.2, 2.0},
+                 {"constant value on the step", step, 0.5, 0.5, 1.0}, {"log", log, 1e-4, 80.0, 1.5},
+                 {"log reversed", log, 50.0, 0.02, 0.7},     {"transparent", zero, 0.0, 1.0, 5.0}};
+    for (const auto& c : cases) {
+        const glm::dvec4 exact = ReferenceRenderer::integrateSegment(c.tf, c.v0, c.v1, c.length);
+        const glm::dvec4 brute = riemann(c.tf, c.v0, c.v1, c.length);
+        // The Riemann sum's own error is O(h^2) away from steps, O(h) at a step: below 1e-6 here.
+        EXPECT_LT(maxAbs(exact, brute), 2e-6) << c.name << " alpha " << exact.w << " vs " << brute.w;
+    }
+    // Closed forms: constant sigma gives 1 - exp(-sigma L); a linear sigma from 0 to s over L gives
+    // 1 - exp(-s L / 2).
+    const glm::dvec4 constant = ReferenceRenderer::integrateSegment(constantTf({0.2, 0.4, 0.6}, 0.7, 0.5), 0.1, 0.9, 1.7);
+    EXPECT_NEAR(constant.w, -std::expm1(-1.4 * 1.7), 1e-15);
+    EXPECT_NEAR(constant.x, 0.2 * constant.w, 1e-14);
+    TransferFunction linear = constantTf({1, 1, 1}, 0.0, 2.0);
+    linear.opacities = {{0.0, 0.0}, {1.0, 1.0}};
+    EXPECT_NEAR(ReferenceRenderer::integrateSegment(linear, 0.0, 1.0, 3.0).w, -std::expm1(-0.5 * 3.0 / 2.0), 1e-15);
+    EXPECT_NEAR(ReferenceRenderer::integrateSegment(linear, 0.0, 1.0, 3.0).x, -std::expm1(-0.5 * 3.0 / 2.0), 1e-13);
+    // Huge optical depth stays finite and opaque.
+    const glm::dvec4 opaque = ReferenceRenderer::integrateSegment(constantTf({1, 1, 1}, 1.0, 1e-9), 0.0, 1.0, 1e3);
+    EXPECT_EQ(opaque.w, 1.0);
+    EXPECT_NEAR(opaque.x, 1.0, 1e-12);
+}
+
+// ---- Closed forms on meshes ----
+
+void expectConstantBox(const Camera& camera, const CompositorSettings& settings, glm::ivec3 cells, const char* name,
+                       double* worst = nullptr) {
+    const glm::dvec3 lo(-1.0, -0.5, -0.75), hi(1.0, 0.5, 0.75);
+    const TetMesh mesh = TetMesh::fromVolume(hexGrid(cells, lo, hi, constantHalf), 0);
+    const double sigma = 0.7 / 0.5;
+    const ImageRgba image = ReferenceRenderer::render(mesh, camera, constantTf({0.2, 0.6, 1.0}, 0.7, 0.5), settings);
+    Bounds box;
+    box.extend(lo);
+    box.extend(hi);
+    int inside = 0;
+    double err = 0.0;
+    for (int row = 0; row < settings.height; ++row)
+        for (int col = 0; col < settings.width; ++col) {
+            double margin = 1e30;
+            const double length = chord(pixelRay(camera, settings, col, row), box, &margin);
+            if (margin < 1e-7) continue; // the ray grazes an edge of the box: either side is right
+            const double alpha = -std::expm1(-sigma * length);
+            const glm::vec4 p = image.at(col, row);
+            err = std::max({err, std::abs(p.w - alpha), std::abs(p.x - 0.2 * alpha), std::abs(p.z - 1.0 * alpha)});
+            if (length > 0) ++inside;
+        }
+    EXPECT_GT(inside, settings.width * settings.height / 10) << name;
+    EXPECT_LT(err, 2e-6) << name;
+    if (worst) *worst = std::max(*worst, err);
+}
+
+TEST(ReferenceRenderer, ConstantBoxOrthographicAlongAnAxisIsOneMinusExpSigmaL) {
+    const Bounds box = hexGrid({1, 1, 1}, {-1, -0.5, -0.75}, {1, 0.5, 0.75}, constantHalf).bounds();
+    double worst = 0.0;
+    for (ViewAxis axis : {ViewAxis::PlusX, ViewAxis::MinusY, ViewAxis::PlusZ})
+        for (glm::ivec3 cells : {glm::ivec3(1, 1, 1), glm::ivec3(3, 2, 5)})
+            expectConstantBox(Camera::axisView(box, axis, Projection::Orthographic), sized(61, 47), cells, "axis", &worst);
+    std::printf("constant box, orthographic axis views: max |error| %.3g\n", worst);
+}
+
+TEST(ReferenceRenderer, ConstantBoxPerspectiveAtAnAngleIsOneMinusExpSigmaL) {
+    Camera camera;
+    camera.eye = {3.1, 2.2, -4.3};
+    camera.centre = {0.1, -0.05, 0.02};
+    camera.up = {0, 0, 1};
+    camera.viewAngle = 25.0;
+    double worst = 0.0;
+    for (glm::ivec3 cells : {glm::ivec3(1, 1, 1), glm::ivec3(4, 3, 2)}) {
+        expectConstantBox(camera, sized(64, 48), cells, "perspective", &worst);
+        camera.projection = Projection::Orthographic;
+        camera.parallelScale = 1.2;
+        expectConstantBox(camera, sized(50, 50, 3), cells, "orthographic oblique", &worst);
+        camera.projection = Projection::Perspective;
+    }
+    std::printf("constant box, oblique views: max |error| %.3g\n", worst);
+}
+
+TEST(ReferenceRenderer, LinearFieldAlongTheViewAxisMatchesARiemannSum) {
+    // value = z over [0, 2]; the ray runs from z = 2 to z = 0 (eye on +z).
+    const TetMesh mesh = TetMesh::fromVolume(hexGrid({2, 2, 3}, {-1, -1, 0}, {1, 1, 2}, alongZ), 0);
+    TransferFunction tf = TransferFunction::ramp(0.0, 2.0, 0.9);
+    tf.colors = {{0.0, {0, 0, 1}}, {0.4, {0, 1, 0}}, {1.0, {1, 0, 0}}};
+    tf.unitDistance = 0.6;
+    Camera camera;
+    camera.eye = {0, 0, 5};
+    camera.centre = {0, 0, 1};
+    camera.projection = Projection::Orthographic;
+    camera.parallelScale = 2.0;
+    const CompositorSettings s = sized(32, 32);
+    const ImageRgba image = ReferenceRenderer::render(mesh, camera, tf, s);
+    const glm::dvec4 expected = riemann(tf, 2.0, 0.0, 2.0);
+    double err = 0.0;
+    for (int row = 9; row < 23; ++row)
+        for (int col = 9; col < 23; ++col) err = std::max(err, maxAbs(glm::dvec4(image.at(col, row)), expected));
+    EXPECT_LT(err, 1e-6);
+    EXPECT_GT(expected.w, 0.3);
+    std::printf("linear field along the axis: max |error| against 1e6-step Riemann %.3g\n", err);
+}
+
+TEST(ReferenceRenderer, StepTransferFunctionCountsOnlyTheOpaquePart) {
+    // value = z over [0, 2], opacity 0 below t = 0.25 (z = 0.5) and 1 / unitDistance above: alpha from the
+    // 1.5 units above z = 0.5.
+    const TetMesh mesh = TetMesh::fromVolume(hexGrid({2, 2, 3}, {-1, -1, 0}, {1, 1, 2}, alongZ), 0);
+    TransferFunction tf = constantTf({1, 1, 1}, 0.0, 0.8);
+    tf.rangeMax = 2.0;
+    tf.opacities = {{0.0, 0.0}, {0.25, 0.0}, {0.25, 0.6}, {1.0, 0.6}};
+    const Camera camera = Camera::axisView(mesh.bounds(), ViewAxis::MinusZ, Projection::Orthographic);
+    const ImageRgba image = ReferenceRenderer::render(mesh, camera, tf, sized(16, 16));
+    const double alpha = -std::expm1(-0.6 / 0.8 * 1.5);
+    EXPECT_NEAR(image.at(8, 8).w, alpha, 1e-6);
+    EXPECT_NEAR(image.at(8, 8).x, alpha, 1e-6);
+}
+
+TEST(ReferenceRenderer, RaysThroughSharedEdgesAndVerticesNeitherCrackNorDouble) {
+    // 4 x 4 x 4 unit cubes over [0, 4]^3, pixels of 0.5 units centred on every grid line: many rays run
+    // exactly along shared faces, edges and vertices of the tets.
+    for (CellType type : {CellType::Hexahedron, CellType::Voxel}) {
+        const TetMesh mesh = TetMesh::fromVolume(hexGrid({4, 4, 4}, {0, 0, 0}, {4, 4, 4}, constantHalf, type), 0);
+        Camera camera;
+        camera.projection = Projection::Orthographic;
+        camera.centre = {1.75, 1.75, 2.0};
+        camera.eye = {1.75, 1.75, 10.0};
+        camera.parallelScale = 2.5; // 10 pixels of 0.5: centres at -0.5, 0, 0.5, ..., 4
+        const ImageRgba image = ReferenceRenderer::render(mesh, camera, constantTf({1, 1, 1}, 0.5, 1.0), sized(10, 10));
+        const float full = float(-std::expm1(-0.5 * 4.0));
+        int fullCount = 0;
+        for (int row = 0; row < 10; ++row)
+            for (int col = 0; col < 10; ++col) {
+                const double x = -0.5 + 0.5 * col, y = 4.0 - 0.5 * row; // row 0 at the top
+                const float a = image.at(col, row).w;
+                if (x > 0 && x < 4 && y > 0 && y < 4) {
+                    EXPECT_NEAR(a, full, 1e-6) << "interior pixel " << col << "," << row;
+                    ++fullCount;
+                } else if (x < 0 || x > 4 || y < 0 || y > 4) {
+                    EXPECT_EQ(a, 0.0f) << "outside " << col << "," << row;
+                } else {
+                    EXPECT_TRUE(std::abs(a - full) < 1e-6 || a == 0.0f) << "boundary " << col << "," << row << ": " << a;
+                }
+            }
+        EXPECT_EQ(fullCount, 7 * 7);
+    }
+}
+
+TEST(ReferenceRenderer, NonConvexMeshCountsEveryPiece) {
+    // Two cubes along the view axis with a gap between them, and a third beside them.
+    Volume a = hexGrid({1, 1, 1}, {0, 0, 0}, {1, 1, 1}, constantHalf);
+    TetMesh mesh = TetMesh::fromVolume(a, 0);
+    const auto append = [&](glm::dvec3 offset) {
+        const std::uint32_t base = std::uint32_t(mesh.positions.size());
+        const TetMesh piece = TetMesh::fromVolume(a, 0);
+        for (const auto& p : piece.positions) mesh.positions.push_back(p + offset);
+        mesh.values.insert(mesh.values.end(), piece.values.begin(), piece.values.end());
+        for (auto t : piece.tets) mesh.tets.push_back({t[0] + base, t[1] + base, t[2] + base, t[3] + base});
+    };
+    append({0, 0, 2.5});  // in front of the first along z (gap 1.5)
+    append({2.0, 0, 0}); // beside it (gap 1 in x)
+    Camera camera;
+    camera.projection = Projection::Orthographic;
+    camera.eye = {1.5, 0.5, 10.0};
+    camera.centre = {1.5, 0.5, 0.0};
+    camera.parallelScale = 1.0; // 3 x 2 units on 30 x 20 pixels: 0.1 units per pixel
+    const ImageRgba image = ReferenceRenderer::render(mesh, camera, constantTf({1, 1, 1}, 0.3, 1.0), sized(30, 20));
+    EXPECT_NEAR(image.at(5, 10).w, -std::expm1(-0.3 * 2.0), 1e-6);  // through both stacked cubes
+    EXPECT_EQ(image.at(15, 10).w, 0.0f);                            // the gap beside
+    EXPECT_NEAR(image.at(25, 10).w, -std::expm1(-0.3 * 1.0), 1e-6); // the cube beside
+}
+
+TEST(ReferenceRenderer, FlatTetsAndOrientationFlipsChangeNothing) {
+    const TetMesh base = TetMesh::fromVolume(hexGrid({2, 2, 2}, {0, 0, 0}, {1, 1, 1}, alongZ), 0);
+    TransferFunction tf = TransferFunction::ramp(0.0, 1.0, 0.8);
+    Camera camera = Camera::isometric(base.bounds());
+    const CompositorSettings s = sized(40, 40);
+    const ImageRgba reference = ReferenceRenderer::render(base, camera, tf, s);
+    TetMesh flipped = base;
+    for (auto& t : flipped.tets) std::swap(t[1], t[2]);
+    EXPECT_TRUE(bitwiseEqual(ReferenceRenderer::render(flipped, camera, tf, s), reference));
+    TetMesh withFlat = base;
+    // Flat tets: four coplanar vertices on a cube face, and three collinear plus one.
+    withFlat.tets.push_back({0, 1, 3, 4});   // grid points (0,0,0), (1,0,0)... all on z = 0 plane
+    withFlat.tets.push_back({0, 1, 2, 9});   // 0, 1, 2 collinear along x
+    withFlat.tets.push_back({13, 13, 13, 13}); // one point
+    for (std::size_t k = base.tets.size(); k < withFlat.tets.size(); ++k) {
+        const auto& t = withFlat.tets[k];
+        ASSERT_EQ(orientedVolume6(withFlat.positions[t[0]], withFlat.positions[t[1]], withFlat.positions[t[2]],
+                                  withFlat.positions[t[3]]), 0.0);
+    }
+    EXPECT_TRUE(bitwiseEqual(ReferenceRenderer::render(withFlat, camera, tf, s), reference));
+}
+
+TEST(ReferenceRenderer, NanValuesAreTransparent) {
+    Volume v = hexGrid({2, 1, 1}, {0, 0, 0}, {2, 1, 1}, constantHalf);
+    // NaN on the x = 2 face: the right cube's tets touching it go.
+    for (std::size_t i = 0; i < v.pointCount(); ++i)
+        if (v.positions[i].x + v.origin.x > 1.5) v.fields[0].values[i] = std::numeric_limits<float>::quiet_NaN();
+    v.finalize();
+    const TetMesh mesh = TetMesh::fromVolume(v, 0);
+    EXPECT_GT(mesh.nonFiniteTets, 0u);
+    const Camera camera = Camera::axisView(mesh.bounds(), ViewAxis::MinusZ, Projection::Orthographic);
+    const ImageRgba image = ReferenceRenderer::render(mesh, camera, constantTf({1, 1, 1}, 0.5, 1.0), sized(40, 40));
+    double sum = 0.0;
+    for (const auto& p : image.pixels()) {
+        ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.w));
+        sum += p.w;
+    }
+    EXPECT_GT(sum, 0.0);
+    // A ray through the right cube near x = 1.9 crosses only tets with a NaN vertex.
+    const int col = int(std::lround((1.9 - 1.0) / camera.parallelScale * 20.0 + 19.5));
+    EXPECT_EQ(image.at(col, 20).w, 0.0f);
+}
+
+TEST(ReferenceRenderer, ThreadCountDoesNotChangeABit) {
+    const Volume v = generateDemoScene({DemoScene::MarschnerLobb, 3000, 7, false});
+    const TetMesh mesh = TetMesh::fromVolume(v, 0);
+    TransferFunction tf = TransferFunction::ramp(0.0, 1.0, 1.0);
+    tf.unitDistance = 0.2;
+    const Camera camera = Camera::isometric(mesh.bounds());
+    const ImageRgba one = ReferenceRenderer::render(mesh, camera, tf, sized(77, 53, 1));
+    for (int threads : {2, 3, 8}) EXPECT_TRUE(bitwiseEqual(ReferenceRenderer::render(mesh, camera, tf, sized(77, 53, threads)), one));
+}
+
+TEST(ReferenceRenderer, DelaunayOfAPointCloudRendersFinitePixels) {
+    const Volume v = generateDemoScene({DemoScene::Halos, 2000, 3, false});
+    const TetMesh mesh = TetMesh::fromVolume(v, 0);
+    EXPECT_TRUE(mesh.fromDelaunay);
+    EXPECT_GT(mesh.tets.size(), 2000u);
+    const FieldStats& st = v.fields[0].stats;
+    TransferFunction tf = TransferFunction::ramp(st.min, st.max, 1.0);
+    tf.scale = ScalarScale::Log;
+    tf.rangeMin = std::max(st.min, st.max * 1e-6);
+    tf.unitDistance = v.bounds().diagonal() / 20.0;
+    ReferenceStats stats;
+    const ImageRgba image = ReferenceRenderer::render(mesh, Camera::isometric(mesh.bounds()), tf, sized(48, 48), &stats);
+    double alpha = 0.0;
+    for (const auto& p : image.pixels()) {
+        ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w));
+        ASSERT_GE(p.w, 0.0f);
+        ASSERT_LE(p.w, 1.0f);
+        alpha += p.w;
+    }
+    EXPECT_GT(alpha, 0.0);
+    EXPECT_GT(stats.intervals, 0u);
+    EXPECT_EQ(stats.skippedTets, 0u);
+}
+
+TEST(ReferenceRenderer, RegionsOfAFrameEqualTheWholeFrame) {
+    const TetMesh mesh = TetMesh::fromVolume(hexGrid({3, 2, 2}, {0, 0, 0}, {1.5, 1, 1}, alongZ), 0);
+    const TransferFunction tf = TransferFunction::ramp(0.0, 1.0, 1.0);
+    const Camera camera = Camera::isometric(mesh.bounds());
+    const ImageRgba whole = ReferenceRenderer::render(mesh, camera, tf, sized(50, 40));
+    CompositorSettings region = sized(20, 15);
+    region.frameWidth = 50;
+    region.frameHeight = 40;
+    region.regionX = 23;
+    region.regionY = 11;
+    const ImageRgba part = ReferenceRenderer::render(mesh, camera, tf, region);
+    double err = 0.0;
+    for (int row = 0; row < 15; ++row)
+        for (int col = 0; col < 20; ++col)
+            err = std::max(err, double(std::abs(part.at(col, row).w - whole.at(col + 23, row + 11).w)));
+    EXPECT_LT(err, 1e-5);
+}
+
+TEST(ReferenceRenderer, InvalidInputsThrow) {
+    const TetMesh mesh = TetMesh::fromVolume(hexGrid({1, 1, 1}, {0, 0, 0}, {1, 1, 1}, alongZ), 0);
+    TransferFunction tf = TransferFunction::ramp(0.0, 1.0);
+    EXPECT_THROW(ReferenceRenderer::render(mesh, Camera::isometric(mesh.bounds()), tf, sized(0, 10)), RangeError);
+    Camera bad;
+    bad.eye = bad.centre;
+    EXPECT_THROW(ReferenceRenderer::render(mesh, bad, tf, sized(10, 10)), RangeError);
+    tf.unitDistance = 0.0;
+    EXPECT_THROW(ReferenceRenderer::render(mesh, Camera::isometric(mesh.bounds()), tf, sized(10, 10)), RangeError);
+}
+
+// The previewer (FramePipeline + CpuCompositor) against the reference on a constant-field cube.
+TEST(ReferenceRenderer, PreviewerMatchesTheReferenceOnAConstantCube) {
+    const auto volume = std::make_shared<const Volume>(hexGrid({10, 10, 10}, {-1, -1, -1}, {1, 1, 1}, constantHalf));
+    const TetMesh mesh = TetMesh::fromVolume(*volume, 0);
+    const TransferFunction tf = constantTf({0.9, 0.6, 0.3}, 0.6, 1.0);
+    const auto table = std::make_shared<const TransferTable>(tf);
+    for (Projection projection : {Projection::Orthographic, Projection::Perspective}) {
+        const Camera camera = Camera::axisView(volume->bounds(), ViewAxis::PlusZ, projection);
+        const CompositorSettings s = sized(64, 64);
+        FramePipeline pipeline;
+        pipeline.setVolume(volume, 0);
+        pipeline.setTransferTable(table);
+        CpuCompositor cpu(s);
+        cpu.setTransferTable(table);
+        pipeline.render(camera, cpu);
+        const ImageRgba reference = ReferenceRenderer::render(mesh, camera, tf, s);
+        // Rays that cross the cube from its front face to its back face: there the previewer's slabs hold
+        // the whole chord. Rays through the side walls are where the previewer's known bias lies (a slab
+        // counts its full thickness where the ray enters or leaves the data partway through it).
+        std::vector<std::uint8_t> through(reference.pixelCount(), 0);
+        for (int row = 0; row < s.height; ++row)
+            for (int col = 0; col < s.width; ++col) {
+                const Ray ray = pixelRay(camera, s, col, row);
+                const glm::dvec3 d = ray.b - ray.a;
+                const double full = 2.0 * glm::length(d) / std::abs(d.z);
+                through[std::size_t(row) * std::size_t(s.width) + std::size_t(col)] =
+                    std::abs(chord(ray, volume->bounds()) - full) < 1e-9 * full;
+            }
+        const ImageDifference all = compareImages(cpu.image(), reference);
+        const ImageDifference inside = compareImages(cpu.image(), reference, through);
+        std::printf("previewer vs reference, constant cube, %s: %zu front-to-back pixels RMSE %.3g max %.3g; "
+                    "all pixels RMSE %.3g max %.3g\n",
+                    projection == Projection::Perspective ? "perspective" : "orthographic", inside.pixels,
+                    inside.rmse, inside.maxError, all.rmse, all.maxError);
+        EXPECT_GT(inside.pixels, 1000u);
+        EXPECT_LT(inside.maxError, 1e-3);
+        if (projection == Projection::Orthographic) EXPECT_LT(all.maxError, 1e-3);
+    }
+}
+
+// Real data: the blunt fin's 187,395 tets. Prints the render times (no timed assertion).
+TEST(ReferenceRenderer, BluntFinTetsRenderFinitePixels) {
+    SLABCAST_REQUIRE_DATA(path, "bluntfin/bluntfin_tets.vtu");
+    const Volume v = readVolume(path);
+    std::size_t field = 0;
+    for (std::size_t i = 0; i < v.fields.size(); ++i)
+        if (v.fields[i].name == "Density") field = i;
+    const TetMesh mesh = TetMesh::fromVolume(v, field);
+    EXPECT_EQ(mesh.tets.size() + mesh.flatTets + mesh.nonFiniteTets, 187395u);
+    const FieldStats& st = v.fields[field].stats;
+    TransferFunction tf = TransferFunction::ramp(st.min, st.max, 1.0);
+    tf.opacities = {{0.0, 0.0}, {0.3, 0.05}, {0.6, 0.6}, {1.0, 1.0}};
+    tf.unitDistance = v.bounds().diagonal() / 50.0;
+    const Camera camera = Camera::isometric(v.bounds());
+    const int sizes[] = {256, 512};
+    for (int size : sizes) {
+        ReferenceStats stats;
+        const ImageRgba image = ReferenceRenderer::render(mesh, camera, tf, sized(size, size, 2), &stats);
+        double alpha = 0.0;
+        for (const auto& p : image.pixels()) {
+            ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w));
+            alpha += p.w;
+        }
+        EXPECT_GT(alpha, 0.0);
+        std::printf("bluntfin_tets %dx%d, 2 threads: %.2f s, %zu intervals, %zu flat tets dropped\n", size, size,
+                    stats.seconds, stats.intervals, mesh.flatTets);
+    }
+}
+
+// Writes the inputs and the reference image of post.vtk for tests/interop/paraview_projected_tetra.py
+// (ParaView's Projected tetra on the same data, camera and transfer function). Runs only when the
+// environment variable SLABCAST_PARAVIEW_DUMP names a folder.
+TEST(ReferenceRenderer, DumpForParaViewComparison) {
+    const char* dir = std::getenv("SLABCAST_PARAVIEW_DUMP");
+    if (!dir) GTEST_SKIP() << "set SLABCAST_PARAVIEW_DUMP to a folder to write the ParaView comparison inputs";
+    SLABCAST_REQUIRE_DATA(path, "post/post.vtk");
+    const Volume v = readVolume(path);
+    const TetMesh mesh = TetMesh::fromVolume(v, 0);
+    const FieldStats& st = v.fields[0].stats;
+    TransferFunction tf;
+    tf.rangeMin = st.min;
+    tf.rangeMax = st.max;
+    tf.colors = {{0.0, {0.1, 0.2, 0.9}}, {0.35, {0.2, 0.9, 0.4}}, {0.7, {1.0, 0.8, 0.1}}, {1.0, {0.9, 0.1, 0.1}}};
+    tf.opacities = {{0.0, 0.05}, {0.4, 0.3}, {0.55, 0.9}, {0.8, 0.2}, {1.0, 1.0}};
+    tf.unitDistance = v.bounds().diagonal() / 20.0;
+    const Camera camera = Camera::isometric(v.bounds());
+    const int size = 256;
+    const ImageRgba image = ReferenceRenderer::render(mesh, camera, tf, sized(size, size, 2));
+    const std::filesystem::path out(dir);
+    std::ofstream raw(out / "reference.rgba", std::ios::binary);
+    raw.write(reinterpret_cast<const char*>(image.pixels().data()), std::streamsize(image.pixelCount() * sizeof(glm::vec4)));
+    std::ofstream cfg(out / "config.json");
+    cfg.precision(17);
+    const auto vec = [&](const glm::dvec3& p) { cfg << "[" << p.x << ", " << p.y << ", " << p.z << "]"; };
+    cfg << "{\"data\": \"" << path.string() << "\", \"field\": \"" << v.fields[0].name << "\", \"width\": " << size
+        << ", \"height\": " << size << ", \"unitDistance\": " << tf.unitDistance << ",\n \"position\": ";
+    vec(camera.eye);
+    cfg << ", \"focalPoint\": ";
+    vec(camera.centre);
+    cfg << ", \"viewUp\": ";
+    vec(camera.up);
+    cfg << ", \"viewAngle\": " << camera.viewAngle << ",\n \"rgbPoints\": [";
+    for (std::size_t i = 0; i < tf.colors.size(); ++i) {
+        const auto& c = tf.colors[i];
+        cfg << (i ? ", " : "") << tf.rangeMin + c.t * (tf.rangeMax - tf.rangeMin) << ", " << c.rgb.x << ", " << c.rgb.y
+            << ", " << c.rgb.z;
+    }
+    cfg << "],\n \"points\": [";
+    for (std::size_t i = 0; i < tf.opacities.size(); ++i) {
+        const auto& o = tf.opacities[i];
+        cfg << (i ? ", " : "") << tf.rangeMin + o.t * (tf.rangeMax - tf.rangeMin) << ", " << o.opacity << ", 0.5, 0.0";
+    }
+    cfg << "]}\n";
+    EXPECT_TRUE(cfg.good() && raw.good());
+}
+
+} // namespace
+} // namespace slabcast
