@@ -59,13 +59,22 @@ void HierarchyLoader::end(bool complete, const QString& message) {
     Q_EMIT finished(complete, message);
 }
 
+// A slot may cancel or start another load while it receives a signal: take what is needed first, and stop
+// emitting as soon as the load has changed.
 void HierarchyLoader::emitNewLevels(std::size_t before) {
+    const quint64 generation = m_generation;
+    std::vector<std::shared_ptr<const Volume>> fresh;
+    for (std::size_t b = before; b < m_reader->levelsComplete(); ++b)
+        fresh.push_back(m_reader->level(b));
     if (!m_headerSent && m_reader->hasHeader()) {
         m_headerSent = true;
         Q_EMIT headerReady(int(m_reader->header().levelCount()), qint64(m_reader->header().totalBytes()));
+        if (m_generation != generation) return;
     }
-    for (std::size_t b = before; b < m_reader->levelsComplete(); ++b)
-        Q_EMIT levelReady(int(b), m_reader->level(b));
+    for (std::size_t k = 0; k < fresh.size(); ++k) {
+        Q_EMIT levelReady(int(before + k), fresh[k]);
+        if (m_generation != generation) return;
+    }
 }
 
 // A file is read on a worker thread in chunks; every level (and the end) comes back to this thread as a

@@ -539,7 +539,9 @@ TEST(ReferenceRenderer, PreviewerMatchesTheReferenceOnAConstantCube) {
                     inside.rmse, inside.maxError, all.rmse, all.maxError);
         EXPECT_GT(inside.pixels, 1000u);
         EXPECT_LT(inside.maxError, 1e-3);
-        if (projection == Projection::Orthographic) EXPECT_LT(all.maxError, 1e-3);
+        if (projection == Projection::Orthographic) {
+            EXPECT_LT(all.maxError, 1e-3);
+        }
     }
 }
 

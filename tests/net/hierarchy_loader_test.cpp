@@ -162,6 +162,37 @@ TEST(HierarchyLoader, CancelEndsTheLoad) {
     EXPECT_FALSE(loader.isLoading());
 }
 
+// Regression: a slot that cancels the load from inside levelReady (a user opening another file as the
+// first level appears) used to crash the loader, which kept reading from the reader it had just dropped.
+TEST(HierarchyLoader, CancelFromInsideLevelReady) {
+    const Fixture& f = fixture();
+    const auto path = test::scratchDir() / "h.slabh";
+    test::writeFile(path, f.bytes);
+    LoopbackServer server(QByteArray::fromStdString(f.bytes), 1 << 20, 5); // all levels in one read
+    for (const QString& source : {server.url(), QString::fromStdString(path.string())}) {
+        HierarchyLoader loader;
+        int levels = 0;
+        bool done = false;
+        QString message;
+        QObject::connect(&loader, &HierarchyLoader::levelReady, [&](int, std::shared_ptr<const Volume>) {
+            ++levels;
+            loader.cancel();
+        });
+        QObject::connect(&loader, &HierarchyLoader::finished, [&](bool, const QString& m) {
+            done = true;
+            message = m;
+        });
+        loader.load(source);
+        QElapsedTimer timer;
+        timer.start();
+        while (!done && timer.elapsed() < 20000)
+            QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+        EXPECT_TRUE(done);
+        EXPECT_EQ(levels, 1) << source.toStdString();
+        EXPECT_EQ(message.toStdString(), "cancelled");
+    }
+}
+
 } // namespace
 } // namespace slabcast
 
