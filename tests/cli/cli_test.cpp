@@ -175,3 +175,34 @@ TEST(CliRender, GlWhenADisplayIsThereMatchingCpu) {
     ASSERT_EQ(runCli(b).code, 0);
     EXPECT_LT(meanAbsDifference(readExr(gl), readExr(cpu)), 1e-4);
 }
+
+TEST(CliBuild, BuildInfoAndRenderALevel) {
+    const auto dir = test::scratchDir();
+    const std::string vtu = (dir / "h.vtu").string(), slabh = (dir / "h.slabh").string();
+    ASSERT_EQ(runCli({"generate", "--scene", "halos", "--points", "20000", "-o", vtu}).code, 0);
+    const Result b = runCli({"build", vtu, "--min-points", "500", "-o", slabh});
+    ASSERT_EQ(b.code, 0) << b.err;
+    EXPECT_NE(b.out.find("Wrote "), std::string::npos);
+    EXPECT_NE(b.out.find("ratio"), std::string::npos);
+    const Result info = runCli({"info", slabh});
+    ASSERT_EQ(info.code, 0) << info.err;
+    EXPECT_NE(info.out.find("Slabcast hierarchy"), std::string::npos) << info.out;
+    EXPECT_NE(info.out.find("0 (finest)  20,000 points"), std::string::npos) << info.out;
+    const std::string exr = (dir / "l1.exr").string();
+    const Result r = runCli({"render", slabh, "--level", "1", "--compositor", "cpu", "--size", "32x32", "-o", exr});
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::map<std::string, std::string> a;
+    for (const auto& [k, v] : readExrInfo(exr).attributes)
+        a[k] = v;
+    EXPECT_EQ(a["slabcast.level"], "1");
+    EXPECT_EQ(runCli({"render", slabh, "--level", "9", "-o", exr}).code, cli::kExitBadInput);
+    EXPECT_EQ(runCli({"render", vtu, "--level", "1", "-o", exr}).code, cli::kExitBadInput);
+    EXPECT_EQ(runCli({"build", vtu}).code, cli::kExitBadInput);
+    EXPECT_EQ(runCli({"build", (dir / "missing.vtu").string(), "-o", slabh}).code, cli::kExitBadInput);
+    // A truncated hierarchy still opens, with a warning.
+    const std::string bytes = test::readFileBytes(slabh);
+    const auto cut = test::writeFile(dir / "cut.slabh", std::string_view(bytes).substr(0, bytes.size() * 2 / 3));
+    const Result t = runCli({"info", cut.string()});
+    EXPECT_EQ(t.code, 0) << t.err;
+    EXPECT_NE(t.out.find("truncated"), std::string::npos) << t.out;
+}
