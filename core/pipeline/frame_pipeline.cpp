@@ -209,12 +209,16 @@ void FramePipeline::readValues(Record& record) const {
     const std::vector<float>& field = m_volume->fields[m_field].values;
     SlabMesh& mesh = record.mesh;
     const std::size_t begin = record.slab.begin;
+    const auto finite = [](float v) {
+        if (std::isinf(v)) return v > 0 ? std::numeric_limits<float>::max() : std::numeric_limits<float>::lowest();
+        return v;
+    };
     for (std::size_t i = 0; i < mesh.dataVertexCount; ++i)
-        mesh.values[i] = field[m_points.index[begin + i]];
+        mesh.values[i] = finite(field[m_points.index[begin + i]]);
     for (std::size_t j = 0; j < mesh.polygonNearest.size(); ++j) {
         const std::uint32_t k = mesh.polygonNearest[j];
         mesh.values[mesh.dataVertexCount + j] =
-            k == SlabMesh::kNoPoint ? std::numeric_limits<float>::quiet_NaN() : field[m_points.index[begin + k]];
+            k == SlabMesh::kNoPoint ? std::numeric_limits<float>::quiet_NaN() : finite(field[m_points.index[begin + k]]);
     }
 }
 
@@ -331,37 +335,68 @@ FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, s
 
 namespace {
 
-// Delivers one slab; returns whether it was handed to the consumer.
+// Hands the slabs to the consumer in order. Slabs without points (a halving that put every point in the
+// other half, e.g. a layer of a structured grid) draw nothing, but the data fills their depth too: each
+// slab that has points takes over the empty ones around it, up to the middle of the gap to its neighbour
+// (and to the first slab's back and the last slab's front), so the thicknesses of the delivered slabs add up
+// to the whole depth and the opacity integral loses nothing. That needs the next slab with points before a
+// slab is handed on: delivery runs one such slab behind. The mesh stays on its own mid-plane.
 template <typename Record>
-bool deliver(const Record& r, SlabConsumer& consumer, FrameStats& stats) {
-    ++stats.slabs;
-    stats.duplicatePoints += r.mesh.duplicatePoints;
-    stats.culledTriangles += r.culled;
-    if (r.slab.empty()) {
-        ++stats.emptySlabs;
-        return false;
+class Deliverer {
+  public:
+    Deliverer(SlabConsumer& consumer, FrameStats& stats, double rootFar, double rootNear)
+        : m_consumer(consumer), m_stats(stats), m_heldFar(rootFar), m_rootNear(rootNear) {}
+
+    void add(const Record& r) {
+        ++m_stats.slabs;
+        m_stats.duplicatePoints += r.mesh.duplicatePoints;
+        m_stats.culledTriangles += r.culled;
+        if (r.slab.empty()) {
+            ++m_stats.emptySlabs;
+            return;
+        }
+        if (m_held) {
+            const double boundary = 0.5 * (m_held->slab.zNear + r.slab.zFar);
+            emit(*m_held, m_heldFar, boundary);
+            m_heldFar = boundary;
+        }
+        m_held = &r;
     }
-    if (r.visible.empty()) {
-        if (r.culled > 0) ++stats.culledSlabs;
-        return false;
+
+    void finish() {
+        if (m_held) emit(*m_held, m_heldFar, m_rootNear);
+        m_held = nullptr;
     }
-    MeshedSlab m;
-    m.order = stats.deliveredSlabs;
-    m.zFar = r.slab.zFar;
-    m.zNear = r.slab.zNear;
-    m.planeZ = r.planeZ;
-    m.thickness = r.slab.thickness;
-    m.positions = r.mesh.positions;
-    m.values = r.mesh.values;
-    m.triangles = r.visible;
-    m.culledTriangles = r.culled;
-    const auto t0 = Clock::now();
-    consumer.consumeSlab(m);
-    stats.consumeSeconds += secondsSince(t0);
-    ++stats.deliveredSlabs;
-    stats.triangles += r.visible.size() / 3;
-    return true;
-}
+
+  private:
+    void emit(const Record& r, double zFar, double zNear) {
+        if (r.visible.empty()) {
+            if (r.culled > 0) ++m_stats.culledSlabs;
+            return;
+        }
+        MeshedSlab m;
+        m.order = m_stats.deliveredSlabs;
+        m.zFar = zFar;
+        m.zNear = zNear;
+        m.planeZ = r.planeZ;
+        m.thickness = zNear - zFar;
+        m.positions = r.mesh.positions;
+        m.values = r.mesh.values;
+        m.triangles = r.visible;
+        m.culledTriangles = r.culled;
+        const auto t0 = Clock::now();
+        m_consumer.consumeSlab(m);
+        m_stats.consumeSeconds += secondsSince(t0);
+        ++m_stats.deliveredSlabs;
+        m_stats.triangles += r.visible.size() / 3;
+    }
+
+    SlabConsumer& m_consumer;
+    FrameStats& m_stats;
+    const Record* m_held = nullptr;
+    double m_heldFar;
+    double m_rootNear;
+};
 
 } // namespace
 
@@ -490,6 +525,7 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
     spawn(root);
 
     // The consumer: an in-order walk of the halving tree, waiting for each node to be decided.
+    Deliverer<Record> deliverer(consumer, stats, zLo, zHi);
     std::vector<Node*> stack{root};
     const std::stop_token token = frame.stopSource.get_token();
     try {
@@ -510,8 +546,9 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
                 continue;
             }
             m_order.push_back(node->record);
-            deliver(*node->record, consumer, stats);
+            deliverer.add(*node->record);
         }
+        if (!frame.stopped()) deliverer.finish();
     } catch (...) {
         // The tasks use this function's locals: let them finish before the exception leaves.
         frame.stopSource.request_stop();
@@ -534,7 +571,10 @@ void FramePipeline::deliverCached(Frame& frame, SlabConsumer& consumer, FrameSta
     if (newField) {
         const std::vector<float>& field = m_volume->fields[m_field].values;
         for (std::size_t i = 0; i < m_points.size(); ++i)
-            m_points.value[i] = field[m_points.index[i]];
+            m_points.value[i] = std::isinf(field[m_points.index[i]])
+                                    ? (field[m_points.index[i]] > 0 ? std::numeric_limits<float>::max()
+                                                                    : std::numeric_limits<float>::lowest())
+                                    : field[m_points.index[i]];
     }
     if (newField || recull) {
         const auto t0 = Clock::now();
@@ -565,10 +605,13 @@ void FramePipeline::deliverCached(Frame& frame, SlabConsumer& consumer, FrameSta
         }
         frame.cullSeconds += secondsSince(t0);
     }
+    if (m_order.empty()) return;
+    Deliverer<Record> deliverer(consumer, stats, m_order.front()->slab.zFar, m_order.back()->slab.zNear);
     for (const Record* r : m_order) {
         if (frame.stopped()) return;
-        deliver(*r, consumer, stats);
+        deliverer.add(*r);
     }
+    deliverer.finish();
 }
 
 } // namespace slabcast

@@ -182,12 +182,16 @@ TEST(FramePipeline, SlabsTileThePointsBackToFront) {
         for (std::size_t k = 0; k < consumer.slabs.size(); ++k) {
             const MeshedSlab& s = consumer.slabs[k].info;
             EXPECT_EQ(s.order, k);
-            EXPECT_DOUBLE_EQ(s.planeZ, 0.5 * (s.zFar + s.zNear));
+            EXPECT_GE(s.planeZ, s.zFar);
+            EXPECT_LE(s.planeZ, s.zNear);
             EXPECT_DOUBLE_EQ(s.thickness, s.zNear - s.zFar);
             if (k > 0) {
-                EXPECT_LE(consumer.slabs[k - 1].info.zNear, s.zFar);
+                EXPECT_EQ(consumer.slabs[k - 1].info.zNear, s.zFar) << "delivered slabs tile the depth";
             }
         }
+        // Delivered slabs cover the whole depth, empty slabs' included (nothing is culled here).
+        EXPECT_EQ(consumer.slabs.front().info.zFar, slabs.front().zFar);
+        EXPECT_EQ(consumer.slabs.back().info.zNear, slabs.back().zNear);
         // The slabs' thicknesses add up to the first slab's: the opacity integral sees the whole depth.
         double total = 0.0;
         for (const Slab& s : slabs)
