@@ -26,6 +26,7 @@ add_library(slabcast_core STATIC
   model/camera.cpp
   model/transfer_function.cpp
   model/transfer_function_io.cpp
+  model/session.cpp
   pipeline/transform.cpp
   pipeline/slab_slicer.cpp
   pipeline/plane_box_polygon.cpp

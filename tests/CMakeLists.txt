@@ -43,6 +43,7 @@ slabcast_core_test(reference_renderer_test)
 slabcast_core_test(image_metrics_test)
 slabcast_core_test(hierarchy_test)
 slabcast_core_test(stress_test)
+slabcast_core_test(session_test)
 
 add_subdirectory(widgets)
 add_subdirectory(render)
