@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 add_library(slabcast_cli_lib STATIC
   cli/cli.cpp cli/cli.h cli/options.h cli/render_command.cpp cli/render_command.h
+  cli/render_setup.cpp cli/render_setup.h cli/reference_command.cpp cli/reference_command.h
+  cli/accuracy_command.cpp cli/accuracy_command.h
 )
 target_include_directories(slabcast_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(slabcast_cli_lib PRIVATE SLABCAST_VERSION="${PROJECT_VERSION}")

@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
                                      QApplication::exit(saved ? 0 : 2);
                                  });
                              });
+        } else {
+            window.restoreLayout();
         }
         window.show();
         const QStringList files = parser.positionalArguments();

@@ -27,6 +27,7 @@ add_library(slabcast_core STATIC
   model/transfer_function.cpp
   model/transfer_function_io.cpp
   model/session.cpp
+  model/preset_export.cpp
   pipeline/transform.cpp
   pipeline/slab_slicer.cpp
   pipeline/plane_box_polygon.cpp
@@ -41,6 +42,7 @@ add_library(slabcast_core STATIC
   reference/tet_mesh.cpp
   reference/reference_renderer.cpp
   reference/image_metrics.cpp
+  reference/accuracy_plot.cpp
 )
 target_include_directories(slabcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_core

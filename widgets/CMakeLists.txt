@@ -2,6 +2,13 @@
 # slabcast_widgets: one class per file and per dock.
 add_library(slabcast_widgets STATIC
   volume_info_widget.cpp volume_info_widget.h
+  viewport.cpp viewport.h
+  level_dock.cpp level_dock.h
+  transfer_function_dock.cpp
+  scientific_spin_box.h transfer_function_dock.h
+  tf_curve_scene.cpp tf_curve_scene.h
+  clip_box_dock.cpp clip_box_dock.h
+  stats_dock.cpp stats_dock.h
 )
 target_include_directories(slabcast_widgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(slabcast_widgets PUBLIC slabcast_core slabcast_gl Qt6::Widgets Qt6::OpenGLWidgets slabcast_warnings)
+target_link_libraries(slabcast_widgets PUBLIC slabcast_core slabcast_gl slabcast_net Qt6::Widgets Qt6::OpenGLWidgets slabcast_warnings)

@@ -2,6 +2,8 @@
 #include "cli/cli.h"
 
 #include "cli/options.h"
+#include "cli/accuracy_command.h"
+#include "cli/reference_command.h"
 #include "cli/render_command.h"
 
 #include "data/error.h"
@@ -48,7 +50,7 @@ Exit status: 0 on success, 2 for bad input or options, 1 for an internal error.
 )";
 
 std::string usage() {
-    return std::string(kUsageHead) + kRenderUsage + kUsageTail;
+    return std::string(kUsageHead) + kRenderUsage + kReferenceUsage + kBenchAccuracyUsage + kUsageTail;
 }
 
 std::string seconds(double s) {
@@ -183,6 +185,8 @@ int run(std::span<const std::string> args, std::ostream& out, std::ostream& err)
         if (command == "info") return info(rest, out);
         if (command == "generate") return generate(rest, out);
         if (command == "render") return render(rest, out);
+        if (command == "reference") return reference(rest, out);
+        if (command == "bench-accuracy") return benchAccuracy(rest, out);
         if (command == "build") return build(rest, out);
         if (command == "help" || command == "--help" || command == "-h") {
             out << usage();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "cli/cli.h"
 #include "io/exr_writer.h"
+#include "run_cli.h"
 #include "test_support.h"
 
 #include <cmath>
@@ -14,16 +15,8 @@ using namespace slabcast;
 
 namespace {
 
-struct Result {
-    int code;
-    std::string out, err;
-};
-
-Result runCli(std::vector<std::string> args) {
-    std::ostringstream out, err;
-    const int code = cli::run(args, out, err);
-    return {code, out.str(), err.str()};
-}
+using Result = test::CliResult;
+using test::runCli;
 
 } // namespace
 

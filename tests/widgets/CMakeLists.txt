@@ -1,16 +1,32 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# QtTest on the model after user actions; non-GL widgets run on the offscreen platform.
+# QtTest on the model after user actions; non-GL widgets run on the offscreen platform, GL ones on xcb
+# (make test runs everything under xvfb-run -a with QT_QPA_PLATFORM=xcb; they skip without a display).
 add_executable(volume_info_widget_test volume_info_widget_test.cpp)
 target_link_libraries(volume_info_widget_test PRIVATE slabcast_widgets Qt6::Test)
 add_test(NAME widgets.volume_info_widget COMMAND volume_info_widget_test)
 set_tests_properties(widgets.volume_info_widget PROPERTIES LABELS widgets TIMEOUT 120
   ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 
+add_executable(dock_test dock_test.cpp)
+target_link_libraries(dock_test PRIVATE slabcast_widgets Qt6::Test)
+add_test(NAME widgets.docks COMMAND dock_test)
+set_tests_properties(widgets.docks PROPERTIES LABELS widgets TIMEOUT 120 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+
+# The main window in-process (it lives in app/), and the app itself for the screenshot.
+add_executable(main_window_test main_window_test.cpp ${PROJECT_SOURCE_DIR}/app/main_window.cpp
+  ${PROJECT_SOURCE_DIR}/app/main_window.h)
+target_include_directories(main_window_test PRIVATE ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(main_window_test PRIVATE slabcast_widgets Qt6::Concurrent Qt6::Test)
+target_compile_definitions(main_window_test PRIVATE SLABCAST_APP="$<TARGET_FILE:slabcast>")
+add_dependencies(main_window_test slabcast)
+add_test(NAME widgets.main_window COMMAND main_window_test)
+set_tests_properties(widgets.main_window PROPERTIES LABELS widgets TIMEOUT 240)
+
 # The workbench as a user starts it: opens the demo scene and a real file, shows them, saves a screenshot.
+# The viewport is a QOpenGLWidget: these need xcb (a display), not offscreen.
 add_test(NAME app.demo_scene_screenshot
   COMMAND slabcast --demo halos --points 20000 --screenshot ${CMAKE_CURRENT_BINARY_DIR}/demo_scene.png)
 add_test(NAME app.bad_file_exits_2
   COMMAND slabcast ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt --screenshot ${CMAKE_CURRENT_BINARY_DIR}/bad.png)
-set_tests_properties(app.demo_scene_screenshot app.bad_file_exits_2 PROPERTIES LABELS widgets TIMEOUT 120
-  ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+set_tests_properties(app.demo_scene_screenshot app.bad_file_exits_2 PROPERTIES LABELS widgets TIMEOUT 120)
 set_tests_properties(app.bad_file_exits_2 PROPERTIES WILL_FAIL TRUE)

@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "cli/reference_command.h"
+
+#include "cli/cli.h"
+#include "cli/options.h"
+#include "cli/render_setup.h"
+#include "data/volume_summary.h"
+#include "io/exr_writer.h"
+#include "model/transfer_function_io.h"
+#include "reference/reference_renderer.h"
+#include "reference/tet_mesh.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+
+namespace slabcast::cli {
+
+const char* const kReferenceUsage = R"(  reference DATA [--field F] [--view ...| --camera ...] [--ortho] [--parallel-scale S]
+         [--tf PRESET.json] [--log] [--unit-distance D] [--size WxH] [--level N]
+         [--background r,g,b] [--threads N] [--float] [--q SOLUTION.q] -o OUT.exr|OUT.png
+      The exact reference image: a ray caster over the file's cells split into
+      tetrahedra (or the 3D Delaunay tetrahedra of the points), integrating the
+      same transfer function exactly. Same camera and transfer function as render.
+)";
+
+int reference(std::span<const std::string> args, std::ostream& out) {
+    const Parsed p = parse(args,
+                           {"--field", "--view", "--camera", "--parallel-scale", "--tf", "--unit-distance", "--size",
+                            "--background", "--threads", "--level", "--q", "--points", "-o", "--output"},
+                           {"--ortho", "--log", "--float"});
+    if (p.positional.size() != 1) throw UsageError("reference takes one DATA file (or demo:halos)");
+    const auto [outPath, extension] = imageOutput(p, "reference");
+    const auto level = std::size_t(integerOption(p, "--level", 0, 0, 64));
+    const auto [width, height] = parseSize(p.value("--size").value_or("1024x768"));
+    if (std::int64_t(width) * height > ImageRgba::kMaxImagePixels)
+        throw RangeError("a reference image of " + std::to_string(width) + "x" + std::to_string(height) +
+                         " does not fit in memory");
+    CompositorSettings cs;
+    cs.width = width;
+    cs.height = height;
+    cs.threads = int(integerOption(p, "--threads", 0, 0, 256));
+    if (auto bg = p.value("--background")) {
+        const std::vector<double> v = numberList("--background", *bg, 3);
+        cs.background = {v[0], v[1], v[2]};
+    } else {
+        cs.background = {0.1, 0.1, 0.1};
+    }
+    cs.validate();
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const Volume volume = loadData(p.positional[0], p, level, out, /*keepCells=*/true);
+    const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::size_t field = fieldIndex(p, volume, p.positional[0]);
+    const Camera camera = makeCamera(p, volume.bounds());
+    const TransferFunction tf = makeTransferFunction(p, volume.fields[field], volume.bounds(), out);
+
+    const auto m0 = std::chrono::steady_clock::now();
+    const TetMesh mesh = TetMesh::fromVolume(volume, field);
+    const double meshSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - m0).count();
+    out << "Reference of " << p.positional[0] << " (field '" << volume.fields[field].name << "', "
+        << withThousands(volume.pointCount()) << " points, read in " << ms(loadSeconds) << "): "
+        << withThousands(mesh.tets.size()) << " tets "
+        << (mesh.fromDelaunay ? "(3D Delaunay of the points)"
+                              : "(from " + withThousands(mesh.sourceCells) + " cells)")
+        << " in " << ms(meshSeconds) << ", " << withThousands(mesh.flatTets) << " flat and "
+        << withThousands(mesh.nonFiniteTets) << " non-finite dropped\n";
+
+    ReferenceStats stats;
+    const ImageRgba image = ReferenceRenderer::render(mesh, camera, tf, cs, &stats);
+    out << withThousands(stats.intervals) << " intervals, " << withThousands(stats.projectedTets) << " tets projected, "
+        << withThousands(stats.skippedTets) << " skipped, rendered " << width << "x" << height << " in "
+        << ms(stats.seconds) << "\n";
+
+    if (extension == ".exr") {
+        ExrWriteOptions exr;
+        exr.pixelType = p.has("--float") ? ExrPixelType::Float : ExrPixelType::Half;
+        exr.attributes = {{"slabcast.version", SLABCAST_VERSION},
+                          {"slabcast.camera", cameraText(camera)},
+                          {"slabcast.transferFunction", tf.name},
+                          {"slabcast.transferFunctionHash", transferFunctionHash(tf)},
+                          {"slabcast.data", volume.sourcePath},
+                          {"slabcast.field", volume.fields[field].name},
+                          {"slabcast.level", std::to_string(level)},
+                          {"slabcast.renderer", "reference"}};
+        writeExr(outPath, image, exr);
+    } else {
+        writePng(outPath, image.flattenOver(cs.background));
+    }
+    out << "Wrote " << outPath.string() << "\n";
+    return kExitOk;
+}
+
+} // namespace slabcast::cli

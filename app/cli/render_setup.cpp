@@ -1,0 +1,213 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "cli/render_setup.h"
+
+#include "data/error.h"
+#include "demo/demo_scenes.h"
+#include "hierarchy/hierarchy_file.h"
+#include "io/text_scanner.h"
+#include "io/volume_reader.h"
+#include "model/transfer_function_io.h"
+
+#include <QImage>
+#include <QSaveFile>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+namespace slabcast::cli {
+
+namespace {
+
+float srgb(float linear) {
+    const float c = std::clamp(linear, 0.0f, 1.0f);
+    return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+} // namespace
+
+std::vector<double> numberList(const std::string& option, const std::string& text, std::size_t count) {
+    std::vector<double> out;
+    std::stringstream in(text);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+        const auto v = TextScanner::parseDouble(item);
+        if (!v || !std::isfinite(*v))
+            throw UsageError("option " + option + " expects numbers separated by commas, got '" + text + "'");
+        out.push_back(*v);
+    }
+    if (out.size() != count)
+        throw UsageError("option " + option + " expects " + std::to_string(count) + " numbers, got " +
+                         std::to_string(out.size()));
+    return out;
+}
+
+// A hierarchy file gives its level `--level` (0 = finest); any other file only level 0.
+Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std::ostream& out, bool keepCells) {
+    if (data.rfind("demo:", 0) != 0 && looksLikeHierarchy(data)) {
+        const Hierarchy h = readHierarchy(data);
+        for (const std::string& w : h.warnings)
+            out << "warning: " << w << "\n";
+        if (level >= h.levelCount())
+            throw RangeError("--level " + std::to_string(level) + " outside [0, " + std::to_string(h.levelCount() - 1) +
+                             "]: " + data + " holds " + std::to_string(h.levelCount()) + " levels");
+        Volume v = *h.levels[level];
+        return v;
+    }
+    if (level != 0)
+        throw UsageError("--level " + std::to_string(level) + ": " + data +
+                         " is not a hierarchy; build one with slabcast-cli build");
+    if (data.rfind("demo:", 0) == 0) {
+        const auto scene = demoSceneFromName(data.substr(5));
+        if (!scene) throw UsageError("unknown demo scene '" + data.substr(5) + "': expected halos or marschner-lobb");
+        DemoOptions d;
+        d.scene = *scene;
+        d.points = std::size_t(integerOption(p, "--points", 200000, 4, 100000000));
+        return generateDemoScene(d);
+    }
+    ReadOptions options;
+    if (auto q = p.value("--q")) options.plot3dSolution = *q;
+    options.keepCells = keepCells;
+    return readVolume(data, options);
+}
+
+Camera makeCamera(const Parsed& p, const Bounds& bounds) {
+    const Projection projection = p.has("--ortho") ? Projection::Orthographic : Projection::Perspective;
+    Camera camera;
+    if (auto text = p.value("--camera")) {
+        const std::vector<double> v = numberList("--camera", *text, 10);
+        camera.eye = {v[0], v[1], v[2]};
+        camera.centre = {v[3], v[4], v[5]};
+        camera.up = {v[6], v[7], v[8]};
+        camera.viewAngle = v[9];
+        camera.projection = projection;
+        camera.parallelScale = 0.5 * bounds.diagonal();
+    } else {
+        const std::string view = p.value("--view").value_or("iso");
+        if (view == "iso") {
+            camera = Camera::isometric(bounds, projection);
+        } else {
+            static const std::map<std::string, ViewAxis> axes = {
+                {"+x", ViewAxis::PlusX}, {"-x", ViewAxis::MinusX}, {"+y", ViewAxis::PlusY},
+                {"-y", ViewAxis::MinusY}, {"+z", ViewAxis::PlusZ}, {"-z", ViewAxis::MinusZ}};
+            const auto it = axes.find(view);
+            if (it == axes.end()) throw UsageError("unknown view '" + view + "': expected +x, -x, +y, -y, +z, -z or iso");
+            camera = Camera::axisView(bounds, it->second, projection);
+        }
+    }
+    if (auto s = p.value("--parallel-scale")) {
+        const auto v = TextScanner::parseDouble(*s);
+        if (!v) throw UsageError("option --parallel-scale expects a number, got '" + *s + "'");
+        camera.parallelScale = *v;
+    }
+    camera.validate();
+    return camera;
+}
+
+TransferFunction makeTransferFunction(const Parsed& p, const Field& field, const Bounds& bounds,
+                                      std::ostream& out) {
+    TransferFunction tf;
+    if (auto path = p.value("--tf")) {
+        ImportedTransferFunction in = readParaViewPreset(*path);
+        for (const std::string& w : in.warnings)
+            out << "warning: " << *path << ": " << w << "\n";
+        tf = in.tf;
+    } else {
+        const FieldStats& st = field.stats;
+        if (!std::isfinite(st.min))
+            throw RangeError("field '" + field.name + "' has no finite value to base a transfer function on");
+        tf.name = "Slabcast default";
+        tf.colors = {{0.0, {0.230, 0.299, 0.754}}, {0.5, {0.865, 0.865, 0.865}}, {1.0, {0.706, 0.016, 0.150}}};
+        tf.opacities = {{0.0, 0.0}, {1.0, 1.0}};
+        tf.rangeMin = st.min;
+        tf.rangeMax = st.max;
+        const bool wide = st.minPositive > 0.0 && st.max > 1000.0 * st.minPositive;
+        if (p.has("--log") || wide) {
+            tf.scale = ScalarScale::Log;
+            tf.rangeMin = st.minPositive;
+            if (!(tf.rangeMin > 0.0)) throw RangeError("field '" + field.name + "' has no positive value for --log");
+        }
+        tf.unitDistance = bounds.diagonal() / 10.0;
+    }
+    if (auto u = p.value("--unit-distance")) {
+        const auto v = TextScanner::parseDouble(*u);
+        if (!v) throw UsageError("option --unit-distance expects a number, got '" + *u + "'");
+        tf.unitDistance = *v;
+    }
+    if (!(tf.unitDistance > 0.0)) tf.unitDistance = 1.0;
+    tf.validate();
+    return tf;
+}
+
+std::pair<std::filesystem::path, std::string> imageOutput(const Parsed& p, const std::string& command) {
+    const auto output = p.value("-o") ? p.value("-o") : p.value("--output");
+    if (!output) throw UsageError(command + " needs -o OUT.exr or -o OUT.png");
+    const std::filesystem::path path = *output;
+    std::string extension = path.extension().string();
+    std::transform(extension.begin(), extension.end(), extension.begin(), ::tolower);
+    if (extension != ".exr" && extension != ".png")
+        throw UsageError("output '" + *output + "' must end in .exr or .png");
+    return {path, extension};
+}
+
+std::pair<int, int> parseSize(const std::string& text) {
+    const auto x = text.find('x');
+    const auto w = x == std::string::npos ? std::nullopt : TextScanner::parseInt(text.substr(0, x));
+    const auto h = x == std::string::npos ? std::nullopt : TextScanner::parseInt(text.substr(x + 1));
+    if (!w || !h) throw UsageError("option --size expects WIDTHxHEIGHT, got '" + text + "'");
+    if (*w < 1 || *w > 65536 || *h < 1 || *h > 65536)
+        throw RangeError("size " + text + " outside [1, 65536] per side");
+    return {int(*w), int(*h)};
+}
+
+void writePng(const std::filesystem::path& path, const ImageRgba& flat) {
+    QImage image(flat.width(), flat.height(), QImage::Format_RGB888);
+    for (int row = 0; row < flat.height(); ++row) {
+        uchar* line = image.scanLine(row);
+        for (int col = 0; col < flat.width(); ++col) {
+            const glm::vec4& p = flat.at(col, row);
+            for (int c = 0; c < 3; ++c)
+                line[3 * col + c] = uchar(std::lround(255.0f * srgb(p[c])));
+        }
+    }
+    QSaveFile file(QString::fromStdString(path.string()));
+    if (!file.open(QIODevice::WriteOnly) || !image.save(&file, "PNG") || !file.commit())
+        throw IoError(path, "cannot write the PNG: " + file.errorString().toStdString());
+}
+
+std::string cameraText(const Camera& c) {
+    std::ostringstream s;
+    s.precision(17);
+    s << "eye " << c.eye.x << "," << c.eye.y << "," << c.eye.z << " centre " << c.centre.x << "," << c.centre.y
+      << "," << c.centre.z << " up " << c.up.x << "," << c.up.y << "," << c.up.z << " viewAngle " << c.viewAngle
+      << " projection " << (c.projection == Projection::Perspective ? "perspective" : "orthographic")
+      << " parallelScale " << c.parallelScale;
+    return s.str();
+}
+
+std::string ms(double seconds) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(seconds < 0.01 ? 2 : 1) << 1e3 * seconds << " ms";
+    return s.str();
+}
+
+
+std::size_t fieldIndex(const Parsed& p, const Volume& volume, const std::string& dataName) {
+    if (volume.fields.empty()) throw RangeError(dataName + " has no point field to render");
+    std::size_t field = 0;
+    if (auto name = p.value("--field")) {
+        const Field* f = volume.findField(*name);
+        if (!f) {
+            std::string names;
+            for (const Field& x : volume.fields)
+                names += (names.empty() ? "" : ", ") + x.name;
+            throw UsageError("no field '" + *name + "' in " + dataName + " (fields: " + names + ")");
+        }
+        field = std::size_t(f - volume.fields.data());
+    }
+    return field;
+}
+
+} // namespace slabcast::cli

@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "cli/options.h"
+#include "data/volume.h"
+#include "model/camera.h"
+#include "model/transfer_function.h"
+#include "render/image.h"
+
+#include <cstddef>
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace slabcast::cli {
+
+/// The data, camera and transfer-function setup that `render`, `reference` and `bench-accuracy` share.
+
+/// `count` finite numbers separated by commas from the value `text` of `option`. Throws UsageError otherwise.
+std::vector<double> numberList(const std::string& option, const std::string& text, std::size_t count);
+
+/// Loads DATA: level `level` (0 = finest) of a .slabh hierarchy, a demo scene "demo:NAME" (its point count
+/// from --points, default 200,000) or a data file (--q for a PLOT3D solution), with the file's cells only
+/// when `keepCells`. Warnings go to `out`. Throws UsageError for an unknown demo scene or a level of a file
+/// that is not a hierarchy, RangeError for a level beyond the hierarchy, IoError for unreadable files.
+Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std::ostream& out,
+                bool keepCells = false);
+
+/// The camera of --camera, --view (default iso), --ortho and --parallel-scale for data of `bounds`
+/// (absolute data coordinates). Throws UsageError for malformed options, RangeError for an invalid camera.
+Camera makeCamera(const Parsed& p, const Bounds& bounds);
+
+/// The transfer function of --tf, or the default ramp over the field's range (log scale with --log or when
+/// the field spans more than 3 decades above 0, unit distance diagonal / 10), with --unit-distance applied.
+/// Warnings go to `out`. Throws UsageError, RangeError (no finite value) or IoError (unreadable preset).
+TransferFunction makeTransferFunction(const Parsed& p, const Field& field, const Bounds& bounds, std::ostream& out);
+
+/// WIDTHxHEIGHT in pixels. Throws UsageError when malformed, RangeError outside [1, 65536] per side.
+std::pair<int, int> parseSize(const std::string& text);
+
+/// The -o / --output image of `command` and its lower-case extension, ".exr" or ".png". Throws UsageError
+/// when it is missing or has another extension.
+std::pair<std::filesystem::path, std::string> imageOutput(const Parsed& p, const std::string& command);
+
+/// Writes the opaque linear image `flat` as an 8-bit sRGB PNG, atomically. Throws IoError naming `path`.
+void writePng(const std::filesystem::path& path, const ImageRgba& flat);
+
+/// The camera as text, for EXR attributes.
+std::string cameraText(const Camera& c);
+
+/// `seconds` as milliseconds with a unit, for messages.
+std::string ms(double seconds);
+
+/// The index of field --field of `volume` (0 without the option). Throws UsageError naming the fields when
+/// there is no such field, RangeError when the volume has no field.
+std::size_t fieldIndex(const Parsed& p, const Volume& volume, const std::string& dataName);
+
+} // namespace slabcast::cli

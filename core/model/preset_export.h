@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "model/camera.h"
+#include "model/session.h"
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace slabcast {
+
+/// The renderers Slabcast hands a view to.
+enum class PresetTarget { ParaView, VisIt, OSPRay };
+
+/// ParaView camera configuration (.pvcc XML, ../shared/FORMATS.md section 2): position, focal point, view up,
+/// centre of rotation, view angle, parallel scale and projection.
+std::string paraViewCameraXml(const Camera& camera);
+/// Reads a .pvcc back. Throws IoError naming `source` when the XML is malformed or a property is missing.
+Camera parseParaViewCamera(std::string_view xml, const std::string& source);
+
+/// A pvpython script (FORMATS.md section 3, every step in order) that opens `session`'s data, applies the
+/// preset `presetFile` named `presetName` to colour and opacity separately, sets the unit distance, the
+/// background, the camera from `cameraFile`, renders with ParaView's `Projected tetra` mapper (the one that
+/// honours every opacity point) and saves `pngFile` at the session's size. Point clouds without cells get
+/// ParaView's Delaunay 3D first, as Slabcast's reference does.
+std::string paraViewScript(const Session& session, const std::string& presetName,
+                           const std::filesystem::path& presetFile, const std::filesystem::path& cameraFile,
+                           const std::filesystem::path& pngFile);
+
+/// A VisIt colour table (.ct XML, FORMATS.md section 4) of the transfer function's colours.
+std::string visitColorTable(const TransferFunction& tf, const std::string& name);
+/// A VisIt CLI script: open the data, a Volume plot of the field with the colour table and a 256-entry
+/// freeform opacity, and View3DAttributes from the camera.
+std::string visitScript(const Session& session, const std::string& colorTableName);
+
+/// OSPRay: a `piecewiseLinear` transfer function (colours and opacities evenly resampled, 256 entries, over
+/// the value range) and the camera, as JSON.
+std::string osprayJson(const Session& session);
+
+/// Writes the files for `target` into `folder` (created if needed), each atomically; returns their paths.
+/// ParaView: NAME.json (preset), NAME.pvcc, NAME.py; VisIt: NAME.ct, NAME_visit.py; OSPRay: NAME_ospray.json.
+/// Throws IoError naming the file that could not be written, RangeError for an invalid session.
+std::vector<std::filesystem::path> exportPresets(const Session& session, PresetTarget target,
+                                                 const std::filesystem::path& folder, const std::string& name);
+
+/// "paraview", "visit", "ospray"; the parser throws RangeError for other names.
+PresetTarget presetTargetFromName(const std::string& name);
+
+} // namespace slabcast

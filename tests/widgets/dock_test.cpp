@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The docks drive their models: set a control, check what they emit. Offscreen platform, no GL.
+#include "clip_box_dock.h"
+#include "data/volume.h"
+#include "level_dock.h"
+#include "stats_dock.h"
+#include "tf_curve_scene.h"
+#include "transfer_function_dock.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QKeyEvent>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QSpinBox>
+#include <QTableWidget>
+#include <QtTest/QtTest>
+
+#include <cmath>
+#include <random>
+
+using namespace slabcast;
+
+namespace {
+std::shared_ptr<const Volume> makeVolume() {
+    // 64 points of a seeded generator on [0, 2] x [0, 4] x [0, 8], two fields.
+    std::mt19937 rng(7);
+    auto unit = [&] { return double(rng()) / 4294967296.0; };
+    std::vector<glm::dvec3> p;
+    std::vector<float> a, b;
+    for (int i = 0; i < 64; ++i) {
+        p.push_back({2 * unit(), 4 * unit(), 8 * unit()});
+        a.push_back(float(10.0 + 90.0 * unit()));
+        b.push_back(float(-1.0 + 2.0 * unit()));
+    }
+    p.push_back({0, 0, 0});
+    p.push_back({2, 4, 8});
+    a.push_back(10.f), a.push_back(100.f), b.push_back(-1.f), b.push_back(1.f);
+    auto v = std::make_shared<Volume>();
+    v->setPositions(p);
+    v->addField("a", a);
+    v->addField("b", b);
+    v->finalize();
+    return v;
+}
+} // namespace
+
+class DockTest : public QObject {
+    Q_OBJECT
+  private Q_SLOTS:
+    void autoPicksCoarserLevelWhenBudgetShrinks() {
+        const std::vector<std::size_t> points = {1000000, 250000, 60000, 15000};
+        const std::vector<double> times = {0.200, 0.050, 0.012, 0.003};
+        QCOMPARE(chooseAutoLevel(times, points, 1.0), 0);
+        QCOMPARE(chooseAutoLevel(times, points, 0.060), 1);
+        QCOMPARE(chooseAutoLevel(times, points, 0.033), 2);
+        QCOMPARE(chooseAutoLevel(times, points, 0.001), 3); // nothing fits: the coarsest
+    }
+    void autoEstimatesUnknownTimesFromPoints() {
+        const double nan = std::nan("");
+        const std::vector<std::size_t> points = {1000000, 100000, 10000};
+        // Only the coarsest measured (1 ms for 10,000 points): level 1 estimated at 10 ms, level 0 at 100 ms.
+        QCOMPARE(chooseAutoLevel({nan, nan, 0.001}, points, 0.033), 1);
+        QCOMPARE(chooseAutoLevel({nan, nan, nan}, points, 0.033), 2); // nothing known: the coarsest
+        QCOMPARE(chooseAutoLevel({}, {}, 0.033), -1);                 // degenerate: no levels
+        QVERIFY_THROWS_EXCEPTION(std::exception, chooseAutoLevel({0.1}, points, 0.033));
+    }
+    void levelDockControls() {
+        LevelDock dock;
+        dock.setLevels({1000, 100, 10}, 1);
+        QCOMPARE(dock.table()->rowCount(), 4);
+        QVERIFY(dock.autoLevel());
+        QCOMPARE(dock.budgetSeconds(), 0.033);
+        QSignalSpy spy(&dock, &LevelDock::levelChoiceChanged);
+        dock.budgetSpinBox()->setValue(100);
+        QCOMPARE(dock.budgetSeconds(), 0.1);
+        dock.setFixedLevel(2);
+        QVERIFY(!dock.autoLevel());
+        QCOMPARE(dock.fixedLevel(), 2);
+        QVERIFY(spy.count() >= 2);
+        dock.setFrameTime(1, 0.0125);
+        QCOMPARE(dock.table()->item(2, 2)->text(), QString("12.5 ms"));
+        QTest::mouseClick(dock.autoCheckBox(), Qt::LeftButton);
+        QVERIFY(dock.autoLevel());
+    }
+    void clipBoxDockEmitsTheBox() {
+        ClipBoxDock dock;
+        const auto v = makeVolume();
+        dock.setDataBounds(v->bounds());
+        QVERIFY(!dock.clipBox());
+        QSignalSpy spy(&dock, &ClipBoxDock::clipBoxChanged);
+        dock.enableCheckBox()->setChecked(true);
+        QCOMPARE(spy.count(), 1);
+        auto box = spy.takeFirst().at(0).value<std::optional<Bounds>>();
+        QVERIFY(box);
+        QCOMPARE(box->max.z, 8.0);
+        dock.boundSpinBox(2)->setValue(3.0); // min z
+        box = spy.takeLast().at(0).value<std::optional<Bounds>>();
+        QCOMPARE(box->min.z, 3.0);
+        dock.boundSpinBox(5)->setValue(1.0); // max z below min z drags min along
+        box = dock.clipBox();
+        QCOMPARE(box->max.z, 1.0);
+        QCOMPARE(box->min.z, 1.0);
+        dock.boundSpinBox(0)->setValue(-5.0); // outside the data: clamped by the spin box range
+        QCOMPARE(dock.clipBox()->min.x, 0.0);
+        dock.resetButton()->click();
+        QCOMPARE(dock.clipBox()->min.z, 0.0);
+        dock.enableCheckBox()->setChecked(false);
+        QVERIFY(!spy.takeLast().at(0).value<std::optional<Bounds>>());
+    }
+    void statsDockShowsTheFrame() {
+        StatsDock dock;
+        FrameStats s;
+        s.points = 12345;
+        s.slabs = 10;
+        s.deliveredSlabs = 8;
+        s.triangles = 999;
+        s.culledTriangles = 5;
+        s.meshSeconds = 0.004;
+        dock.addFrame(2, s, 0.020);
+        QCOMPARE(dock.valueText("level"), QString("2"));
+        QCOMPARE(dock.valueText("culled"), QString("5"));
+        QCOMPARE(dock.valueText("mesh"), QString("4.0 ms"));
+        QCOMPARE(dock.valueText("fps"), QString("50.0"));
+        for (int i = 0; i < 200; ++i) dock.addFrame(0, s, 0.001 * i);
+        QCOMPARE(dock.frameTimes().size(), StatsDock::kHistory);
+        QCOMPARE(dock.frameTimes().back(), 0.199);
+    }
+    void tfDockRangeScaleAndUnit() {
+        TransferFunctionDock dock;
+        QSignalSpy spy(&dock, &TransferFunctionDock::transferFunctionChanged);
+        dock.setVolume(makeVolume());
+        QCOMPARE(spy.count(), 1);
+        TransferFunction tf = spy.takeLast().at(0).value<TransferFunction>();
+        QCOMPARE(tf.rangeMin, 10.0);
+        QCOMPARE(tf.rangeMax, 100.0);
+        dock.rangeMaxSpinBox()->setValue(50.0);
+        QCOMPARE(spy.takeLast().at(0).value<TransferFunction>().rangeMax, 50.0);
+        dock.resetRangeButton()->click();
+        QCOMPARE(spy.takeLast().at(0).value<TransferFunction>().rangeMax, 100.0);
+        dock.unitDistanceSpinBox()->setValue(2.5);
+        QCOMPARE(spy.takeLast().at(0).value<TransferFunction>().unitDistance, 2.5);
+        dock.scaleComboBox()->setCurrentIndex(1);
+        tf = spy.takeLast().at(0).value<TransferFunction>();
+        QVERIFY(tf.scale == ScalarScale::Log);
+        // Field b has negative values: a log scale takes its smallest positive value as the minimum.
+        QSignalSpy fieldSpy(&dock, &TransferFunctionDock::fieldChanged);
+        dock.fieldComboBox()->setCurrentIndex(1);
+        QCOMPARE(fieldSpy.takeLast().at(0).toInt(), 1);
+        tf = spy.takeLast().at(0).value<TransferFunction>();
+        QCOMPARE(tf.rangeMax, 1.0);
+        dock.scaleComboBox()->setCurrentIndex(1);
+        tf = spy.takeLast().at(0).value<TransferFunction>();
+        QVERIFY(tf.rangeMin > 0.0);
+        tf.validate();
+    }
+    void tfDockPresetsAndImportErrors() {
+        TransferFunctionDock dock;
+        dock.setVolume(makeVolume());
+        QSignalSpy spy(&dock, &TransferFunctionDock::transferFunctionChanged);
+        dock.applyPreset(1); // greyscale
+        const TransferFunction tf = spy.takeLast().at(0).value<TransferFunction>();
+        QCOMPARE(tf.colors.size(), std::size_t(2));
+        QCOMPARE(tf.colors.front().rgb.x, 0.0);
+        QCOMPARE(tf.opacities.size(), std::size_t(2)); // opacity kept
+        const QString error = dock.importParaViewPreset("/nonexistent/preset.json");
+        QVERIFY2(error.contains("preset.json"), qPrintable(error));
+        QCOMPARE(spy.count(), 0); // nothing changed
+    }
+    void curveSceneAddDragDelete() {
+        TransferFunctionDock dock;
+        dock.setVolume(makeVolume());
+        TfCurveScene* scene = dock.scene();
+        QSignalSpy spy(&dock, &TransferFunctionDock::transferFunctionChanged);
+        const int i = scene->addOpacityPoint(0.5, 0.1);
+        QCOMPARE(i, 1);
+        TransferFunction tf = spy.takeLast().at(0).value<TransferFunction>();
+        QCOMPARE(tf.opacities.size(), std::size_t(3));
+        QCOMPARE(tf.opacities[1].t, 0.5);
+        QVERIFY(std::abs(tf.opacities[1].opacity - 0.1) < 1e-9);
+        scene->moveOpacityPoint(1, 0.25, 0.8); // a drag: through the item's position
+        tf = spy.takeLast().at(0).value<TransferFunction>();
+        QCOMPARE(tf.opacities[1].t, 0.25);
+        QVERIFY(std::abs(tf.opacities[1].opacity - 0.8) < 1e-9);
+        scene->moveOpacityPoint(1, 2.0, -1.0); // dragged off the editor: clamped
+        tf = spy.takeLast().at(0).value<TransferFunction>();
+        QCOMPARE(tf.opacities.back().t, 1.0);
+        tf.validate();
+        scene->selectOpacityPoint(2);
+        QKeyEvent del(QEvent::KeyPress, Qt::Key_Delete, Qt::NoModifier);
+        QCoreApplication::sendEvent(scene, &del);
+        tf = spy.takeLast().at(0).value<TransferFunction>();
+        QCOMPARE(tf.opacities.size(), std::size_t(2));
+        // One point of each kind always remains.
+        QVERIFY(scene->removeOpacityPoint(0));
+        QVERIFY(!scene->removeOpacityPoint(0));
+        QCOMPARE(dock.transferFunction().opacities.size(), std::size_t(1));
+        const int c = scene->addColorPoint(0.75, QColor(255, 0, 0));
+        tf = spy.takeLast().at(0).value<TransferFunction>();
+        QCOMPARE(tf.colors[std::size_t(c)].rgb.x, 1.0);
+        QCOMPARE(tf.colors[std::size_t(c)].rgb.y, 0.0);
+    }
+};
+
+QTEST_MAIN(DockTest)
+#include "dock_test.moc"

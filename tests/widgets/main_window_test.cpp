@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The workbench in-process (GL: xcb under Xvfb): a corrupt file keeps the data shown and reports the
+// error; the --screenshot smoke test draws something other than the background in the centre.
+#include "main_window.h"
+#include "viewport.h"
+
+#include <QImage>
+#include <QProcess>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QtTest/QtTest>
+
+#include <fstream>
+
+using namespace slabcast;
+
+class MainWindowTest : public QObject {
+    Q_OBJECT
+  private Q_SLOTS:
+    void initTestCase() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("no X display (run under xvfb-run with QT_QPA_PLATFORM=xcb)");
+    }
+    void corruptFileKeepsThePreviousData() {
+        MainWindow window;
+        window.setInteractive(false);
+        window.show();
+        QSignalSpy spy(&window, &MainWindow::loadFinished);
+        window.openDemo("halos", 3000);
+        QVERIFY(spy.wait(60000));
+        QVERIFY(spy.takeFirst().at(0).toBool());
+        const auto before = window.currentVolume();
+        QVERIFY(before);
+        QCOMPARE(before->pointCount(), std::size_t(3000));
+        QSignalSpy built(&window, &MainWindow::hierarchyReady);
+        if (built.isEmpty()) QVERIFY(built.wait(60000));
+
+        QTemporaryDir dir;
+        const QString bad = dir.filePath("corrupt.vtu");
+        std::ofstream(bad.toStdString()) << "<?xml version=\"1.0\"?><VTKFile type=\"UnstructuredGrid\"><Unstr";
+        window.openFile(bad);
+        QVERIFY(spy.wait(60000));
+        const QList<QVariant> result = spy.takeFirst();
+        QVERIFY(!result.at(0).toBool());
+        QVERIFY2(result.at(1).toString().contains("corrupt.vtu"), qPrintable(result.at(1).toString()));
+        QCOMPARE(window.currentVolume()->pointCount(), window.levels().front()->pointCount());
+        QVERIFY(window.levels().size() >= 1);
+        QVERIFY(window.viewport()->levels() == window.levels());
+        QVERIFY(window.currentVolume()->pointCount() > 0);
+    }
+    void screenshotIsNotEmpty() {
+        QTemporaryDir dir;
+        const QString image = dir.filePath("shot.png");
+        QProcess app;
+        app.start(SLABCAST_APP, {"--demo", "halos", "--points", "20000", "--screenshot", image});
+        QVERIFY(app.waitForFinished(120000));
+        QCOMPARE(app.exitCode(), 0);
+        const QImage shot(image);
+        QVERIFY(!shot.isNull());
+        // The viewport is the centre of the window: some pixel of the centre region differs from the
+        // background (linear 0.1, 0.1, 0.12 -> sRGB about 89, 89, 97).
+        const QRect centre(shot.width() / 2 - 40, shot.height() / 2 - 40, 80, 80);
+        const QRgb background = shot.pixel(centre.topLeft());
+        int different = 0;
+        for (int y = centre.top(); y <= centre.bottom(); ++y)
+            for (int x = centre.left(); x <= centre.right(); ++x)
+                if (std::abs(qRed(shot.pixel(x, y)) - 89) + std::abs(qGreen(shot.pixel(x, y)) - 89) +
+                        std::abs(qBlue(shot.pixel(x, y)) - 97) > 12)
+                    ++different;
+        Q_UNUSED(background);
+        QVERIFY2(different > 100, qPrintable(QString("%1 pixels differ from the background").arg(different)));
+        if (qEnvironmentVariableIsSet("SLABCAST_KEEP_SCREENSHOT")) shot.save(qEnvironmentVariable("SLABCAST_KEEP_SCREENSHOT"));
+    }
+};
+
+QTEST_MAIN(MainWindowTest)
+#include "main_window_test.moc"

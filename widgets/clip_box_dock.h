@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "data/volume.h"
+
+#include <QDockWidget>
+#include <QMetaType>
+
+#include <array>
+#include <optional>
+
+class QCheckBox;
+class QDoubleSpinBox;
+class QPushButton;
+
+namespace slabcast {
+
+/// The "Clip box" dock: enable, six bounds in absolute data coordinates (each spin box's range is the
+/// data's extent along its axis), reset to the data bounds. Points outside the box are not drawn; the
+/// viewport draws the box as a wireframe.
+class ClipBoxDock : public QDockWidget {
+    Q_OBJECT
+  public:
+    explicit ClipBoxDock(QWidget* parent = nullptr);
+
+    /// The data's bounds (absolute data coordinates): sets the spin boxes' ranges and resets the box to
+    /// them. An empty box disables the dock.
+    void setDataBounds(const Bounds& bounds);
+    /// The box when enabled, nullopt otherwise. Always min <= max per axis.
+    std::optional<Bounds> clipBox() const;
+
+    /// Spin box of bound `index`: 0..2 the minimum x, y, z, 3..5 the maximum.
+    QDoubleSpinBox* boundSpinBox(int index) const { return m_bounds.at(std::size_t(index)); }
+    QCheckBox* enableCheckBox() const { return m_enable; }
+    QPushButton* resetButton() const { return m_reset; }
+
+  Q_SIGNALS:
+    /// The box was enabled, disabled or edited.
+    void clipBoxChanged(std::optional<slabcast::Bounds> box);
+
+  private:
+    void boundEdited(int index);
+    void emitChanged();
+    Bounds m_data;
+    QCheckBox* m_enable;
+    std::array<QDoubleSpinBox*, 6> m_bounds{};
+    QPushButton* m_reset;
+    bool m_updating = false;
+};
+
+} // namespace slabcast
+
+Q_DECLARE_METATYPE(std::optional<slabcast::Bounds>)

@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "level_dock.h"
+
+#include "data/error.h"
+
+#include <QCheckBox>
+#include <QFormLayout>
+#include <QHeaderView>
+#include <QLocale>
+#include <QSpinBox>
+#include <QTableWidget>
+#include <QVBoxLayout>
+
+#include <cmath>
+#include <string>
+
+namespace slabcast {
+
+int chooseAutoLevel(const std::vector<double>& seconds, const std::vector<std::size_t>& points,
+                    double budgetSeconds) {
+    if (seconds.size() != points.size())
+        throw RangeError("chooseAutoLevel: " + std::to_string(seconds.size()) + " times for " +
+                         std::to_string(points.size()) + " levels");
+    const int n = int(seconds.size());
+    if (n == 0) return -1;
+    auto known = [&](int i) { return std::isfinite(seconds[std::size_t(i)]) && seconds[std::size_t(i)] >= 0.0; };
+    auto estimate = [&](int i) -> double {
+        if (known(i)) return seconds[std::size_t(i)];
+        for (int d = 1; d < n; ++d) {
+            for (int j : {i + d, i - d}) { // a coarser level's time first: its estimate errs on the safe side
+                if (j < 0 || j >= n || !known(j) || points[std::size_t(j)] == 0) continue;
+                return seconds[std::size_t(j)] * double(points[std::size_t(i)]) / double(points[std::size_t(j)]);
+            }
+        }
+        return std::nan("");
+    };
+    for (int i = 0; i < n; ++i) {
+        const double t = estimate(i);
+        if (std::isfinite(t) && t <= budgetSeconds) return i;
+    }
+    return n - 1;
+}
+
+LevelDock::LevelDock(QWidget* parent) : QDockWidget(tr("Hierarchy levels"), parent) {
+    setObjectName("LevelDock");
+    auto* body = new QWidget(this);
+    auto* layout = new QVBoxLayout(body);
+    m_table = new QTableWidget(0, 3, body);
+    m_table->setHorizontalHeaderLabels({tr("Level"), tr("Points"), tr("Frame time")});
+    m_table->verticalHeader()->hide();
+    m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
+    m_table->setSelectionMode(QAbstractItemView::SingleSelection);
+    m_table->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    m_table->horizontalHeader()->setStretchLastSection(true);
+    layout->addWidget(m_table);
+    auto* form = new QFormLayout;
+    m_auto = new QCheckBox(tr("Auto: coarser levels while navigating"), body);
+    m_auto->setChecked(true);
+    m_auto->setToolTip(tr("While you navigate, draw the finest level that meets the frame-time budget; "
+                          "refine to the finest level once you stop."));
+    form->addRow(m_auto);
+    m_budget = new QSpinBox(body);
+    m_budget->setRange(5, 2000);
+    m_budget->setValue(33);
+    m_budget->setSuffix(tr(" ms"));
+    form->addRow(tr("Frame-time budget:"), m_budget);
+    layout->addLayout(form);
+    setWidget(body);
+
+    connect(m_auto, &QCheckBox::toggled, this, [this] { Q_EMIT levelChoiceChanged(); });
+    connect(m_budget, &QSpinBox::valueChanged, this, [this] { Q_EMIT levelChoiceChanged(); });
+    connect(m_table, &QTableWidget::cellClicked, this, [this](int row, int) {
+        const int level = row - m_loading;
+        if (level < 0) return; // still loading
+        m_fixedLevel = level;
+        if (m_auto->isChecked()) m_auto->setChecked(false); // emits
+        else Q_EMIT levelChoiceChanged();
+    });
+}
+
+void LevelDock::setLevels(const std::vector<std::size_t>& points, int loadingLevels) {
+    m_points = points;
+    m_seconds.assign(points.size(), std::nan(""));
+    m_loading = std::max(0, loadingLevels);
+    m_fixedLevel = std::clamp(m_fixedLevel, 0, std::max(0, int(points.size()) - 1));
+    rebuild();
+}
+
+void LevelDock::setFrameTime(int level, double seconds) {
+    if (level < 0 || level >= int(m_seconds.size())) return;
+    m_seconds[std::size_t(level)] = seconds;
+    if (auto* item = m_table->item(level + m_loading, 2))
+        item->setText(tr("%1 ms").arg(seconds * 1000.0, 0, 'f', 1));
+}
+
+void LevelDock::rebuild() {
+    const QLocale locale;
+    m_table->setRowCount(m_loading + int(m_points.size()));
+    for (int row = 0; row < m_table->rowCount(); ++row) {
+        const int level = row - m_loading;
+        const bool loading = level < 0;
+        auto set = [&](int column, const QString& text) {
+            auto* item = new QTableWidgetItem(text);
+            if (column > 0) item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
+            if (loading) item->setFlags(item->flags() & ~Qt::ItemIsEnabled);
+            m_table->setItem(row, column, item);
+        };
+        set(0, loading ? tr("loading...") : QString::number(level));
+        set(1, loading ? QString() : locale.toString(qulonglong(m_points[std::size_t(level)])));
+        const double s = loading ? std::nan("") : m_seconds[std::size_t(level)];
+        set(2, std::isfinite(s) ? tr("%1 ms").arg(s * 1000.0, 0, 'f', 1) : QString());
+    }
+}
+
+bool LevelDock::autoLevel() const { return m_auto->isChecked(); }
+
+double LevelDock::budgetSeconds() const { return m_budget->value() / 1000.0; }
+
+void LevelDock::setAutoLevel(bool on) { m_auto->setChecked(on); }
+
+void LevelDock::setFixedLevel(int level) {
+    const int row = level + m_loading;
+    if (level < 0 || row >= m_table->rowCount()) return;
+    m_table->selectRow(row);
+    Q_EMIT m_table->cellClicked(row, 0);
+}
+
+void LevelDock::setBudgetMilliseconds(int ms) { m_budget->setValue(ms); }
+
+} // namespace slabcast

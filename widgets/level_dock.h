@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <QDockWidget>
+
+#include <cstddef>
+#include <vector>
+
+class QCheckBox;
+class QSpinBox;
+class QTableWidget;
+
+namespace slabcast {
+
+/// The level Auto draws while the user navigates: the finest level whose frame fits `budgetSeconds`.
+/// `seconds[i]` is the last measured frame time of level i (0 = finest), NaN or negative when unknown;
+/// `points[i]` its point count (same length). An unknown time is estimated from the nearest level with a
+/// known time, scaled by the point ratio (frame time grows about linearly with points). With no time known
+/// at all the coarsest level is chosen; when no level fits, the coarsest. Returns -1 for no levels.
+/// Throws RangeError when the vectors differ in length.
+int chooseAutoLevel(const std::vector<double>& seconds, const std::vector<std::size_t>& points,
+                    double budgetSeconds);
+
+/// The "Hierarchy levels" dock: each level with its points and last frame time (levels still loading
+/// shown as such), a fixed level or Auto (the default), and the frame-time budget Auto keeps to while the
+/// user navigates.
+class LevelDock : public QDockWidget {
+    Q_OBJECT
+  public:
+    explicit LevelDock(QWidget* parent = nullptr);
+
+    /// The levels present, finest first (points per level), and how many finer levels are still loading.
+    void setLevels(const std::vector<std::size_t>& points, int loadingLevels = 0);
+    /// The last frame time of `level` (index into setLevels' list), in seconds; ignored when out of range.
+    void setFrameTime(int level, double seconds);
+
+    bool autoLevel() const;
+    /// The level picked by hand (0 = finest); meaningful when autoLevel() is false.
+    int fixedLevel() const { return m_fixedLevel; }
+    /// Auto's frame-time budget in seconds (the spin box is in milliseconds, [5, 2000], default 33).
+    double budgetSeconds() const;
+
+    /// For tests and scripts: the same as the user checking Auto, picking a row, typing a budget.
+    void setAutoLevel(bool on);
+    void setFixedLevel(int level);
+    void setBudgetMilliseconds(int ms);
+
+    QTableWidget* table() const { return m_table; }
+    QCheckBox* autoCheckBox() const { return m_auto; }
+    QSpinBox* budgetSpinBox() const { return m_budget; }
+
+  Q_SIGNALS:
+    /// Auto, the fixed level or the budget changed.
+    void levelChoiceChanged();
+
+  private:
+    void rebuild();
+    std::vector<std::size_t> m_points;
+    std::vector<double> m_seconds;
+    int m_loading = 0;
+    int m_fixedLevel = 0;
+    QTableWidget* m_table;
+    QCheckBox* m_auto;
+    QSpinBox* m_budget;
+};
+
+} // namespace slabcast

@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "data/volume.h"
+#include "model/transfer_function.h"
+
+#include <QDockWidget>
+#include <QMetaType>
+
+#include <memory>
+
+class QComboBox;
+class QDoubleSpinBox;
+class QGraphicsView;
+class QPushButton;
+
+namespace slabcast {
+
+class TfCurveScene;
+
+/// The default transfer function for a field: a cool-to-warm colour map, an opacity ramp from 0 to 1 over
+/// the field's finite range (log scale when the positive values span more than three decades), unit
+/// distance a tenth of the data's diagonal. Falls back to [0, 1] for a field with no finite value.
+TransferFunction defaultTransferFunction(const Field& field, const Bounds& bounds);
+
+/// The "Transfer function" dock: field selector, a curve editor over the field's histogram (log counts),
+/// the data range (typed, or reset to the data), linear or log scale, opacity unit distance, built-in
+/// presets and import of ParaView JSON presets. Every edit emits transferFunctionChanged() with a valid
+/// transfer function.
+class TransferFunctionDock : public QDockWidget {
+    Q_OBJECT
+  public:
+    explicit TransferFunctionDock(QWidget* parent = nullptr);
+
+    /// A new data set: lists its fields, selects the first, and resets the transfer function to its
+    /// default. Emits fieldChanged(0) and transferFunctionChanged(). Null clears the dock.
+    void setVolume(std::shared_ptr<const Volume> volume);
+    /// The transfer function as edited (always valid).
+    TransferFunction transferFunction() const;
+    /// Replaces the whole transfer function (an import, a test); emits transferFunctionChanged().
+    /// Throws RangeError as TransferFunction::validate().
+    void applyTransferFunction(const TransferFunction& tf);
+    int currentField() const { return m_field; }
+
+    /// The names of the built-in presets; applyPreset(i) replaces the colour points by preset i's.
+    static QStringList presetNames();
+    void applyPreset(int index);
+    /// Reads a ParaView preset file and applies it; errors (naming the file) go to a message box when the
+    /// dock is visible, and are returned; empty on success.
+    QString importParaViewPreset(const QString& path);
+
+    TfCurveScene* scene() const { return m_scene; }
+    QComboBox* fieldComboBox() const { return m_fieldBox; }
+    QDoubleSpinBox* rangeMinSpinBox() const { return m_min; }
+    QDoubleSpinBox* rangeMaxSpinBox() const { return m_max; }
+    QComboBox* scaleComboBox() const { return m_scaleBox; }
+    QDoubleSpinBox* unitDistanceSpinBox() const { return m_unit; }
+    QPushButton* resetRangeButton() const { return m_resetRange; }
+
+  Q_SIGNALS:
+    void transferFunctionChanged(const slabcast::TransferFunction& tf);
+    /// The user picked another field (index into the volume's fields).
+    void fieldChanged(int field);
+
+  protected:
+    bool eventFilter(QObject* watched, QEvent* event) override;
+
+  private:
+    void selectField(int field);
+    void resetRange();
+    void syncControls();
+    void updateHistogram();
+    void edited();
+    void emitChanged();
+
+    std::shared_ptr<const Volume> m_volume;
+    int m_field = 0;
+    TransferFunction m_tf; ///< range, scale, unit distance, name; the points live in the scene
+    TfCurveScene* m_scene;
+    QGraphicsView* m_view;
+    QComboBox* m_fieldBox;
+    QDoubleSpinBox* m_min;
+    QDoubleSpinBox* m_max;
+    QComboBox* m_scaleBox;
+    QDoubleSpinBox* m_unit;
+    QComboBox* m_presetBox;
+    QPushButton* m_resetRange;
+    bool m_updating = false;
+};
+
+} // namespace slabcast
+
+Q_DECLARE_METATYPE(slabcast::TransferFunction)
