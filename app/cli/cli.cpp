@@ -14,6 +14,8 @@
 #include "io/vtk_xml_writer.h"
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/hierarchy_file.h"
+#include "model/preset_export.h"
+#include "model/session.h"
 
 #include <filesystem>
 #include <iomanip>
@@ -43,7 +45,12 @@ Commands:
       3D Delaunay graph, down to N points, default 4000) and writes it as a
       progressive .slabh file, coarsest level first. info OUT.slabh lists it.
 )";
-constexpr const char* kUsageTail = R"(  help
+constexpr const char* kUsageTail = R"(  export-presets SESSION [--to paraview|visit|ospray|all] [--name NAME] -o FOLDER
+      Hands a session's view to another renderer: ParaView (preset JSON, .pvcc
+      camera, a pvpython script rendering with Projected tetra), VisIt (.ct and a
+      CLI script), OSPRay (piecewiseLinear transfer function and camera, JSON).
+      render SESSION draws a session; render ... --save-session S.slabcast saves one.
+  help
       This text.
 
 Exit status: 0 on success, 2 for bad input or options, 1 for an internal error.
@@ -124,6 +131,25 @@ int build(std::span<const std::string> args, std::ostream& out) {
     return kExitOk;
 }
 
+int exportPresetsCommand(std::span<const std::string> args, std::ostream& out) {
+    const Parsed p = parse(args, {"--to", "-o", "--output", "--name"}, {});
+    if (p.positional.size() != 1) throw UsageError("export-presets takes one SESSION file");
+    const auto output = p.value("-o") ? p.value("-o") : p.value("--output");
+    if (!output) throw UsageError("export-presets needs -o FOLDER");
+    const std::string to = p.value("--to").value_or("all");
+    std::vector<PresetTarget> targets;
+    if (to == "all") targets = {PresetTarget::ParaView, PresetTarget::VisIt, PresetTarget::OSPRay};
+    else targets = {presetTargetFromName(to)};
+    const LoadedSession loaded = loadSession(p.positional[0]);
+    for (const std::string& w : loaded.warnings)
+        out << "warning: " << p.positional[0] << ": " << w << "\n";
+    const std::string name = p.value("--name").value_or(std::filesystem::path(p.positional[0]).stem().string());
+    for (PresetTarget t : targets)
+        for (const std::filesystem::path& f : exportPresets(loaded.session, t, *output, name))
+            out << "Wrote " << f.string() << "\n";
+    return kExitOk;
+}
+
 int info(std::span<const std::string> args, std::ostream& out) {
     const Parsed p = parse(args, {"--q"}, {"--json", "--no-cells"});
     if (p.positional.size() != 1) throw UsageError("info takes one FILE");
@@ -188,6 +214,7 @@ int run(std::span<const std::string> args, std::ostream& out, std::ostream& err)
         if (command == "reference") return reference(rest, out);
         if (command == "bench-accuracy") return benchAccuracy(rest, out);
         if (command == "build") return build(rest, out);
+        if (command == "export-presets") return exportPresetsCommand(rest, out);
         if (command == "help" || command == "--help" || command == "-h") {
             out << usage();
             return kExitOk;

@@ -4,6 +4,7 @@
 #include "cli/cli.h"
 #include "cli/options.h"
 #include "cli/render_setup.h"
+#include "model/session.h"
 #include "data/volume_summary.h"
 #include "io/exr_writer.h"
 #include "model/transfer_function_io.h"
@@ -29,10 +30,22 @@ int reference(std::span<const std::string> args, std::ostream& out) {
                            {"--field", "--view", "--camera", "--parallel-scale", "--tf", "--unit-distance", "--size",
                             "--background", "--threads", "--level", "--q", "--points", "-o", "--output"},
                            {"--ortho", "--log", "--float"});
-    if (p.positional.size() != 1) throw UsageError("reference takes one DATA file (or demo:halos)");
+    if (p.positional.size() != 1) throw UsageError("reference takes one DATA file (or demo:halos, or a SESSION)");
     const auto [outPath, extension] = imageOutput(p, "reference");
-    const auto level = std::size_t(integerOption(p, "--level", 0, 0, 64));
-    const auto [width, height] = parseSize(p.value("--size").value_or("1024x768"));
+    // A session gives the data, field, camera, transfer function, size and background; options override.
+    std::optional<Session> session;
+    if (std::filesystem::path(p.positional[0]).extension() == ".slabcast") {
+        LoadedSession loaded = loadSession(p.positional[0]);
+        for (const std::string& w : loaded.warnings)
+            out << "warning: " << p.positional[0] << ": " << w << "\n";
+        session = std::move(loaded.session);
+    }
+    const std::string data = session ? session->dataFile.string() : p.positional[0];
+    const auto level = std::size_t(integerOption(
+        p, "--level", session && !session->level.automatic ? session->level.fixed : 0, 0, 64));
+    const auto [width, height] = session && !p.value("--size")
+                                     ? std::pair<int, int>(session->width, session->height)
+                                     : parseSize(p.value("--size").value_or("1024x768"));
     if (std::int64_t(width) * height > ImageRgba::kMaxImagePixels)
         throw RangeError("a reference image of " + std::to_string(width) + "x" + std::to_string(height) +
                          " does not fit in memory");
@@ -44,21 +57,29 @@ int reference(std::span<const std::string> args, std::ostream& out) {
         const std::vector<double> v = numberList("--background", *bg, 3);
         cs.background = {v[0], v[1], v[2]};
     } else {
-        cs.background = {0.1, 0.1, 0.1};
+        cs.background = session ? session->background : glm::dvec3(0.1, 0.1, 0.1);
     }
     cs.validate();
 
     const auto t0 = std::chrono::steady_clock::now();
-    const Volume volume = loadData(p.positional[0], p, level, out, /*keepCells=*/true);
+    const Volume volume = loadData(data, p, level, out, /*keepCells=*/true);
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::size_t field = fieldIndex(p, volume, p.positional[0]);
-    const Camera camera = makeCamera(p, volume.bounds());
-    const TransferFunction tf = makeTransferFunction(p, volume.fields[field], volume.bounds(), out);
+    std::size_t field = fieldIndex(p, volume, data);
+    if (session && !p.value("--field") && !session->field.empty()) {
+        const Field* f = volume.findField(session->field);
+        if (!f) throw IoError(p.positional[0], "field '" + session->field + "' is not in " + data);
+        field = std::size_t(f - volume.fields.data());
+    }
+    const Camera camera =
+        session && !p.value("--view") && !p.value("--camera") ? session->camera : makeCamera(p, volume.bounds());
+    const TransferFunction tf = session && !p.value("--tf")
+                                    ? session->transferFunction
+                                    : makeTransferFunction(p, volume.fields[field], volume.bounds(), out);
 
     const auto m0 = std::chrono::steady_clock::now();
     const TetMesh mesh = TetMesh::fromVolume(volume, field);
     const double meshSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - m0).count();
-    out << "Reference of " << p.positional[0] << " (field '" << volume.fields[field].name << "', "
+    out << "Reference of " << data << " (field '" << volume.fields[field].name << "', "
         << withThousands(volume.pointCount()) << " points, read in " << ms(loadSeconds) << "): "
         << withThousands(mesh.tets.size()) << " tets "
         << (mesh.fromDelaunay ? "(3D Delaunay of the points)"

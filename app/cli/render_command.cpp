@@ -4,6 +4,7 @@
 #include "cli/cli.h"
 #include "cli/options.h"
 #include "cli/render_setup.h"
+#include "model/session.h"
 #include "data/volume_summary.h"
 #include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy_file.h"
@@ -73,21 +74,34 @@ int render(std::span<const std::string> args, std::ostream& out) {
                            {"--field", "--view", "--camera", "--parallel-scale", "--tf", "--unit-distance", "--size",
                             "--compositor", "--classification", "--boundary", "--slabs", "--max-points-per-slab",
                             "--clip", "--background", "--threads", "--level", "--compression", "--q", "--points",
-                            "-o", "--output"},
+                            "-o", "--output", "--save-session"},
                            {"--ortho", "--log", "--bounds-box", "--clip-box", "--float", "--tiled"});
-    if (p.positional.size() != 1) throw UsageError("render takes one DATA file (or demo:halos)");
+    if (p.positional.size() != 1) throw UsageError("render takes one DATA file (or demo:halos, or a SESSION)");
     const auto [outPath, extension] = imageOutput(p, "render");
-    const auto level = std::size_t(integerOption(p, "--level", 0, 0, 64));
+    // A session gives everything; options given beside it override its values.
+    std::optional<Session> session;
+    if (std::filesystem::path(p.positional[0]).extension() == ".slabcast") {
+        LoadedSession loaded = loadSession(p.positional[0]);
+        for (const std::string& w : loaded.warnings)
+            out << "warning: " << p.positional[0] << ": " << w << "\n";
+        session = std::move(loaded.session);
+    }
+    const std::string data = session ? session->dataFile.string() : p.positional[0];
+    const auto level = std::size_t(integerOption(
+        p, "--level", session && !session->level.automatic ? session->level.fixed : 0, 0, 64));
 
     // Everything that can be checked before the data is read.
-    const auto [width, height] = parseSize(p.value("--size").value_or("1024x768"));
+    const auto [width, height] = session && !p.value("--size")
+                                     ? std::pair<int, int>(session->width, session->height)
+                                     : parseSize(p.value("--size").value_or("1024x768"));
     const std::string compositorName = p.value("--compositor").value_or("auto");
     if (compositorName != "auto" && compositorName != "gl" && compositorName != "cpu")
         throw UsageError("unknown compositor '" + compositorName + "': expected auto, gl or cpu");
     CompositorSettings cs;
     cs.width = std::min(width, 1024);
     cs.height = std::min(height, 1024);
-    const std::string classification = p.value("--classification").value_or("fragment");
+    const std::string classification = p.value("--classification").value_or(
+        session ? classificationName(session->classification) : std::string("fragment"));
     if (classification == "vertex") cs.classification = Classification::PerVertex;
     else if (classification != "fragment")
         throw UsageError("unknown classification '" + classification + "': expected fragment or vertex");
@@ -95,16 +109,19 @@ int render(std::span<const std::string> args, std::ostream& out) {
         const std::vector<double> v = numberList("--background", *bg, 3);
         cs.background = {v[0], v[1], v[2]};
     } else {
-        cs.background = {0.1, 0.1, 0.1};
+        cs.background = session ? session->background : glm::dvec3(0.1, 0.1, 0.1);
     }
     cs.threads = int(integerOption(p, "--threads", 0, 0, 256));
     PipelineSettings ps;
     ps.threads = cs.threads;
-    const std::string boundary = p.value("--boundary").value_or("hull");
+    const std::string boundary =
+        p.value("--boundary").value_or(session ? boundaryModeName(session->boundary) : std::string("hull"));
     if (boundary == "nearest") ps.boundary = BoundaryMode::Nearest;
     else if (boundary == "transparent") ps.boundary = BoundaryMode::Transparent;
     else if (boundary != "hull") throw UsageError("unknown boundary '" + boundary + "': expected hull, nearest or transparent");
-    if (p.value("--max-points-per-slab")) {
+    if (session && !p.value("--max-points-per-slab") && !p.value("--slabs")) {
+        ps.slicing = session->slicing;
+    } else if (p.value("--max-points-per-slab")) {
         ps.slicing.maxPointsPerSlab = std::size_t(integerOption(p, "--max-points-per-slab", 10000, 16, 10000000));
     } else {
         ps.slicing.targetSlabCount = int(integerOption(p, "--slabs", 100, 1, 1000000));
@@ -112,6 +129,8 @@ int render(std::span<const std::string> args, std::ostream& out) {
     if (auto clip = p.value("--clip")) {
         const std::vector<double> v = numberList("--clip", *clip, 6);
         ps.clipBox = Bounds{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+    } else if (session) {
+        ps.clipBox = session->clipBox;
     }
     ps.validate();
     ExrWriteOptions exr;
@@ -120,11 +139,21 @@ int render(std::span<const std::string> args, std::ostream& out) {
     exr.tiled = p.has("--tiled");
 
     const auto t0 = std::chrono::steady_clock::now();
-    const auto volume = std::make_shared<const Volume>(loadData(p.positional[0], p, level, out));
+    if (session && !std::filesystem::exists(data))
+        throw IoError(p.positional[0], "its data file " + data + " does not exist (moved?)");
+    const auto volume = std::make_shared<const Volume>(loadData(data, p, level, out));
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::size_t field = fieldIndex(p, *volume, p.positional[0]);
-    const Camera camera = makeCamera(p, volume->bounds());
-    const TransferFunction tf = makeTransferFunction(p, volume->fields[field], volume->bounds(), out);
+    std::size_t field = fieldIndex(p, *volume, data);
+    if (session && !p.value("--field") && !session->field.empty()) {
+        const Field* f = volume->findField(session->field);
+        if (!f) throw IoError(p.positional[0], "field '" + session->field + "' is not in " + data);
+        field = std::size_t(f - volume->fields.data());
+    }
+    const Camera camera =
+        session && !p.value("--view") && !p.value("--camera") ? session->camera : makeCamera(p, volume->bounds());
+    const TransferFunction tf = session && !p.value("--tf") ? session->transferFunction
+                                                             : makeTransferFunction(p, volume->fields[field],
+                                                                                    volume->bounds(), out);
     const auto table = std::make_shared<const TransferTable>(tf);
 
     FramePipeline pipeline;
@@ -160,9 +189,27 @@ int render(std::span<const std::string> args, std::ostream& out) {
     compositor->setSettings(cs);
     compositor->setTransferTable(table);
 
-    out << "Rendering " << p.positional[0] << " (field '" << volume->fields[field].name << "', "
+    out << "Rendering " << data << " (field '" << volume->fields[field].name << "', "
         << withThousands(volume->pointCount()) << " points, read in " << ms(loadSeconds) << ") at " << width << "x"
         << height << " with " << compositor->name() << why << "\n";
+
+    if (auto sessionPath = p.value("--save-session")) {
+        Session saved;
+        saved.dataFile = std::filesystem::absolute(data);
+        saved.field = volume->fields[field].name;
+        saved.level = {false, int(level), 33.0, 0};
+        saved.camera = camera;
+        saved.transferFunction = tf;
+        saved.clipBox = ps.clipBox;
+        saved.slicing = ps.slicing;
+        saved.boundary = ps.boundary;
+        saved.classification = cs.classification;
+        saved.background = cs.background;
+        saved.width = width;
+        saved.height = height;
+        saveSession(*sessionPath, saved);
+        out << "Saved the session to " << *sessionPath << "\n";
+    }
 
     const auto r0 = std::chrono::steady_clock::now();
     FrameExportResult result;

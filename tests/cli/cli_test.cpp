@@ -199,3 +199,35 @@ TEST(CliBuild, BuildInfoAndRenderALevel) {
     EXPECT_EQ(t.code, 0) << t.err;
     EXPECT_NE(t.out.find("truncated"), std::string::npos) << t.out;
 }
+
+TEST(CliSession, SavedSessionRendersTheIdenticalImageAndExports) {
+    const auto dir = test::scratchDir();
+    const std::string vtu = (dir / "h.vtu").string(), session = (dir / "view.slabcast").string();
+    ASSERT_EQ(runCli({"generate", "--scene", "halos", "--points", "5000", "-o", vtu}).code, 0);
+    const std::string first = (dir / "a.exr").string(), second = (dir / "b.exr").string();
+    const Result r = runCli({"render", vtu, "--compositor", "cpu", "--size", "64x48", "--field", "temperature",
+                             "--view", "+y", "--boundary", "nearest", "--slabs", "30", "--classification", "vertex",
+                             "-o", first, "--save-session", session});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Result again = runCli({"render", session, "--compositor", "cpu", "-o", second});
+    ASSERT_EQ(again.code, 0) << again.err;
+    EXPECT_EQ(test::readFileBytes(first), test::readFileBytes(second)) << "the session reproduces the frame";
+    const Result e = runCli({"export-presets", session, "-o", (dir / "presets").string()});
+    ASSERT_EQ(e.code, 0) << e.err;
+    for (const char* f : {"view.json", "view.pvcc", "view.py", "view.ct", "view_visit.py", "view_ospray.json"})
+        EXPECT_TRUE(std::filesystem::exists(dir / "presets" / f)) << f;
+    EXPECT_EQ(runCli({"export-presets", session, "--to", "blender", "-o", (dir / "p").string()}).code,
+              cli::kExitBadInput);
+
+    // A corrupt or truncated session changes nothing and names the problem.
+    const std::string text = test::readFileBytes(session);
+    const auto cut = test::writeFile(dir / "cut.slabcast", std::string_view(text).substr(0, text.size() / 2));
+    const Result bad = runCli({"render", cut.string(), "-o", (dir / "c.exr").string()});
+    EXPECT_EQ(bad.code, cli::kExitBadInput);
+    EXPECT_NE(bad.err.find("cut.slabcast"), std::string::npos) << bad.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "c.exr"));
+    std::filesystem::remove(vtu);
+    const Result moved = runCli({"render", session, "-o", (dir / "m.exr").string()});
+    EXPECT_EQ(moved.code, cli::kExitBadInput);
+    EXPECT_NE(moved.err.find("does not exist"), std::string::npos) << moved.err;
+}
