@@ -63,7 +63,6 @@ Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent), m_wheelIdle(new QTi
     setFocusPolicy(Qt::StrongFocus);
     setMinimumSize(200, 150);
     m_settings.threads = 0;
-    m_settings.slicing.targetSlabCount = 100; // as slabcast-cli render
     m_pipeline.setSettings(m_settings);
     m_wheelIdle->setSingleShot(true);
     m_wheelIdle->setInterval(300);

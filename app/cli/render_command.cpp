@@ -124,7 +124,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     } else if (p.value("--max-points-per-slab")) {
         ps.slicing.maxPointsPerSlab = std::size_t(integerOption(p, "--max-points-per-slab", 10000, 16, 10000000));
     } else {
-        ps.slicing.targetSlabCount = int(integerOption(p, "--slabs", 100, 1, 1000000));
+        ps.slicing.targetSlabCount = int(integerOption(p, "--slabs", kDefaultTargetSlabCount, 1, 1000000));
     }
     if (auto clip = p.value("--clip")) {
         const std::vector<double> v = numberList("--clip", *clip, 6);

@@ -351,7 +351,7 @@ Session defaultSession(const Volume& volume, std::size_t field) {
     }
     const double diagonal = volume.bounds().diagonal();
     tf.unitDistance = diagonal > 0.0 ? diagonal / 10.0 : 1.0;
-    s.slicing.targetSlabCount = 100;
+    s.slicing = defaultSlicing();
     return s;
 }
 

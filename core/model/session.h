@@ -34,7 +34,7 @@ struct Session {
     Camera camera;
     TransferFunction transferFunction;
     std::optional<Bounds> clipBox;
-    SlicingParameters slicing;
+    SlicingParameters slicing = defaultSlicing();
     BoundaryMode boundary = BoundaryMode::Hull;
     Classification classification = Classification::PerFragment;
     glm::dvec3 background{0.1, 0.1, 0.1};

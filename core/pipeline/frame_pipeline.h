@@ -21,9 +21,23 @@ namespace slabcast {
 
 class WorkerPool;
 
+/// The slicing a frame uses unless told otherwise: a target of 25 slabs, whatever the level's size. The
+/// accuracy benchmark (README, "Run time against error") found 25 the best of 25/50/100/200 on every real
+/// data set and the demo scenes: each slab is triangulated from its own points only, so thinner slabs blur
+/// sideways more than they gain in depth.
+inline constexpr int kDefaultTargetSlabCount = 25;
+
+inline SlicingParameters defaultSlicing() {
+    SlicingParameters s;
+    s.targetSlabCount = kDefaultTargetSlabCount;
+    return s;
+}
+
 /// What decides a frame's slabs and meshes, besides the view. Changing any of these re-meshes.
 struct PipelineSettings {
-    SlicingParameters slicing;
+    SlicingParameters slicing = defaultSlicing();
+    /// `hull` had the lowest mean error over the real data sets at the default slicing and is the fastest
+    /// (fewest triangles); `transparent` is as good on data that fills its box (README).
     BoundaryMode boundary = BoundaryMode::Hull;
     std::optional<Bounds> clipBox; ///< absolute data coordinates; points outside are dropped
     /// Worker threads for slicing and meshing: 0 = one per hardware thread; 1 = everything on the thread

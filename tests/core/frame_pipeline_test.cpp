@@ -70,6 +70,7 @@ PipelineSettings settings(int threads, std::size_t maxPoints = 500,
     PipelineSettings s;
     s.threads = threads;
     s.slicing.maxPointsPerSlab = maxPoints;
+    s.slicing.targetSlabCount.reset(); // the fixed limit, not the default target
     s.boundary = boundary;
     s.transferFunctionCulling = false;
     s.parallelMinPoints = 0; // parallel whatever the size, so that the tests see the pool at work

@@ -83,8 +83,16 @@ TransferFunction stepTf(double lo, double hi, double unitDistance) {
     return tf;
 }
 
+// One slab of up to 10,000 points: the coarsest case of the method (and what these cases were measured with
+// before the default became a target of 25 slabs).
+PipelineSettings oneSlab() {
+    PipelineSettings s;
+    s.slicing.targetSlabCount.reset();
+    return s;
+}
+
 ImageRgba preview(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf, const Camera& camera,
-                  BoundaryMode boundary, PipelineSettings settings = {}, FrameStats* stats = nullptr,
+                  BoundaryMode boundary, PipelineSettings settings = oneSlab(), FrameStats* stats = nullptr,
                   FramePipeline* keep = nullptr) {
     const auto table = std::make_shared<const TransferTable>(tf);
     FramePipeline local;
@@ -147,7 +155,7 @@ const char* boundaryName(BoundaryMode b) { return b == BoundaryMode::Hull ? "hul
 // Slabs of at most 16 points, up to 64 slabs: small test clouds would otherwise be one slab (the default
 // allows 10,000 points per slab), the coarsest case of the method.
 PipelineSettings fineSlicing() {
-    PipelineSettings s;
+    PipelineSettings s = oneSlab();
     s.slicing.maxPointsPerSlab = 16;
     s.slicing.maxDepth = 6;
     return s;
@@ -476,7 +484,7 @@ void duplicateCase(double relative) {
     std::printf("[stress] duplicates (relative %.0e): %zu float-duplicate points, %zu in the reference mesh\n",
                 relative, b->spacing().duplicates, mesh.duplicatePoints);
     EXPECT_EQ(mesh.duplicatePoints, 300u) << "1e-15 relative is below float resolution: exact duplicates";
-    PipelineSettings s;
+    PipelineSettings s = oneSlab();
     s.slicing.maxDepth = 4;
     s.slicing.maxPointsPerSlab = 16;
     const TransferFunction tf = rampTf(a->fields[0].stats.min, a->fields[0].stats.max, 0.3);
@@ -644,7 +652,7 @@ TEST(Stress, ViewsAlongEachAxis) {
                           ViewAxis::MinusZ}) {
         const std::string name = std::string("axis ") + std::string(viewAxisName(axis));
         const auto camera = [&](Projection p) { return Camera::axisView(box, axis, p); };
-        const auto c = renderAll(name + " constant", constant, ctf, camera, true, PipelineSettings{});
+        const auto c = renderAll(name + " constant", constant, ctf, camera, true, oneSlab());
         std::vector<std::uint8_t> mask;
         const Camera ortho = camera(Projection::Orthographic);
         const std::vector<double> expected = constantBoxAlpha(ortho, box, 0.6, 1.0, mask);
@@ -658,7 +666,7 @@ TEST(Stress, ViewsAlongEachAxis) {
         EXPECT_LT(ref, 1e-4) << name;
         EXPECT_LT(hull, 1e-4) << name;
         EXPECT_LT(nearest, 1e-4) << name;
-        views.push_back(renderAll(name + " radial", symmetric, rtf, camera, true, PipelineSettings{}));
+        views.push_back(renderAll(name + " radial", symmetric, rtf, camera, true, oneSlab()));
     }
     // Symmetry: the data is invariant under the cube's rotations and mirrors, and each axis view frames it
     // alike, so all six images agree. The lattice's co-circular points leave the slab triangulations free to
@@ -714,9 +722,9 @@ TEST(Stress, GrazingViewAngle) {
         c.eye = c.centre - dir * c.distance();
         return c;
     };
-    const auto images = renderAll("grazing 1e-6 rad", v, tf, camera, true, PipelineSettings{});
+    const auto images = renderAll("grazing 1e-6 rad", v, tf, camera, true, oneSlab());
     const auto axis = renderAll("grazing, +x axis", v, tf, [&](Projection p) { return Camera::axisView(box, ViewAxis::PlusX, p); },
-                                true, PipelineSettings{});
+                                true, oneSlab());
     for (std::size_t i = 0; i < images.size(); ++i) {
         std::vector<std::uint8_t> mask;
         const std::vector<double> expected = constantBoxAlpha(camera(images[i].projection), box, 0.6, 1.0, mask);
@@ -754,7 +762,7 @@ TEST(Stress, SlabBoundariesExactlyOnPointZ) {
     cam.centre = v->bounds().centre();
     cam.eye = cam.centre + glm::dvec3(0.0, 0.0, 40.0);
     cam.parallelScale = 3.0;
-    PipelineSettings s;
+    PipelineSettings s = oneSlab();
     s.slicing.maxPointsPerSlab = 16;
     s.slicing.maxDepth = 4;
     s.boundary = BoundaryMode::Hull;
@@ -807,7 +815,7 @@ TEST(Stress, StepTransferFunction) {
     const double u = 0.7;
     const TransferFunction tf = stepTf(0.0, 1.0, u);
     const auto camera = [&](Projection p) { return Camera::axisView(v->bounds(), ViewAxis::PlusZ, p); };
-    const auto images = renderAll("step transfer function", v, tf, camera, true, PipelineSettings{});
+    const auto images = renderAll("step transfer function", v, tf, camera, true, oneSlab());
     for (const auto& c : images) {
         std::vector<std::uint8_t> mask;
         std::vector<double> expected = constantBoxAlpha(camera(c.projection), v->bounds(), 1.0, u, mask);
