@@ -268,13 +268,19 @@ glm::dvec4 ReferenceRenderer::integrateSegment(const TransferFunction& tf, doubl
 }
 
 ImageRgba ReferenceRenderer::render(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
-                                    const CompositorSettings& settings, ReferenceStats* stats) {
+                                    const CompositorSettings& settings, ReferenceStats* stats, DepthExtent* extent) {
     const auto start = std::chrono::steady_clock::now();
     settings.validate();
     camera.validate();
     const Classifier classifier(tf);
     const int width = settings.width, height = settings.height;
     ImageRgba image(width, height);
+    if (extent) {
+        extent->width = width;
+        extent->height = height;
+        extent->front.assign(std::size_t(width) * std::size_t(height), std::numeric_limits<float>::quiet_NaN());
+        extent->back = extent->front;
+    }
     ReferenceStats st;
     st.tets = mesh.tets.size();
 
@@ -407,12 +413,20 @@ ImageRgba ReferenceRenderer::render(const TetMesh& mesh, const Camera& camera, c
         for (std::size_t i = 0; i < intervals.size();) {
             const std::uint32_t pixel = intervals[i].pixel;
             Accumulator acc;
+            const double first = intervals[i].s0;
+            double last = intervals[i].s1;
             for (; i < intervals.size() && intervals[i].pixel == pixel; ++i) {
                 const Interval& iv = intervals[i];
                 classifier.integrate(iv.v0, iv.v1, iv.s1 - iv.s0, acc);
+                last = std::max(last, iv.s1);
             }
             const int col = tc0 + int(pixel % std::uint32_t(tw)), row = tr0 + int(pixel / std::uint32_t(tw));
             image.at(col, row) = glm::vec4(glm::vec3(acc.rgb), float(-std::expm1(-acc.tau)));
+            if (extent) {
+                const std::size_t at = std::size_t(row) * std::size_t(width) + std::size_t(col);
+                extent->front[at] = float(origins[pixel].z + first * dirs[pixel].z);
+                extent->back[at] = float(origins[pixel].z + last * dirs[pixel].z);
+            }
         }
     });
     st.intervals = intervalCount.load();

@@ -5,9 +5,11 @@
 #include "model/transfer_function.h"
 #include "reference/tet_mesh.h"
 #include "render/compositor_settings.h"
+#include "render/depth_extent.h"
 #include "render/image.h"
 
 #include <cstddef>
+#include <vector>
 
 namespace slabcast {
 
@@ -57,8 +59,11 @@ class ReferenceRenderer {
     /// transparent black (the region of the frame that the settings name). Uses settings' size, region and
     /// threads; classification and background are ignored. Throws RangeError for invalid settings, camera or
     /// transfer function (as their validate()).
+    /// With `extent`, also records where each pixel's ray enters and leaves the data (for clamping the
+    /// previewer's slabs to the data, and for measuring what that buys).
     static ImageRgba render(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
-                            const CompositorSettings& settings, ReferenceStats* stats = nullptr);
+                            const CompositorSettings& settings, ReferenceStats* stats = nullptr,
+                            DepthExtent* extent = nullptr);
 
     /// Integrates one interval with values v0 at its entry and v1 at its exit over `length` data units,
     /// returning (premultiplied rgb, alpha) of the interval alone. For tests. Throws RangeError as

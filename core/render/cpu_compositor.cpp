@@ -184,7 +184,19 @@ struct RasterContext {
     const FrameState& d;
     float depthScale; // thickness / unitDistance
     float planeViewZ; // the slab's plane in view space, for the wireframes' depth
+    const DepthExtent* extent = nullptr; // clamp each pixel's path to the data's depth range (or null)
+    float zFar = 0.0f, zNear = 0.0f;     // the slab's range in view space, for the clamp
+    float thickness = 1.0f;
 };
+
+// The fraction of the slab's thickness that lies inside the data along this pixel's ray; 0 when the ray
+// misses the data.
+inline float insideFraction(const RasterContext& ctx, std::size_t pixel) {
+    const float front = ctx.extent->front[pixel], back = ctx.extent->back[pixel];
+    if (!(front >= back)) return 0.0f; // NaN: no data on this ray
+    const float lo = std::max(ctx.zFar, back), hi = std::min(ctx.zNear, front);
+    return hi > lo ? (hi - lo) / ctx.thickness : 0.0f;
+}
 
 template <bool kPerVertex, bool kPerspective>
 void rasterizeTile(const RasterContext& ctx, std::size_t tile, ImageRgba& image) {
@@ -241,8 +253,18 @@ void rasterizeTile(const RasterContext& ctx, std::size_t tile, ImageRgba& image)
                 const double b2 = std::clamp(b2Row + rt.a2 * step, 0.0, 1.0);
                 const double b0 = std::max(0.0, 1.0 - b1 - b2);
                 glm::vec4 src;
+                float fraction = 1.0f;
+                if (ctx.extent) {
+                    fraction = insideFraction(ctx, std::size_t(row) * std::size_t(d.width) + std::size_t(col));
+                    if (fraction <= 0.0f) continue;
+                }
                 if constexpr (kPerVertex) {
                     src = pv0 * float(b0) + pv1 * float(b1) + pv2 * float(b2);
+                    if (fraction < 1.0f && src.w > 0.0f) {
+                        // The same extinction over the shorter path: alpha' = 1 - (1 - alpha)^fraction.
+                        const float a = -std::expm1(fraction * std::log1p(-std::min(src.w, 0.999999f)));
+                        src *= a / src.w;
+                    }
                 } else {
                     double value, weight = 1.0;
                     if (!rt.anyNan) {
@@ -259,7 +281,7 @@ void rasterizeTile(const RasterContext& ctx, std::size_t tile, ImageRgba& image)
                     }
                     const glm::vec4 c = ctx.table.lookup(value);
                     if (!(c.w > 0.0f)) continue;
-                    float length = ctx.depthScale;
+                    float length = ctx.depthScale * fraction;
                     if constexpr (kPerspective) length *= std::sqrt(1.0f + d.tanX2[std::size_t(col)] + tanY2);
                     const float alpha = -std::expm1(-c.w * length) * float(weight);
                     src = glm::vec4(glm::vec3(c) * alpha, alpha);
@@ -399,6 +421,10 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
     }
 }
 
+void CpuCompositor::setDepthExtent(std::shared_ptr<const DepthExtent> extent) {
+    m_extent = std::move(extent);
+}
+
 void CpuCompositor::setWireframes(bool boundingBox, bool clipBox) {
     m_showBounds = boundingBox;
     m_showClip = clipBox;
@@ -521,7 +547,14 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
     }
 
     // 4. Tiles in parallel: every pixel is written by the task of its tile alone.
-    const RasterContext ctx{slab, table, d, float(depthScale), float(d.frame.origin.z + slab.planeZ)};
+    RasterContext ctx{slab, table, d, float(depthScale), float(d.frame.origin.z + slab.planeZ)};
+    if (m_extent && m_extent->width == d.width && m_extent->height == d.height &&
+        m_frameSettings.fullWidth() == d.width && m_frameSettings.fullHeight() == d.height) {
+        ctx.extent = m_extent.get();
+        ctx.zFar = float(d.frame.origin.z + slab.zFar);
+        ctx.zNear = float(d.frame.origin.z + slab.zNear);
+        ctx.thickness = float(slab.thickness);
+    }
     d.parallel(d.bins.size(), 1, [&](std::size_t tile) {
         if (perVertex)
             rasterizeTile<true, false>(ctx, tile, m_image);

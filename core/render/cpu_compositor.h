@@ -6,6 +6,7 @@
 #include "render/compositor_settings.h"
 #include "render/image.h"
 #include "render/image_compositor.h"
+#include "render/depth_extent.h"
 
 #include <cstddef>
 #include <memory>
@@ -66,6 +67,12 @@ class CpuCompositor : public ImageCompositor {
     /// Draw the data's bounding box and/or the frame's clip box as opaque one-pixel wireframes (light grey and
     /// amber, as the GL compositor), hidden by nothing in front of them and covering the slabs behind them.
     void setWireframes(bool boundingBox, bool clipBox) override;
+    /// Clamps every slab, per pixel, to the depth range the data occupies along that pixel's ray (for an
+    /// image of the settings' size, whole frame): a slab counts only the part of its thickness inside the
+    /// data, and rays that miss the data draw nothing. Fixes the bias at silhouettes where a ray enters or
+    /// leaves the data part-way through a slab. The extent comes from the exact reference
+    /// (ReferenceRenderer::render); null turns the clamp off (the default).
+    void setDepthExtent(std::shared_ptr<const DepthExtent> extent);
     void readImage(ImageRgba& out) const override { out = m_image; }
     int maxImageSide() const override { return ImageRgba::kMaxImageSide; }
     std::string name() const override { return "cpu"; }
@@ -83,6 +90,7 @@ class CpuCompositor : public ImageCompositor {
     std::shared_ptr<const TransferTable> m_table;
     ImageRgba m_image;
     bool m_inFrame = false;
+    std::shared_ptr<const DepthExtent> m_extent;
     bool m_showBounds = false;
     bool m_showClip = false;
     bool m_complete = false;
