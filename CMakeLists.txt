@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SLABCAST_BUILD_TESTS "Build the tests" ON)
 option(SLABCAST_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(SLABCAST_FUZZ "Build the libFuzzer targets (clang)" OFF)
 set(SLABCAST_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
 
 find_program(CCACHE_PROGRAM ccache)

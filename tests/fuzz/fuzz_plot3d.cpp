@@ -1,0 +1,25 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// libFuzzer target: readPlot3d on arbitrary bytes. Every input must give a Volume or a slabcast::Error, never a
+// crash, a hang, a leak or an allocation the bytes cannot back (AddressSanitizer's allocation limit).
+#include "data/error.h"
+#include "io/file_buffer.h"
+#include "io/volume_reader.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    std::vector<std::byte> bytes(size);
+    for (std::size_t i = 0; i < size; ++i)
+        bytes[i] = std::byte{data[i]};
+    const slabcast::FileBuffer file = slabcast::FileBuffer::fromBytes("fuzz.input", std::move(bytes));
+    slabcast::ReadOptions options;
+    try {
+        const slabcast::Volume v = slabcast::readPlot3d(file, options);
+        (void)v.pointCount();
+    } catch (const slabcast::Error&) {
+        // Bad input must end here, with a message.
+    }
+    return 0;
+}
