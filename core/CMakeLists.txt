@@ -39,6 +39,7 @@ add_library(slabcast_core STATIC
   render/compositor_settings.cpp
   render/cpu_compositor.cpp
   render/frame_export.cpp
+  render/frame_attributes.cpp
   reference/tet_mesh.cpp
   reference/reference_renderer.cpp
   reference/image_metrics.cpp

@@ -4,6 +4,7 @@
 #include "cli/cli.h"
 #include "cli/options.h"
 #include "cli/render_setup.h"
+#include "render/frame_attributes.h"
 #include "model/session.h"
 #include "data/volume_summary.h"
 #include "io/exr_writer.h"
@@ -96,14 +97,8 @@ int reference(std::span<const std::string> args, std::ostream& out) {
     if (extension == ".exr") {
         ExrWriteOptions exr;
         exr.pixelType = p.has("--float") ? ExrPixelType::Float : ExrPixelType::Half;
-        exr.attributes = {{"slabcast.version", SLABCAST_VERSION},
-                          {"slabcast.camera", cameraText(camera)},
-                          {"slabcast.transferFunction", tf.name},
-                          {"slabcast.transferFunctionHash", transferFunctionHash(tf)},
-                          {"slabcast.data", volume.sourcePath},
-                          {"slabcast.field", volume.fields[field].name},
-                          {"slabcast.level", std::to_string(level)},
-                          {"slabcast.renderer", "reference"}};
+        exr.attributes = exrFrameAttributes(camera, tf, volume, field, level, "reference", SLABCAST_VERSION);
+        exr.attributes.emplace_back("slabcast.renderer", "reference");
         writeExr(outPath, image, exr);
     } else {
         writePng(outPath, image.flattenOver(cs.background));

@@ -13,6 +13,7 @@
 #include "model/transfer_function_io.h"
 #include "pipeline/frame_pipeline.h"
 #include "render/cpu_compositor.h"
+#include "render/frame_attributes.h"
 #include "render/frame_export.h"
 #include "render/gl_compositor.h"
 
@@ -215,14 +216,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     FrameExportResult result;
     double writeSeconds = 0.0;
     if (extension == ".exr") {
-        exr.attributes = {{"slabcast.version", SLABCAST_VERSION},
-                          {"slabcast.camera", cameraText(camera)},
-                          {"slabcast.transferFunction", tf.name},
-                          {"slabcast.transferFunctionHash", transferFunctionHash(tf)},
-                          {"slabcast.data", volume->sourcePath},
-                          {"slabcast.field", volume->fields[field].name},
-                          {"slabcast.level", std::to_string(level)},
-                          {"slabcast.compositor", compositor->name()}};
+        exr.attributes = exrFrameAttributes(camera, tf, *volume, field, level, compositor->name(), SLABCAST_VERSION);
         result = exportFrameExr(pipeline, *compositor, camera, width, height, outPath, exr);
     } else {
         if (std::int64_t(width) * height > ImageRgba::kMaxImagePixels)

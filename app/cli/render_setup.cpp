@@ -7,6 +7,7 @@
 #include "io/text_scanner.h"
 #include "io/volume_reader.h"
 #include "model/transfer_function_io.h"
+#include "render/frame_attributes.h"
 
 #include <QImage>
 #include <QSaveFile>
@@ -178,13 +179,7 @@ void writePng(const std::filesystem::path& path, const ImageRgba& flat) {
 }
 
 std::string cameraText(const Camera& c) {
-    std::ostringstream s;
-    s.precision(17);
-    s << "eye " << c.eye.x << "," << c.eye.y << "," << c.eye.z << " centre " << c.centre.x << "," << c.centre.y
-      << "," << c.centre.z << " up " << c.up.x << "," << c.up.y << "," << c.up.z << " viewAngle " << c.viewAngle
-      << " projection " << (c.projection == Projection::Perspective ? "perspective" : "orthographic")
-      << " parallelScale " << c.parallelScale;
-    return s.str();
+    return exrCameraText(c);
 }
 
 std::string ms(double seconds) {
