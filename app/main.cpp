@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// slabcast: the exploration workbench. `slabcast [FILE]` or `slabcast --demo halos|marschner-lobb [--points N]`.
+// slabcast: the exploration workbench. `slabcast [FILE|SESSION.slabcast]` or
+// `slabcast --demo halos|marschner-lobb [--points N]`; `--lang de` overrides the system locale.
 #include "main_window.h"
+#include "viewport.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QIcon>
+#include <QLibraryInfo>
 #include <QLocale>
 #include <QTimer>
 #include <QTranslator>
@@ -20,9 +23,6 @@ int main(int argc, char** argv) {
         QApplication::setApplicationVersion("0.1.0");
         QApplication::setWindowIcon(QIcon(":/icons/slabcast.svg"));
 
-        QTranslator translator;
-        if (translator.load(QLocale(), "slabcast", "_", ":/i18n")) QApplication::installTranslator(&translator);
-
         QCommandLineParser parser;
         parser.setApplicationDescription("Interactive previewer for volume data on arbitrary meshes");
         parser.addHelpOption();
@@ -31,11 +31,23 @@ int main(int argc, char** argv) {
         QCommandLineOption points("points", "Points of the demo scene.", "count", "200000");
         QCommandLineOption screenshot("screenshot", "Save the window as an image once the data is shown, then quit.",
                                       "image");
+        QCommandLineOption lang("lang", "User interface language (e.g. de, en), instead of the system locale.", "code");
+        parser.addOption(lang);
         parser.addOption(demo);
         parser.addOption(points);
         parser.addOption(screenshot);
         parser.addPositionalArgument("file", "Data file to open (default: the halos demo scene).");
         parser.process(app);
+
+        // The language: --lang, else the system locale. English is built in; a missing translation is no error.
+        const QLocale locale = parser.isSet(lang) ? QLocale(parser.value(lang)) : QLocale();
+        QTranslator translator, qtTranslator;
+        if (translator.load(locale, "slabcast", "_", ":/i18n")) QApplication::installTranslator(&translator);
+        else if (parser.isSet(lang) && !parser.value(lang).startsWith("en"))
+            std::fprintf(stderr, "slabcast: no translation for %s, using English\n", qPrintable(parser.value(lang)));
+        if (qtTranslator.load(locale, "qtbase", "_", QLibraryInfo::path(QLibraryInfo::TranslationsPath)))
+            QApplication::installTranslator(&qtTranslator);
+        if (parser.isSet(lang)) QLocale::setDefault(locale);
 
         slabcast::MainWindow window;
         if (parser.isSet(screenshot)) {
@@ -50,11 +62,22 @@ int main(int argc, char** argv) {
                                      QApplication::exit(2);
                                      return;
                                  }
-                                 QTimer::singleShot(200, &window, [&window, image] {
+                                 // Meshing runs in the background: grab once the viewport has drawn every
+                                 // level it had (idle), or after 5 minutes whatever it shows.
+                                 auto grab = [&window, image] {
+                                     static bool done = false;
+                                     if (done) return;
+                                     done = true;
                                      const bool saved = window.grab().save(image);
                                      if (!saved) std::fprintf(stderr, "slabcast: cannot write %s\n", qPrintable(image));
                                      QApplication::exit(saved ? 0 : 2);
+                                 };
+                                 QObject::connect(window.viewport(), &slabcast::Viewport::idle, &window,
+                                                  [grab] { QTimer::singleShot(100, grab); });
+                                 if (!window.viewport()->framePending()) QTimer::singleShot(500, &window, [&window, grab] {
+                                     if (!window.viewport()->framePending()) grab();
                                  });
+                                 QTimer::singleShot(300000, &window, grab);
                              });
         } else {
             window.restoreLayout();
@@ -62,7 +85,15 @@ int main(int argc, char** argv) {
         window.show();
         const QStringList files = parser.positionalArguments();
         if (!files.isEmpty() && !parser.isSet(demo)) {
-            window.openFile(files.first());
+            if (files.first().endsWith(".slabcast", Qt::CaseInsensitive)) {
+                const QString error = window.openSession(files.first());
+                if (!error.isEmpty() && parser.isSet(screenshot)) {
+                    std::fprintf(stderr, "slabcast: %s\n", qPrintable(error));
+                    return 2;
+                }
+            } else {
+                window.openFile(files.first());
+            }
         } else {
             bool ok = false;
             const qulonglong n = parser.value(points).toULongLong(&ok);

@@ -1,14 +1,22 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "main_window.h"
 
+#include "export_frame_dialog.h"
+#include "frame_export_job.h"
+
+#include <QProgressDialog>
+
 #include "clip_box_dock.h"
 #include "data/error.h"
 #include "demo/demo_scenes.h"
+#include "io/file_buffer.h"
 #include "io/volume_reader.h"
 #include "level_dock.h"
+#include "model/preset_export.h"
 #include "net/hierarchy_loader.h"
 #include "stats_dock.h"
 #include "transfer_function_dock.h"
+#include "undo_commands.h"
 #include "viewport.h"
 
 #include <QApplication>
@@ -17,6 +25,8 @@
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QInputDialog>
+#include <QKeyEvent>
 #include <QLabel>
 #include <QLocale>
 #include <QMenuBar>
@@ -25,17 +35,31 @@
 #include <QSettings>
 #include <QStatusBar>
 #include <QTimer>
+#include <QUndoStack>
 #include <QtConcurrent/QtConcurrentRun>
 
 #include <cmath>
+#include <filesystem>
 
 namespace slabcast {
 
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent), m_loader(new QFutureWatcher<LoadResult>(this)),
-      m_builder(new QFutureWatcher<HierarchyResult>(this)), m_slabhLoader(new HierarchyLoader(this)) {
+      m_builder(new QFutureWatcher<HierarchyResult>(this)), m_slabhLoader(new HierarchyLoader(this)),
+      m_undo(new QUndoStack(this)), m_wheelCommit(new QTimer(this)) {
     setWindowTitle(tr("Slabcast"));
     setAcceptDrops(true);
+    m_settings.background = {0.1, 0.1, 0.12}; // the viewport's default
+    // A burst of wheel steps is one camera move: committed once the wheel rests.
+    m_wheelCommit->setSingleShot(true);
+    m_wheelCommit->setInterval(400);
+    connect(m_wheelCommit, &QTimer::timeout, this, [this] {
+        if (!m_cameraBeforeWheel) return;
+        const Camera before = *m_cameraBeforeWheel;
+        m_cameraBeforeWheel.reset();
+        commitCamera(before);
+    });
+    connect(m_undo, &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
     createViewport();
     createDocks();
     createActions();
@@ -55,6 +79,7 @@ MainWindow::MainWindow(QWidget* parent)
             });
     connect(m_slabhLoader, &HierarchyLoader::finished, this, [this](bool, const QString& message) {
         if (m_incoming.empty()) {
+            m_pendingSession.reset();
             loadFailed(message);
             return;
         }
@@ -79,6 +104,7 @@ MainWindow::~MainWindow() {
 void MainWindow::createViewport() {
     m_viewport = new Viewport(this);
     setCentralWidget(m_viewport);
+    m_viewport->installEventFilter(this); // camera snapshots for undo: a drag, a key, a wheel burst
     connect(m_viewport, &Viewport::renderFailed, this,
             [this](const QString& message) { statusBar()->showMessage(tr("Cannot draw: %1").arg(message), 8000); });
 }
@@ -100,8 +126,33 @@ void MainWindow::createDocks() {
     connect(m_tfDock, &TransferFunctionDock::transferFunctionChanged, m_viewport, &Viewport::setTransferFunction);
     connect(m_tfDock, &TransferFunctionDock::fieldChanged, m_viewport, &Viewport::setField);
     connect(m_clipDock, &ClipBoxDock::clipBoxChanged, m_viewport, &Viewport::setClipBox);
+    // Undo: each edit becomes a command holding the state before and after it.
+    connect(m_tfDock, &TransferFunctionDock::transferFunctionChanged, this, [this](const TransferFunction& tf) {
+        if (!m_applying && !sameTransferFunction(m_lastTf, tf)) {
+            m_undo->push(new TransferFunctionCommand(m_lastTf, tf, m_tfDock->lastEditKey(), [this](const TransferFunction& t) {
+                m_applying = true;
+                m_tfDock->applyTransferFunction(t);
+                m_applying = false;
+            }));
+        }
+        m_lastTf = tf;
+    });
+    connect(m_tfDock, &TransferFunctionDock::fieldChanged, this, [this] {
+        if (!m_applying) markModified();
+    });
+    connect(m_clipDock, &ClipBoxDock::clipBoxChanged, this, [this](const std::optional<Bounds>& box) {
+        if (!m_applying && !sameClipBox(m_lastClip, box)) {
+            m_undo->push(new ClipBoxCommand(m_lastClip, box, m_clipDock->lastEditKey(), [this](const std::optional<Bounds>& b) {
+                m_applying = true;
+                m_clipDock->setClipBox(b);
+                m_applying = false;
+            }));
+        }
+        m_lastClip = box;
+    });
     connect(m_levelDock, &LevelDock::levelChoiceChanged, this, [this] {
         m_viewport->setLevelChoice(m_levelDock->autoLevel(), m_levelDock->fixedLevel(), m_levelDock->budgetSeconds());
+        if (!m_applying) markModified();
     });
     connect(m_viewport, &Viewport::frameRendered, this, [this](int level, const FrameStats& stats, double seconds) {
         const std::vector<double> times = m_viewport->levelTimes();
@@ -124,6 +175,7 @@ void MainWindow::createStatusBar() {
 void MainWindow::createActions() {
     QMenu* file = menuBar()->addMenu(tr("&File"));
     file->addAction(tr("&Open..."), QKeySequence::Open, this, [this] {
+        if (!maybeSave()) return;
         const QString path = QFileDialog::getOpenFileName(
             this, tr("Open data"), QString(),
             tr("Volume data (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;"
@@ -131,16 +183,26 @@ void MainWindow::createActions() {
         if (!path.isEmpty()) openFile(path);
     });
     QMenu* demo = file->addMenu(tr("Open &Demo Scene"));
-    demo->addAction(tr("Halos (cosmology, 200K points)"), this, [this] { openDemo("halos", 200000); });
-    demo->addAction(tr("Marschner-Lobb (200K points)"), this, [this] { openDemo("marschner-lobb", 200000); });
+    demo->addAction(tr("Halos (cosmology, 200K points)"), this, [this] {
+        if (maybeSave()) openDemo("halos", 200000);
+    });
+    demo->addAction(tr("Marschner-Lobb (200K points)"), this, [this] {
+        if (maybeSave()) openDemo("marschner-lobb", 200000);
+    });
+    m_recentMenu = file->addMenu(tr("Open &Recent"));
+    connect(m_recentMenu, &QMenu::aboutToShow, this, &MainWindow::fillRecentMenu);
+    file->addSeparator();
+    createSessionActions(file);
     file->addSeparator();
     file->addAction(tr("&Quit"), QKeySequence::Quit, qApp, &QApplication::closeAllWindows);
 
+    createEditMenu();
     // The viewport handles these keys itself when it has the focus; the menu shows them.
     QMenu* camera = menuBar()->addMenu(tr("&Camera"));
-    camera->addAction(tr("Reset\tR"), m_viewport, &Viewport::resetCamera);
-    camera->addAction(tr("Isometric\tI"), m_viewport, &Viewport::viewIsometric);
-    camera->addAction(tr("Orthographic / perspective\tO"), m_viewport, &Viewport::toggleProjection);
+    camera->addAction(tr("Reset\tR"), this, [this] { cameraAction([this] { m_viewport->resetCamera(); }); });
+    camera->addAction(tr("Isometric\tI"), this, [this] { cameraAction([this] { m_viewport->viewIsometric(); }); });
+    camera->addAction(tr("Orthographic / perspective\tO"), this,
+                      [this] { cameraAction([this] { m_viewport->toggleProjection(); }); });
     camera->addSeparator();
     const struct {
         QString text;
@@ -150,8 +212,22 @@ void MainWindow::createActions() {
                  {tr("Look along +Z\tZ"), ViewAxis::PlusZ},       {tr("Look along -Z\tShift+Z"), ViewAxis::MinusZ}};
     for (const auto& v : views) {
         const ViewAxis axis = v.axis;
-        camera->addAction(v.text, m_viewport, [this, axis] { m_viewport->viewAlong(axis); });
+        camera->addAction(v.text, this, [this, axis] { cameraAction([this, axis] { m_viewport->viewAlong(axis); }); });
     }
+
+    // File, Edit, Session, Camera, View.
+    QMenu* session = new QMenu(tr("&Session"), this);
+    session->addAction(tr("&Apply to current data..."), this, [this] {
+        const QString path = QFileDialog::getOpenFileName(this, tr("Apply session"), QString(),
+                                                          tr("Slabcast sessions (*.slabcast);;All files (*)"));
+        if (!path.isEmpty()) applySessionView(path);
+    });
+    session->addAction(tr("Import ParaView &camera (.pvcc)..."), this, [this] {
+        const QString path = QFileDialog::getOpenFileName(this, tr("Import ParaView camera"), QString(),
+                                                          tr("ParaView cameras (*.pvcc);;All files (*)"));
+        if (!path.isEmpty()) importParaViewCamera(path);
+    });
+    menuBar()->insertMenu(camera->menuAction(), session);
 
     m_viewMenu = menuBar()->addMenu(tr("&View"));
     for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_levelDock, m_tfDock, m_clipDock, m_statsDock})
@@ -165,6 +241,10 @@ void MainWindow::restoreLayout() {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+    if (!maybeSave()) {
+        event->ignore();
+        return;
+    }
     if (m_interactive) {
         QSettings settings;
         settings.setValue("mainWindow/geometry", saveGeometry());
@@ -181,16 +261,22 @@ void MainWindow::dropEvent(QDropEvent* event) {
     const QList<QUrl> urls = event->mimeData()->urls();
     if (urls.isEmpty() || !urls.first().isLocalFile()) return;
     event->acceptProposedAction();
-    openFile(urls.first().toLocalFile());
+    if (!maybeSave()) return;
+    const QString path = urls.first().toLocalFile();
+    if (path.endsWith(".slabcast", Qt::CaseInsensitive)) openSession(path);
+    else openFile(path);
 }
 
+bool MainWindow::busy() const { return m_loader->isRunning() || m_slabhLoader->isLoading(); }
+
 void MainWindow::openFile(const QString& path) {
+    if (busy()) {
+        statusBar()->showMessage(tr("Still loading %1").arg(m_loadingTitle), 3000);
+        return;
+    }
     m_loadingTitle = QFileInfo(path).fileName();
+    m_pendingDataPath = QFileInfo(path).absoluteFilePath();
     if (path.endsWith(".slabh", Qt::CaseInsensitive)) {
-        if (m_loader->isRunning() || m_slabhLoader->isLoading()) {
-            statusBar()->showMessage(tr("Still loading %1").arg(m_loadingTitle), 3000);
-            return;
-        }
         m_incoming.clear();
         m_incomingTotal = 0;
         statusBar()->showMessage(tr("Loading %1 ...").arg(m_loadingTitle));
@@ -209,6 +295,11 @@ void MainWindow::openDemo(const QString& scene, qulonglong points) {
         Q_EMIT loadFinished(false, error);
         return;
     }
+    if (busy()) {
+        statusBar()->showMessage(tr("Still loading %1").arg(m_loadingTitle), 3000);
+        return;
+    }
+    m_pendingDataPath.clear();
     DemoOptions options;
     options.scene = *kind;
     options.points = points;
@@ -233,6 +324,7 @@ void MainWindow::startLoading(const QString& title, std::function<Volume()> load
 }
 
 void MainWindow::loadFailed(const QString& error) {
+    m_pendingSession.reset(); // a session whose data cannot be read changes nothing
     statusBar()->showMessage(tr("Loading failed"), 5000);
     if (m_interactive)
         QMessageBox::warning(this, tr("Slabcast"), tr("Cannot open %1:\n%2").arg(m_loadingTitle, error));
@@ -267,9 +359,24 @@ void MainWindow::showData(std::vector<std::shared_ptr<const Volume>> levels, boo
                                                    : 0;
     m_levelDock->setLevels(points, pending);
     if (newData) {
-        setWindowTitle(tr("%1 - Slabcast").arg(m_loadingTitle));
+        m_dataPath = m_pendingDataPath;
+        m_dataTitle = m_loadingTitle;
+        m_applying = true;
         m_tfDock->setVolume(m_levels.front());
         m_clipDock->setDataBounds(m_levels.front()->bounds());
+        m_applying = false;
+        m_lastTf = m_tfDock->transferFunction();
+        m_lastClip = m_clipDock->clipBox();
+        m_undo->clear(); // edits of other data do not apply to this one
+        if (!m_dataPath.isEmpty()) addRecentFile(m_dataPath);
+        if (m_pendingSession) {
+            const Session session = *m_pendingSession;
+            m_pendingSession.reset();
+            applySession(session, m_pendingSessionPath);
+        } else {
+            m_sessionPath.clear();
+            markClean();
+        }
     }
 }
 
@@ -311,6 +418,391 @@ void MainWindow::hierarchyBuilt() {
     showData(result.hierarchy->levels, false);
     statusBar()->showMessage(tr("%1: %2 levels").arg(m_loadingTitle).arg(m_levels.size()), 5000);
     Q_EMIT hierarchyReady(int(m_levels.size()));
+}
+
+// ---- Undo / redo --------------------------------------------------------------------------------------
+
+void MainWindow::createEditMenu() {
+    QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+    QAction* undo = m_undo->createUndoAction(this, tr("&Undo"));
+    undo->setShortcut(QKeySequence::Undo);
+    QAction* redo = m_undo->createRedoAction(this, tr("&Redo"));
+    redo->setShortcut(QKeySequence::Redo);
+    edit->addAction(undo);
+    edit->addAction(redo);
+}
+
+bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
+    if (watched == m_viewport) {
+        switch (event->type()) {
+        case QEvent::MouseButtonPress:
+            if (!m_cameraPressed) {
+                m_cameraPressed = true;
+                m_cameraAtPress = m_viewport->camera();
+            }
+            break;
+        case QEvent::MouseButtonRelease:
+            if (m_cameraPressed && static_cast<QMouseEvent*>(event)->buttons() == Qt::NoButton) {
+                m_cameraPressed = false;
+                const Camera before = m_cameraAtPress;
+                // After the viewport has handled the release.
+                QTimer::singleShot(0, this, [this, before] { commitCamera(before); });
+            }
+            break;
+        case QEvent::Wheel:
+            if (!m_cameraBeforeWheel) m_cameraBeforeWheel = m_viewport->camera();
+            m_wheelCommit->start();
+            break;
+        case QEvent::KeyPress: {
+            const Camera before = m_viewport->camera();
+            QTimer::singleShot(0, this, [this, before] { commitCamera(before); });
+            break;
+        }
+        default: break;
+        }
+    }
+    return QMainWindow::eventFilter(watched, event);
+}
+
+void MainWindow::cameraAction(const std::function<void()>& action) {
+    const Camera before = m_viewport->camera();
+    action();
+    commitCamera(before);
+}
+
+void MainWindow::commitCamera(const Camera& before) {
+    const Camera after = m_viewport->camera();
+    if (m_applying || sameCamera(before, after)) return;
+    m_undo->push(new CameraCommand(before, after, [this](const Camera& c) { m_viewport->setCamera(c); }));
+}
+
+// ---- Title and unsaved changes -------------------------------------------------------------------------
+
+bool MainWindow::hasUnsavedChanges() const { return m_modified || !m_undo->isClean(); }
+
+void MainWindow::markModified() {
+    m_modified = true;
+    updateTitle();
+}
+
+void MainWindow::markClean() {
+    m_modified = false;
+    m_undo->setClean();
+    updateTitle();
+}
+
+void MainWindow::updateTitle() {
+    const QString name = !m_sessionPath.isEmpty() ? QFileInfo(m_sessionPath).fileName() : m_dataTitle;
+    // "[*]" is where Qt shows the '*' of windowModified.
+    setWindowTitle(name.isEmpty() ? tr("Slabcast") : tr("%1[*] - Slabcast").arg(name));
+    setWindowModified(!name.isEmpty() && hasUnsavedChanges());
+}
+
+bool MainWindow::maybeSave() {
+    // A demo scene has no data file, so its session cannot be saved: nothing to ask.
+    if (!m_interactive || !hasUnsavedChanges() || m_dataPath.isEmpty()) return true;
+    const QString name = !m_sessionPath.isEmpty() ? QFileInfo(m_sessionPath).fileName() : m_dataTitle;
+    const auto answer = QMessageBox::warning(this, tr("Slabcast"),
+                                             tr("The session of %1 has unsaved changes.\nSave them?").arg(name),
+                                             QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel,
+                                             QMessageBox::Save);
+    if (answer == QMessageBox::Save) return saveSessionInteractive(false);
+    return answer == QMessageBox::Discard;
+}
+
+// ---- Sessions -----------------------------------------------------------------------------------------
+
+void MainWindow::createSessionActions(QMenu* file) {
+    file->addAction(tr("Open &Session..."), this, [this] {
+        if (!maybeSave()) return;
+        const QString path = QFileDialog::getOpenFileName(this, tr("Open session"), QString(),
+                                                          tr("Slabcast sessions (*.slabcast);;All files (*)"));
+        if (!path.isEmpty()) openSession(path);
+    });
+    file->addAction(tr("&Save Session"), QKeySequence::Save, this, [this] { saveSessionInteractive(false); });
+    file->addAction(tr("Save Session &As..."), QKeySequence::SaveAs, this, [this] { saveSessionInteractive(true); });
+    file->addSeparator();
+    file->addAction(tr("Export &Presets..."), this, &MainWindow::exportPresetsInteractive);
+    file->addAction(tr("Export &Frame..."), this, &MainWindow::exportFrameInteractive);
+}
+
+QString MainWindow::importParaViewCamera(const QString& path) {
+    try {
+        const FileBuffer file = FileBuffer::read(path.toStdString());
+        const Camera camera = parseParaViewCamera(file.text(), path.toStdString());
+        m_viewport->setCamera(camera);
+        return {};
+    } catch (const std::exception& e) {
+        const QString message = QString::fromUtf8(e.what());
+        if (m_interactive) QMessageBox::warning(this, tr("Import ParaView camera"), message);
+        return message;
+    }
+}
+
+// File > Export Frame: the current view, through the same exportFrameExr() as slabcast-cli render, on the
+// export job's own thread; a progress dialog with Cancel follows it.
+void MainWindow::exportFrameInteractive() {
+    if (m_levels.empty()) return;
+    if (!m_exportJob) {
+        m_exportJob = new FrameExportJob(this);
+        connect(m_exportJob, &FrameExportJob::finished, this, [this](bool ok, const QString& message, double s) {
+            if (ok)
+                statusBar()->showMessage(tr("%1 in %2 s").arg(message).arg(s, 0, 'f', 1), 10000);
+            else if (message != QLatin1String("cancelled") && m_interactive)
+                QMessageBox::warning(this, tr("Export Frame"), tr("Cannot export the frame:\n%1").arg(message));
+        });
+    }
+    if (m_exportJob->isRunning()) return;
+    const Session session = currentSession();
+    ExportFrameDialog dialog(this);
+    std::vector<std::size_t> points;
+    for (const auto& level : m_levels)
+        points.push_back(level->pointCount());
+    dialog.setLevels(points, 0);
+    ExportRequest initial;
+    initial.width = session.width;
+    initial.height = session.height;
+    dialog.setRequest(initial);
+    if (dialog.exec() != QDialog::Accepted) return;
+    ExportScene scene;
+    scene.levels = m_levels;
+    scene.field = std::size_t(std::max(0, m_tfDock->currentField()));
+    scene.camera = session.camera;
+    scene.transferFunction = session.transferFunction;
+    scene.pipeline.slicing = session.slicing;
+    scene.pipeline.boundary = session.boundary;
+    scene.pipeline.clipBox = session.clipBox;
+    scene.compositor.classification = session.classification;
+    scene.compositor.background = session.background;
+    scene.dataName = m_dataPath.toStdString();
+    try {
+        m_exportJob->start(std::move(scene), dialog.request());
+        makeExportProgressDialog(*m_exportJob, this)->show();
+    } catch (const std::exception& e) {
+        QMessageBox::warning(this, tr("Export Frame"), tr("Cannot export the frame:\n%1").arg(QString::fromUtf8(e.what())));
+    }
+}
+
+Session MainWindow::currentSession() const {
+    Session s = m_settings;
+    s.dataFile = m_dataPath.toStdString();
+    const auto volume = currentVolume();
+    const int field = m_tfDock->currentField();
+    s.field = volume && field >= 0 && std::size_t(field) < volume->fields.size() ? volume->fields[std::size_t(field)].name
+                                                                                 : std::string();
+    s.level.automatic = m_levelDock->autoLevel();
+    s.level.fixed = m_levelDock->fixedLevel();
+    s.level.budgetMs = m_levelDock->budgetSeconds() * 1000.0;
+    s.camera = m_viewport->camera();
+    s.transferFunction = m_tfDock->transferFunction();
+    s.clipBox = m_clipDock->clipBox();
+    s.width = std::max(1, m_viewport->width());
+    s.height = std::max(1, m_viewport->height());
+    return s;
+}
+
+QString MainWindow::saveSessionAs(const QString& path) {
+    if (m_dataPath.isEmpty() || !currentVolume())
+        return tr("Cannot save %1:\nthe data shown has no file (a demo scene); open a data file first").arg(path);
+    try {
+        saveSession(path.toStdString(), currentSession());
+    } catch (const std::exception& e) {
+        return tr("Cannot save %1:\n%2").arg(path, QString::fromStdString(e.what()));
+    }
+    m_sessionPath = QFileInfo(path).absoluteFilePath();
+    markClean();
+    addRecentFile(m_sessionPath);
+    statusBar()->showMessage(tr("Saved %1").arg(QFileInfo(path).fileName()), 5000);
+    return {};
+}
+
+bool MainWindow::saveSessionInteractive(bool askPath) {
+    QString path = m_sessionPath;
+    if (askPath || path.isEmpty()) {
+        const QString suggested = !m_sessionPath.isEmpty() ? m_sessionPath
+                                  : !m_dataPath.isEmpty()  ? QFileInfo(m_dataPath).absolutePath() + "/" +
+                                                                QFileInfo(m_dataPath).completeBaseName() + ".slabcast"
+                                                           : QString();
+        path = QFileDialog::getSaveFileName(this, tr("Save session"), suggested,
+                                            tr("Slabcast sessions (*.slabcast);;All files (*)"));
+        if (path.isEmpty()) return false;
+        if (QFileInfo(path).suffix().isEmpty()) path += ".slabcast";
+    }
+    const QString error = saveSessionAs(path);
+    if (error.isEmpty()) return true;
+    if (m_interactive) QMessageBox::warning(this, tr("Slabcast"), error);
+    return false;
+}
+
+QString MainWindow::openSession(const QString& path) {
+    auto fail = [this](const QString& error) {
+        statusBar()->showMessage(tr("Session not opened"), 5000);
+        if (m_interactive) QMessageBox::warning(this, tr("Slabcast"), error);
+        return error;
+    };
+    if (busy()) return fail(tr("Cannot open %1 while %2 is still loading").arg(path, m_loadingTitle));
+    // Parse first: a bad session leaves everything as it is.
+    LoadedSession loaded;
+    try {
+        loaded = loadSession(path.toStdString());
+    } catch (const std::exception& e) {
+        return fail(tr("Cannot open session %1:\n%2").arg(path, QString::fromStdString(e.what())));
+    }
+    if (!loaded.warnings.empty()) {
+        QStringList lines;
+        for (const std::string& w : loaded.warnings) lines << QString::fromStdString(w);
+        statusBar()->showMessage(tr("%1: %2 warnings").arg(QFileInfo(path).fileName()).arg(lines.size()), 8000);
+        if (m_interactive)
+            QMessageBox::information(this, tr("Slabcast"), tr("Session %1:\n%2").arg(path, lines.join('\n')));
+    }
+    Session session = loaded.session;
+    std::error_code ec;
+    if (!std::filesystem::exists(session.dataFile, ec)) {
+        const QString missing = QString::fromStdString(session.dataFile.string());
+        if (!m_interactive) return fail(tr("Cannot open session %1:\nits data file %2 does not exist").arg(path, missing));
+        QMessageBox::information(this, tr("Slabcast"),
+                                 tr("The data file of session %1 is missing:\n%2\nPlease locate it.").arg(path, missing));
+        const QString found = QFileDialog::getOpenFileName(
+            this, tr("Where is %1?").arg(QFileInfo(missing).fileName()), QFileInfo(path).absolutePath(),
+            tr("Volume data (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;"
+               "All files (*)"));
+        if (found.isEmpty()) return fail(tr("Session %1 not opened: its data file %2 is missing").arg(path, missing));
+        session.dataFile = QFileInfo(found).absoluteFilePath().toStdString();
+    }
+    const QString dataPath = QFileInfo(QString::fromStdString(session.dataFile.string())).absoluteFilePath();
+    const QString sessionPath = QFileInfo(path).absoluteFilePath();
+    if (currentVolume() && dataPath == m_dataPath) {
+        applySession(session, sessionPath);
+        return {};
+    }
+    m_pendingSession = session;
+    m_pendingSessionPath = sessionPath;
+    openFile(dataPath);
+    return {};
+}
+
+void MainWindow::applySession(const Session& session, const QString& path) {
+    const auto volume = currentVolume();
+    if (!volume) return;
+    QStringList problems;
+    m_applying = true;
+    int field = 0;
+    if (!session.field.empty()) {
+        field = -1;
+        for (std::size_t i = 0; i < volume->fields.size(); ++i)
+            if (volume->fields[i].name == session.field) field = int(i);
+        if (field < 0) {
+            problems << tr("the data has no field %1; showing %2")
+                            .arg(QString::fromStdString(session.field), QString::fromStdString(volume->fields[0].name));
+            field = 0;
+        }
+    }
+    if (field != m_tfDock->currentField()) m_tfDock->setCurrentField(field);
+    try {
+        m_tfDock->applyTransferFunction(session.transferFunction);
+    } catch (const std::exception& e) {
+        problems << QString::fromStdString(e.what());
+    }
+    m_clipDock->setClipBox(session.clipBox);
+    m_levelDock->setBudgetMilliseconds(int(std::lround(session.level.budgetMs)));
+    m_levelDock->setFixedLevel(session.level.fixed);
+    m_levelDock->setAutoLevel(session.level.automatic);
+    try {
+        m_viewport->setCamera(session.camera);
+    } catch (const std::exception& e) {
+        problems << QString::fromStdString(e.what());
+    }
+    m_viewport->setBackground(session.background);
+    m_settings = session;
+    m_applying = false;
+    m_lastTf = m_tfDock->transferFunction();
+    m_lastClip = m_clipDock->clipBox();
+    m_undo->clear();
+    m_sessionPath = path;
+    markClean();
+    if (!path.isEmpty()) addRecentFile(path);
+    if (!problems.isEmpty()) {
+        statusBar()->showMessage(problems.join("; "), 8000);
+        if (m_interactive) QMessageBox::warning(this, tr("Slabcast"), tr("Session %1:\n%2").arg(path, problems.join('\n')));
+    }
+    Q_EMIT sessionApplied(path);
+}
+
+QString MainWindow::applySessionView(const QString& path) {
+    if (!currentVolume()) return tr("No data is shown");
+    LoadedSession loaded;
+    try {
+        loaded = loadSession(path.toStdString());
+    } catch (const std::exception& e) {
+        const QString error = tr("Cannot open session %1:\n%2").arg(path, QString::fromStdString(e.what()));
+        if (m_interactive) QMessageBox::warning(this, tr("Slabcast"), error);
+        return error;
+    }
+    m_undo->beginMacro(tr("Apply session %1").arg(QFileInfo(path).fileName()));
+    try {
+        m_tfDock->applyTransferFunction(loaded.session.transferFunction);
+    } catch (const std::exception&) {
+        // validated by loadSession
+    }
+    cameraAction([this, &loaded] { m_viewport->setCamera(loaded.session.camera); });
+    m_undo->endMacro();
+    statusBar()->showMessage(tr("Applied the camera and transfer function of %1").arg(QFileInfo(path).fileName()), 5000);
+    return {};
+}
+
+void MainWindow::exportPresetsInteractive() {
+    const QString folder = QFileDialog::getExistingDirectory(this, tr("Export presets to"));
+    if (folder.isEmpty()) return;
+    bool ok = false;
+    const QStringList targets = {tr("ParaView"), tr("VisIt"), tr("OSPRay")};
+    const QString target = QInputDialog::getItem(this, tr("Export presets"), tr("Renderer:"), targets, 0, false, &ok);
+    if (!ok) return;
+    const PresetTarget kind = target == targets[1] ? PresetTarget::VisIt
+                              : target == targets[2] ? PresetTarget::OSPRay
+                                                     : PresetTarget::ParaView;
+    const QString base = !m_sessionPath.isEmpty() ? QFileInfo(m_sessionPath).completeBaseName()
+                         : !m_dataPath.isEmpty()  ? QFileInfo(m_dataPath).completeBaseName()
+                                                  : QStringLiteral("slabcast");
+    try {
+        const auto files = exportPresets(currentSession(), kind, folder.toStdString(), base.toStdString());
+        QStringList names;
+        for (const auto& f : files) names << QString::fromStdString(f.string());
+        QMessageBox::information(this, tr("Slabcast"), tr("Wrote:\n%1").arg(names.join('\n')));
+    } catch (const std::exception& e) {
+        QMessageBox::warning(this, tr("Slabcast"), tr("Cannot export presets to %1:\n%2").arg(folder, QString::fromStdString(e.what())));
+    }
+}
+
+// ---- Recent files -------------------------------------------------------------------------------------
+
+QStringList MainWindow::recentFiles() { return QSettings().value("recentFiles").toStringList(); }
+
+void MainWindow::addRecentFile(const QString& path) {
+    QStringList files = recentFiles();
+    const QString absolute = QFileInfo(path).absoluteFilePath();
+    files.removeAll(absolute);
+    files.prepend(absolute);
+    while (files.size() > kMaxRecentFiles) files.removeLast();
+    QSettings().setValue("recentFiles", files);
+}
+
+void MainWindow::fillRecentMenu() {
+    m_recentMenu->clear();
+    const QStringList files = recentFiles();
+    for (int i = 0; i < files.size(); ++i) {
+        const QString path = files[i];
+        QAction* action = m_recentMenu->addAction(QStringLiteral("&%1 %2").arg(i + 1).arg(QFileInfo(path).fileName()),
+                                                  this, [this, path] {
+                                                      if (!maybeSave()) return;
+                                                      if (path.endsWith(".slabcast", Qt::CaseInsensitive)) openSession(path);
+                                                      else openFile(path);
+                                                  });
+        action->setToolTip(path);
+        action->setStatusTip(path);
+    }
+    if (files.isEmpty()) m_recentMenu->addAction(tr("No recent files"))->setEnabled(false);
+    m_recentMenu->addSeparator();
+    m_recentMenu->addAction(tr("&Clear list"), this, [] { QSettings().remove("recentFiles"); });
 }
 
 } // namespace slabcast

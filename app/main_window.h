@@ -3,18 +3,27 @@
 
 #include "data/volume.h"
 #include "hierarchy/hierarchy.h"
+#include "model/camera.h"
+#include "model/session.h"
+#include "model/transfer_function.h"
 
 #include <QFutureWatcher>
 #include <QMainWindow>
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stop_token>
 #include <vector>
 
 class QLabel;
+class QMenu;
+class QTimer;
+class QUndoStack;
 
 namespace slabcast {
+
+class FrameExportJob;
 
 class ClipBoxDock;
 class HierarchyLoader;
@@ -47,6 +56,35 @@ public:
     /// The levels shown, finest first.
     const std::vector<std::shared_ptr<const Volume>>& levels() const { return m_levels; }
     Viewport* viewport() const { return m_viewport; }
+    TransferFunctionDock* transferFunctionDock() const { return m_tfDock; }
+    ClipBoxDock* clipBoxDock() const { return m_clipDock; }
+    LevelDock* levelDock() const { return m_levelDock; }
+    QUndoStack* undoStack() const { return m_undo; }
+
+    /// The session of what is shown now: data file (absolute; empty for a demo scene), field, level
+    /// choice, camera, transfer function, clip box, the render settings of the last session opened (or the
+    /// defaults), size = the viewport's.
+    Session currentSession() const;
+    /// Reads a ParaView camera (.pvcc) into the viewport; returns the error ("" on success), shown in a
+    /// message box when interactive.
+    QString importParaViewCamera(const QString& path);
+    /// Reads `path` (loadSession) and only then replaces the state: the same data file is re-used,
+    /// another is opened in the background and the session applied once it shows (loadFinished follows).
+    /// A missing data file asks where it went (interactive only). Returns the error (naming the file),
+    /// empty on success; errors and warnings go to a message box when interactive.
+    QString openSession(const QString& path);
+    /// Writes the current session to `path` atomically; returns the error (naming the file), empty on success.
+    QString saveSessionAs(const QString& path);
+    /// Applies another session's camera and transfer function to the data shown (undoable). Returns the
+    /// error, empty on success.
+    QString applySessionView(const QString& path);
+    /// The session file saved or opened last, empty when none.
+    QString sessionPath() const { return m_sessionPath; }
+    /// True when something changed since the session was opened or saved (the title's `*`).
+    bool hasUnsavedChanges() const;
+    /// Data and session files opened recently, newest first (QSettings "recentFiles", at most 8).
+    static QStringList recentFiles();
+    static constexpr int kMaxRecentFiles = 8;
 
 Q_SIGNALS:
     /// A load started by openFile() or openDemo() ended; `error` is empty on success. For a plain file
@@ -54,11 +92,14 @@ Q_SIGNALS:
     void loadFinished(bool ok, const QString& error);
     /// The background hierarchy build of the current data ended (`levels` levels; 0 when it failed).
     void hierarchyReady(int levels);
+    /// A session was applied to the data shown (after openSession(), once its data is shown).
+    void sessionApplied(const QString& path);
 
 protected:
     void dragEnterEvent(QDragEnterEvent* event) override;
     void dropEvent(QDropEvent* event) override;
     void closeEvent(QCloseEvent* event) override;
+    bool eventFilter(QObject* watched, QEvent* event) override;
 
 private:
     void createActions();
@@ -72,6 +113,21 @@ private:
     void buildHierarchyInBackground();
     void hierarchyBuilt();
     void cancelHierarchy();
+    void createEditMenu();
+    void createSessionActions(QMenu* file);
+    void applySession(const Session& session, const QString& path);
+    bool saveSessionInteractive(bool askPath);
+    bool maybeSave();
+    void markModified();
+    void markClean();
+    void updateTitle();
+    void addRecentFile(const QString& path);
+    void fillRecentMenu();
+    void exportPresetsInteractive();
+    void exportFrameInteractive();
+    void cameraAction(const std::function<void()>& action);
+    void commitCamera(const Camera& before);
+    bool busy() const;
 
     /// What a background load gives back: a volume, or the error that stopped it.
     struct LoadResult {
@@ -99,8 +155,27 @@ private:
     QString m_loadingTitle;
     bool m_interactive = true;
     std::vector<std::shared_ptr<const Volume>> m_levels; ///< finest first
+    FrameExportJob* m_exportJob = nullptr;
     std::vector<std::shared_ptr<const Volume>> m_incoming; ///< a .slabh load's levels so far, coarsest first
     int m_incomingTotal = 0;
+
+    QUndoStack* m_undo = nullptr;
+    QMenu* m_recentMenu = nullptr;
+    QString m_dataPath;        ///< absolute path of the data shown, empty for a demo scene
+    QString m_pendingDataPath; ///< of the load in flight
+    QString m_dataTitle;       ///< the data shown, for the title
+    QString m_sessionPath;
+    Session m_settings;        ///< render settings (slicing, boundary, ...) of the last session, or defaults
+    std::optional<Session> m_pendingSession; ///< applied once its data shows
+    QString m_pendingSessionPath;
+    bool m_modified = false;   ///< changes that are not on the undo stack (level choice, field)
+    bool m_applying = false;   ///< state set by undo/redo or a session: no new undo commands
+    TransferFunction m_lastTf;
+    std::optional<Bounds> m_lastClip;
+    Camera m_cameraAtPress;
+    bool m_cameraPressed = false;
+    std::optional<Camera> m_cameraBeforeWheel;
+    QTimer* m_wheelCommit = nullptr;
 };
 
 } // namespace slabcast

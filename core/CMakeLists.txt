@@ -28,6 +28,7 @@ add_library(slabcast_core STATIC
   model/transfer_function_io.cpp
   model/session.cpp
   model/preset_export.cpp
+  model/visit_color_table.cpp
   pipeline/transform.cpp
   pipeline/slab_slicer.cpp
   pipeline/plane_box_polygon.cpp

@@ -2,101 +2,992 @@
 <!DOCTYPE TS>
 <TS version="2.1" language="de_DE">
 <context>
+    <name>slabcast::ClipBoxDock</name>
+    <message>
+        <location filename="../widgets/clip_box_dock.cpp" line="18"/>
+        <source>Clip box</source>
+        <translation>Clipbox</translation>
+    </message>
+    <message>
+        <location filename="../widgets/clip_box_dock.cpp" line="22"/>
+        <source>Clip to box</source>
+        <translation>Auf Box beschneiden</translation>
+    </message>
+    <message>
+        <location filename="../widgets/clip_box_dock.cpp" line="25"/>
+        <source>Minimum</source>
+        <translation>Minimum</translation>
+    </message>
+    <message>
+        <location filename="../widgets/clip_box_dock.cpp" line="26"/>
+        <source>Maximum</source>
+        <translation>Maximum</translation>
+    </message>
+    <message>
+        <location filename="../widgets/clip_box_dock.cpp" line="27"/>
+        <source>x</source>
+        <translation>x</translation>
+    </message>
+    <message>
+        <location filename="../widgets/clip_box_dock.cpp" line="27"/>
+        <source>y</source>
+        <translation>y</translation>
+    </message>
+    <message>
+        <location filename="../widgets/clip_box_dock.cpp" line="27"/>
+        <source>z</source>
+        <translation>z</translation>
+    </message>
+    <message>
+        <location filename="../widgets/clip_box_dock.cpp" line="37"/>
+        <source>Reset to data bounds</source>
+        <translation>Auf Datengrenzen zurücksetzen</translation>
+    </message>
+</context>
+<context>
+    <name>slabcast::ExportFrameDialog</name>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="39"/>
+        <source>%1 (lossless)</source>
+        <translation>%1 (verlustfrei)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="40"/>
+        <source>%1 (floats rounded to 24 bits)</source>
+        <translation>%1 (Gleitkommazahlen auf 24 Bit gerundet)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="41"/>
+        <source>%1 (lossy)</source>
+        <translation>%1 (verlustbehaftet)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="56"/>
+        <location filename="../widgets/export_frame_dialog.cpp" line="207"/>
+        <source>Export Frame</source>
+        <translation>Bild exportieren</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="63"/>
+        <source> px</source>
+        <translation> px</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="68"/>
+        <source>Lock aspect</source>
+        <translation>Seitenverhältnis sperren</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="74"/>
+        <source>Size:</source>
+        <translation>Größe:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="80"/>
+        <source>half (16-bit float)</source>
+        <translation>half (16-Bit-Gleitkomma)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="81"/>
+        <source>float (32-bit)</source>
+        <translation>float (32 Bit)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="82"/>
+        <source>Pixels:</source>
+        <translation>Pixel:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="88"/>
+        <source>Compression:</source>
+        <translation>Kompression:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="89"/>
+        <source>Tiled file (64 × 64 tiles)</source>
+        <translation>Gekachelte Datei (64 × 64 Kacheln)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="93"/>
+        <source>Level:</source>
+        <translation>Stufe:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="97"/>
+        <source>CPU</source>
+        <translation>CPU</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="98"/>
+        <source>OpenGL (offscreen)</source>
+        <translation>OpenGL (offscreen)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="99"/>
+        <source>Compositor:</source>
+        <translation>Compositor:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="102"/>
+        <source>frame.exr</source>
+        <translation>bild.exr</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="103"/>
+        <source>Browse…</source>
+        <translation>Durchsuchen…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="107"/>
+        <source>File:</source>
+        <translation>Datei:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="110"/>
+        <source>Export</source>
+        <translation>Exportieren</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="134"/>
+        <source>0 (finest)</source>
+        <translation>0 (feinste)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="137"/>
+        <source>0 (finest, %1 points)</source>
+        <translation>0 (feinste, %1 Punkte)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="138"/>
+        <source>%1 (%2 points)</source>
+        <translation>%1 (%2 Punkte)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="207"/>
+        <source>OpenEXR images (*.exr)</source>
+        <translation>OpenEXR-Bilder (*.exr)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/export_frame_dialog.cpp" line="214"/>
+        <source>%1 megapixels, %2 MiB uncompressed; rendered in tiles and streamed to the file</source>
+        <translation>%1 Megapixel, %2 MiB unkomprimiert; in Kacheln gerendert und in die Datei geschrieben</translation>
+    </message>
+</context>
+<context>
+    <name>slabcast::FrameExportJob</name>
+    <message>
+        <location filename="../widgets/frame_export_job.cpp" line="93"/>
+        <source>OpenGL was not available on the export thread (%1): exported with the CPU compositor</source>
+        <translation>OpenGL war im Export-Thread nicht verfügbar (%1): mit dem CPU-Compositor exportiert</translation>
+    </message>
+    <message numerus="yes">
+        <location filename="../widgets/frame_export_job.cpp" line="119"/>
+        <source>Wrote %1 (%2 × %3, %n tile(s), %4)</source>
+        <translation>
+            <numerusform>%1 geschrieben (%2 × %3, %n Kachel, %4)</numerusform>
+            <numerusform>%1 geschrieben (%2 × %3, %n Kacheln, %4)</numerusform>
+        </translation>
+    </message>
+    <message>
+        <location filename="../widgets/frame_export_job.cpp" line="137"/>
+        <source>Exporting the frame…</source>
+        <translation>Bild wird exportiert…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/frame_export_job.cpp" line="137"/>
+        <source>Cancel</source>
+        <translation>Abbrechen</translation>
+    </message>
+    <message>
+        <location filename="../widgets/frame_export_job.cpp" line="139"/>
+        <source>Export Frame</source>
+        <translation>Bild exportieren</translation>
+    </message>
+    <message>
+        <location filename="../widgets/frame_export_job.cpp" line="147"/>
+        <source>Exporting the frame: tile %1 of %2</source>
+        <translation>Bild wird exportiert: Kachel %1 von %2</translation>
+    </message>
+</context>
+<context>
+    <name>slabcast::LevelDock</name>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="44"/>
+        <source>Hierarchy levels</source>
+        <translation>Hierarchiestufen</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="49"/>
+        <source>Level</source>
+        <translation>Stufe</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="49"/>
+        <source>Points</source>
+        <translation>Punkte</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="49"/>
+        <source>Frame time</source>
+        <translation>Bildzeit</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="57"/>
+        <source>Auto: coarser levels while navigating</source>
+        <translation>Auto: gröbere Stufen während der Navigation</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="59"/>
+        <source>While you navigate, draw the finest level that meets the frame-time budget; refine to the finest level once you stop.</source>
+        <translation>Während der Navigation die feinste Stufe zeichnen, die das Bildzeit-Budget einhält; sobald Sie anhalten, bis zur feinsten Stufe verfeinern.</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="65"/>
+        <source> ms</source>
+        <translation> ms</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="66"/>
+        <source>Frame-time budget:</source>
+        <translation>Bildzeit-Budget:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="93"/>
+        <location filename="../widgets/level_dock.cpp" line="111"/>
+        <source>%1 ms</source>
+        <translation>%1 ms</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="108"/>
+        <source>loading...</source>
+        <translation>wird geladen...</translation>
+    </message>
+</context>
+<context>
     <name>slabcast::MainWindow</name>
     <message>
-        <location filename="../app/main_window.cpp" line="22"/>
-        <location filename="../app/main_window.cpp" line="55"/>
-        <location filename="../app/main_window.cpp" line="88"/>
+        <location filename="../app/main_window.cpp" line="50"/>
+        <location filename="../app/main_window.cpp" line="294"/>
+        <location filename="../app/main_window.cpp" line="330"/>
+        <location filename="../app/main_window.cpp" line="497"/>
+        <location filename="../app/main_window.cpp" line="505"/>
+        <location filename="../app/main_window.cpp" line="633"/>
+        <location filename="../app/main_window.cpp" line="640"/>
+        <location filename="../app/main_window.cpp" line="656"/>
+        <location filename="../app/main_window.cpp" line="663"/>
+        <location filename="../app/main_window.cpp" line="726"/>
+        <location filename="../app/main_window.cpp" line="738"/>
+        <location filename="../app/main_window.cpp" line="770"/>
+        <location filename="../app/main_window.cpp" line="772"/>
         <source>Slabcast</source>
         <translation>Slabcast</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="32"/>
+        <location filename="../app/main_window.cpp" line="176"/>
         <source>&amp;File</source>
         <translation>&amp;Datei</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="33"/>
+        <location filename="../app/main_window.cpp" line="177"/>
         <source>&amp;Open...</source>
         <translation>&amp;Öffnen...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="35"/>
+        <location filename="../app/main_window.cpp" line="180"/>
         <source>Open data</source>
         <translation>Daten öffnen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="36"/>
-        <source>Volume data (*.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;All files (*)</source>
-        <translation>Volumendaten (*.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;Alle Dateien (*)</translation>
-    </message>
-    <message>
-        <location filename="../app/main_window.cpp" line="40"/>
+        <location filename="../app/main_window.cpp" line="185"/>
         <source>Open &amp;Demo Scene</source>
         <translation>&amp;Demoszene öffnen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="41"/>
+        <location filename="../app/main_window.cpp" line="186"/>
         <source>Halos (cosmology, 200K points)</source>
         <translation>Halos (Kosmologie, 200K Punkte)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="42"/>
+        <location filename="../app/main_window.cpp" line="189"/>
         <source>Marschner-Lobb (200K points)</source>
         <translation>Marschner-Lobb (200K Punkte)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="44"/>
+        <location filename="../app/main_window.cpp" line="197"/>
         <source>&amp;Quit</source>
         <translation>&amp;Beenden</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="55"/>
+        <location filename="../app/main_window.cpp" line="293"/>
         <source>Unknown demo scene %1</source>
         <translation>Unbekannte Demoszene %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="61"/>
+        <location filename="../app/main_window.cpp" line="306"/>
         <source>Demo scene: %1</source>
         <translation>Demoszene: %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="66"/>
+        <location filename="../app/main_window.cpp" line="274"/>
+        <location filename="../app/main_window.cpp" line="299"/>
+        <location filename="../app/main_window.cpp" line="311"/>
         <source>Still loading %1</source>
         <translation>%1 wird noch geladen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="70"/>
-        <location filename="../app/main_window.cpp" line="71"/>
+        <location filename="../app/main_window.cpp" line="282"/>
+        <location filename="../app/main_window.cpp" line="315"/>
         <source>Loading %1 ...</source>
         <translation>%1 wird geladen ...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="85"/>
+        <location filename="../app/main_window.cpp" line="328"/>
         <source>Loading failed</source>
         <translation>Laden fehlgeschlagen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="87"/>
-        <source>No data loaded.</source>
-        <translation>Keine Daten geladen.</translation>
-    </message>
-    <message>
-        <location filename="../app/main_window.cpp" line="88"/>
+        <location filename="../app/main_window.cpp" line="330"/>
         <source>Cannot open %1:
 %2</source>
         <translation>%1 kann nicht geöffnet werden:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="92"/>
-        <source>%1 - Slabcast</source>
-        <translation>%1 - Slabcast</translation>
-    </message>
-    <message>
-        <location filename="../app/main_window.cpp" line="94"/>
+        <location filename="../app/main_window.cpp" line="347"/>
         <source>%1: %2 points</source>
         <translation>%1: %2 Punkte</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="109"/>
+        <source>Cannot draw: %1</source>
+        <translation>Zeichnen nicht möglich: %1</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="162"/>
+        <source>Level %1 | %2 points | %3 ms</source>
+        <translation>Stufe %1 | %2 Punkte | %3 ms</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="181"/>
+        <location filename="../app/main_window.cpp" line="667"/>
+        <source>Volume data (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;All files (*)</source>
+        <translation>Volumendaten (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;Alle Dateien (*)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="192"/>
+        <source>Open &amp;Recent</source>
+        <translation>&amp;Zuletzt geöffnet</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="201"/>
+        <source>&amp;Camera</source>
+        <translation>&amp;Kamera</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="202"/>
+        <source>Reset	R</source>
+        <translation>Zurücksetzen	R</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="203"/>
+        <source>Isometric	I</source>
+        <translation>Isometrisch	I</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="204"/>
+        <source>Orthographic / perspective	O</source>
+        <translation>Orthographisch / perspektivisch	O</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="210"/>
+        <source>Look along +X	X</source>
+        <translation>Blick entlang +X	X</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="210"/>
+        <source>Look along -X	Shift+X</source>
+        <translation>Blick entlang -X	Shift+X</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="211"/>
+        <source>Look along +Y	Y</source>
+        <translation>Blick entlang +Y	Y</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="211"/>
+        <source>Look along -Y	Shift+Y</source>
+        <translation>Blick entlang -Y	Shift+Y</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="212"/>
+        <source>Look along +Z	Z</source>
+        <translation>Blick entlang +Z	Z</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="212"/>
+        <source>Look along -Z	Shift+Z</source>
+        <translation>Blick entlang -Z	Shift+Z</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="219"/>
+        <source>&amp;Session</source>
+        <translation>&amp;Sitzung</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="220"/>
+        <source>&amp;Apply to current data...</source>
+        <translation>Auf aktuelle Daten &amp;anwenden...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="221"/>
+        <source>Apply session</source>
+        <translation>Sitzung anwenden</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="222"/>
+        <location filename="../app/main_window.cpp" line="519"/>
+        <location filename="../app/main_window.cpp" line="627"/>
+        <source>Slabcast sessions (*.slabcast);;All files (*)</source>
+        <translation>Slabcast-Sitzungen (*.slabcast);;Alle Dateien (*)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="225"/>
+        <source>Import ParaView &amp;camera (.pvcc)...</source>
+        <translation>ParaView-&amp;Kamera importieren (.pvcc)...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="226"/>
+        <location filename="../app/main_window.cpp" line="537"/>
+        <source>Import ParaView camera</source>
+        <translation>ParaView-Kamera importieren</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="227"/>
+        <source>ParaView cameras (*.pvcc);;All files (*)</source>
+        <translation>ParaView-Kameras (*.pvcc);;Alle Dateien (*)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="232"/>
+        <source>&amp;View</source>
+        <translation>&amp;Ansicht</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="341"/>
+        <source>%1 has no points with a field to draw</source>
+        <translation>%1 hat keine Punkte mit einem darstellbaren Feld</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="411"/>
+        <source>No hierarchy for %1: %2</source>
+        <translation>Keine Hierarchie für %1: %2</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="419"/>
+        <source>%1: %2 levels</source>
+        <translation>%1: %2 Stufen</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="426"/>
+        <source>&amp;Edit</source>
+        <translation>&amp;Bearbeiten</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="427"/>
+        <source>&amp;Undo</source>
+        <translation>&amp;Rückgängig</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="429"/>
+        <source>&amp;Redo</source>
+        <translation>&amp;Wiederherstellen</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="497"/>
+        <source>%1[*] - Slabcast</source>
+        <translation>%1[*] - Slabcast</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="506"/>
+        <source>The session of %1 has unsaved changes.
+Save them?</source>
+        <translation>Die Sitzung von %1 hat ungespeicherte Änderungen.
+Speichern?</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="516"/>
+        <source>Open &amp;Session...</source>
+        <translation>&amp;Sitzung öffnen...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="518"/>
+        <source>Open session</source>
+        <translation>Sitzung öffnen</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="522"/>
+        <source>&amp;Save Session</source>
+        <translation>Sitzung &amp;speichern</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="523"/>
+        <source>Save Session &amp;As...</source>
+        <translation>Sitzung speichern &amp;unter...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="525"/>
+        <source>Export &amp;Presets...</source>
+        <translation>&amp;Presets exportieren...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="526"/>
+        <source>Export &amp;Frame...</source>
+        <translation>&amp;Bild exportieren...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="550"/>
+        <source>%1 in %2 s</source>
+        <translation>%1 in %2 s</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="552"/>
+        <location filename="../app/main_window.cpp" line="582"/>
+        <source>Export Frame</source>
+        <translation>Bild exportieren</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="552"/>
+        <location filename="../app/main_window.cpp" line="582"/>
+        <source>Cannot export the frame:
+%1</source>
+        <translation>Das Bild kann nicht exportiert werden:
+%1</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="606"/>
+        <source>Cannot save %1:
+the data shown has no file (a demo scene); open a data file first</source>
+        <translation>%1 kann nicht gespeichert werden:
+die angezeigten Daten haben keine Datei (eine Demoszene); öffnen Sie zuerst eine Datendatei</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="610"/>
+        <source>Cannot save %1:
+%2</source>
+        <translation>%1 kann nicht gespeichert werden:
+%2</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="615"/>
+        <source>Saved %1</source>
+        <translation>%1 gespeichert</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="626"/>
+        <source>Save session</source>
+        <translation>Sitzung speichern</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="639"/>
+        <source>Session not opened</source>
+        <translation>Sitzung nicht geöffnet</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="643"/>
+        <source>Cannot open %1 while %2 is still loading</source>
+        <translation>%1 kann nicht geöffnet werden, solange %2 noch lädt</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="649"/>
+        <location filename="../app/main_window.cpp" line="737"/>
+        <source>Cannot open session %1:
+%2</source>
+        <translation>Sitzung %1 kann nicht geöffnet werden:
+%2</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="654"/>
+        <source>%1: %2 warnings</source>
+        <translation>%1: %2 Warnungen</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="656"/>
+        <location filename="../app/main_window.cpp" line="726"/>
+        <source>Session %1:
+%2</source>
+        <translation>Sitzung %1:
+%2</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="662"/>
+        <source>Cannot open session %1:
+its data file %2 does not exist</source>
+        <translation>Sitzung %1 kann nicht geöffnet werden:
+ihre Datendatei %2 existiert nicht</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="664"/>
+        <source>The data file of session %1 is missing:
+%2
+Please locate it.</source>
+        <translation>Die Datendatei der Sitzung %1 fehlt:
+%2
+Bitte suchen Sie sie.</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="666"/>
+        <source>Where is %1?</source>
+        <translation>Wo ist %1?</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="669"/>
+        <source>Session %1 not opened: its data file %2 is missing</source>
+        <translation>Sitzung %1 nicht geöffnet: ihre Datendatei %2 fehlt</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="695"/>
+        <source>the data has no field %1; showing %2</source>
+        <translation>die Daten haben kein Feld %1; %2 wird angezeigt</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="732"/>
+        <source>No data is shown</source>
+        <translation>Es werden keine Daten angezeigt</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="741"/>
+        <source>Apply session %1</source>
+        <translation>Sitzung %1 anwenden</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="749"/>
+        <source>Applied the camera and transfer function of %1</source>
+        <translation>Kamera und Transferfunktion von %1 angewendet</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="754"/>
+        <source>Export presets to</source>
+        <translation>Presets exportieren nach</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="757"/>
+        <source>ParaView</source>
+        <translation>ParaView</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="757"/>
+        <source>VisIt</source>
+        <translation>VisIt</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="757"/>
+        <source>OSPRay</source>
+        <translation>OSPRay</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="758"/>
+        <source>Export presets</source>
+        <translation>Presets exportieren</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="758"/>
+        <source>Renderer:</source>
+        <translation>Renderer:</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="770"/>
+        <source>Wrote:
+%1</source>
+        <translation>Geschrieben:
+%1</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="772"/>
+        <source>Cannot export presets to %1:
+%2</source>
+        <translation>Presets können nicht nach %1 exportiert werden:
+%2</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="803"/>
+        <source>No recent files</source>
+        <translation>Keine zuletzt geöffneten Dateien</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="805"/>
+        <source>&amp;Clear list</source>
+        <translation>Liste &amp;leeren</translation>
+    </message>
+</context>
+<context>
+    <name>slabcast::StatsDock</name>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="19"/>
+        <source>Recent frame times; the line is 33 ms (30 frames per second)</source>
+        <translation>Letzte Bildzeiten; die Linie liegt bei 33 ms (30 Bilder pro Sekunde)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="52"/>
+        <source>Level</source>
+        <translation>Stufe</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="53"/>
+        <source>Points</source>
+        <translation>Punkte</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="54"/>
+        <source>Slabs (drawn / all)</source>
+        <translation>Schichten (gezeichnet / alle)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="55"/>
+        <source>Triangles drawn</source>
+        <translation>Gezeichnete Dreiecke</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="56"/>
+        <source>Triangles culled</source>
+        <translation>Verworfene Dreiecke</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="57"/>
+        <source>Transform</source>
+        <translation>Transformation</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="58"/>
+        <source>Slice (all workers)</source>
+        <translation>Schneiden (alle Threads)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="59"/>
+        <source>Mesh (all workers)</source>
+        <translation>Vernetzen (alle Threads)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="60"/>
+        <source>Cull (all workers)</source>
+        <translation>Verwerfen (alle Threads)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="61"/>
+        <source>Composite</source>
+        <translation>Compositing</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="62"/>
+        <source>Frame</source>
+        <translation>Bild</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="63"/>
+        <source>Frames per second</source>
+        <translation>Bilder pro Sekunde</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="67"/>
+        <source>Stats</source>
+        <translation>Statistik</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="93"/>
+        <source>%1 ms</source>
+        <translation>%1 ms</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="96"/>
+        <source>%1 / %2</source>
+        <translation>%1 / %2</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="102"/>
+        <source>re-used</source>
+        <translation>wiederverwendet</translation>
+    </message>
+</context>
+<context>
+    <name>slabcast::TfCurveScene</name>
+    <message>
+        <location filename="../widgets/tf_curve_scene.cpp" line="241"/>
+        <source>Colour point</source>
+        <translation>Farbpunkt</translation>
+    </message>
+    <message>
+        <location filename="../widgets/tf_curve_scene.cpp" line="250"/>
+        <source>New colour point</source>
+        <translation>Neuer Farbpunkt</translation>
+    </message>
+</context>
+<context>
+    <name>slabcast::TransferFunctionDock</name>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="36"/>
+        <source>Cool to warm</source>
+        <translation>Kalt nach warm</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="38"/>
+        <source>Greyscale</source>
+        <translation>Graustufen</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="39"/>
+        <source>Viridis</source>
+        <translation>Viridis</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="45"/>
+        <source>Black body</source>
+        <translation>Schwarzer Strahler</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="77"/>
+        <source>Transfer function</source>
+        <translation>Transferfunktion</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="83"/>
+        <source>Field:</source>
+        <translation>Feld:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="92"/>
+        <source>Double click: add a point (on the bar: a colour point). Drag: move. Right click or Delete: remove.</source>
+        <translation>Doppelklick: Punkt hinzufügen (auf dem Balken: einen Farbpunkt). Ziehen: verschieben. Rechtsklick oder Entf: entfernen.</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="101"/>
+        <source>Reset to data</source>
+        <translation>Auf Daten zurücksetzen</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="106"/>
+        <source>Range:</source>
+        <translation>Bereich:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="108"/>
+        <source>Linear</source>
+        <translation>Linear</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="109"/>
+        <source>Logarithmic</source>
+        <translation>Logarithmisch</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="110"/>
+        <source>Scale:</source>
+        <translation>Skala:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="112"/>
+        <source>Opacity 1 absorbs 63% of the light over this distance (data units)</source>
+        <translation>Opazität 1 absorbiert über diese Strecke 63 % des Lichts (Dateneinheiten)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="113"/>
+        <source>Unit distance:</source>
+        <translation>Einheitsdistanz:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="116"/>
+        <source>Choose a preset...</source>
+        <translation>Preset wählen...</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="120"/>
+        <source>Colours:</source>
+        <translation>Farben:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="164"/>
+        <source>Import ParaView preset</source>
+        <translation>ParaView-Preset importieren</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="165"/>
+        <source>ParaView presets (*.json);;All files (*)</source>
+        <translation>ParaView-Presets (*.json);;Alle Dateien (*)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="174"/>
+        <location filename="../widgets/transfer_function_dock.cpp" line="337"/>
+        <location filename="../widgets/transfer_function_dock.cpp" line="355"/>
+        <source>Slabcast</source>
+        <translation>Slabcast</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="337"/>
+        <location filename="../widgets/transfer_function_dock.cpp" line="355"/>
+        <source>Cannot import %1:
+%2</source>
+        <translation>%1 kann nicht importiert werden:
+%2</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="123"/>
+        <source>Take the colours of a VisIt colour table (.ct)</source>
+        <translation>Die Farben einer VisIt-Farbtabelle (.ct) übernehmen</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="169"/>
+        <source>Import VisIt colour table</source>
+        <translation>VisIt-Farbtabelle importieren</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="170"/>
+        <source>VisIt colour tables (*.ct);;All files (*)</source>
+        <translation>VisIt-Farbtabellen (*.ct);;Alle Dateien (*)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="174"/>
+        <source>Imported %1:
+%2</source>
+        <translation>%1 importiert:
+%2</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="126"/>
+        <source>Import:</source>
+        <translation>Importieren:</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="118"/>
+        <source>ParaView preset...</source>
+        <translation>ParaView-Preset...</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="122"/>
+        <source>VisIt table...</source>
+        <translation>VisIt-Tabelle...</translation>
+    </message>
+</context>
+<context>
+    <name>slabcast::UndoCommands</name>
+    <message>
+        <location filename="../widgets/undo_commands.cpp" line="11"/>
+        <source>Transfer function edit</source>
+        <translation>Transferfunktion bearbeitet</translation>
+    </message>
+    <message>
+        <location filename="../widgets/undo_commands.cpp" line="34"/>
+        <source>Clip box change</source>
+        <translation>Clipbox geändert</translation>
+    </message>
+    <message>
+        <location filename="../widgets/undo_commands.cpp" line="56"/>
+        <source>Camera move</source>
+        <translation>Kamerabewegung</translation>
+    </message>
+</context>
+<context>
+    <name>slabcast::Viewport</name>
+    <message>
+        <location filename="../widgets/viewport.cpp" line="317"/>
+        <source>OpenGL 3.3 is not available: %1</source>
+        <translation>OpenGL 3.3 ist nicht verfügbar: %1</translation>
     </message>
 </context>
 </TS>

@@ -38,9 +38,13 @@ ClipBoxDock::ClipBoxDock(QWidget* parent) : QDockWidget(tr("Clip box"), parent) 
     layout->addWidget(m_reset);
     layout->addStretch(1);
     setWidget(body);
-    connect(m_enable, &QCheckBox::toggled, this, &ClipBoxDock::emitChanged);
+    connect(m_enable, &QCheckBox::toggled, this, [this] {
+        m_lastKey = 0;
+        emitChanged();
+    });
     connect(m_reset, &QPushButton::clicked, this, [this] {
         setDataBounds(m_data);
+        m_lastKey = 0;
         emitChanged();
     });
     setEnabled(false);
@@ -88,7 +92,27 @@ void ClipBoxDock::boundEdited(int index) {
         if (index < 3) hi->setValue(lo->value());
         else lo->setValue(hi->value());
     }
+    m_lastKey = index + 1;
     if (m_enable->isChecked()) emitChanged();
+}
+
+void ClipBoxDock::setClipBox(const std::optional<Bounds>& box) {
+    if (m_data.isEmpty()) return;
+    m_updating = true;
+    {
+        const QSignalBlocker block(m_enable);
+        m_enable->setChecked(box.has_value());
+    }
+    if (box) {
+        for (int i = 0; i < 6; ++i) {
+            QDoubleSpinBox* spin = m_bounds[std::size_t(i)];
+            const QSignalBlocker block(spin);
+            spin->setValue(i < 3 ? box->min[i] : box->max[i % 3]);
+        }
+    }
+    m_updating = false;
+    m_lastKey = 0;
+    emitChanged();
 }
 
 void ClipBoxDock::emitChanged() { Q_EMIT clipBoxChanged(clipBox()); }

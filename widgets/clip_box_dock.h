@@ -28,6 +28,12 @@ class ClipBoxDock : public QDockWidget {
     void setDataBounds(const Bounds& bounds);
     /// The box when enabled, nullopt otherwise. Always min <= max per axis.
     std::optional<Bounds> clipBox() const;
+    /// Shows `box` (nullopt: clipping off, the bounds kept), clamped to the data's bounds, and emits
+    /// clipBoxChanged() (undo/redo, sessions). Ignored before setDataBounds().
+    void setClipBox(const std::optional<Bounds>& box);
+    /// What the last emitted change came from: 1..6 bound spin box index + 1 (edits of one box merge into
+    /// one undo step), 0 for anything else (enable, reset, setClipBox).
+    int lastEditKey() const { return m_lastKey; }
 
     /// Spin box of bound `index`: 0..2 the minimum x, y, z, 3..5 the maximum.
     QDoubleSpinBox* boundSpinBox(int index) const { return m_bounds.at(std::size_t(index)); }
@@ -46,6 +52,7 @@ class ClipBoxDock : public QDockWidget {
     std::array<QDoubleSpinBox*, 6> m_bounds{};
     QPushButton* m_reset;
     bool m_updating = false;
+    int m_lastKey = 0;
 };
 
 } // namespace slabcast

@@ -3,6 +3,7 @@
 
 #include "data/error.h"
 #include "model/transfer_function_io.h"
+#include "model/visit_color_table.h"
 #include "scientific_spin_box.h"
 #include "tf_curve_scene.h"
 
@@ -10,6 +11,7 @@
 #include <QDoubleSpinBox>
 #include <QEvent>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QGraphicsView>
 #include <QHBoxLayout>
@@ -90,6 +92,7 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent) : QDockWidget(tr("Tr
     m_view->setToolTip(tr("Double click: add a point (on the bar: a colour point). Drag: move. "
                           "Right click or Delete: remove."));
     m_view->installEventFilter(this);
+    m_view->viewport()->installEventFilter(this);
     layout->addWidget(m_view, 1);
 
     auto* range = new QHBoxLayout;
@@ -112,22 +115,43 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent) : QDockWidget(tr("Tr
     m_presetBox = new QComboBox(body);
     m_presetBox->addItem(tr("Choose a preset..."));
     m_presetBox->addItems(presetNames());
-    auto* import = new QPushButton(tr("Import ParaView preset..."), body);
+    auto* import = new QPushButton(tr("ParaView preset..."), body);
     presetRow->addWidget(m_presetBox, 1);
-    presetRow->addWidget(import);
     form2->addRow(tr("Colours:"), presetRow);
+    auto* importRow = new QHBoxLayout;
+    auto* importCt = new QPushButton(tr("VisIt table..."), body);
+    importCt->setToolTip(tr("Take the colours of a VisIt colour table (.ct)"));
+    importRow->addWidget(import);
+    importRow->addWidget(importCt);
+    form2->addRow(tr("Import:"), importRow);
     layout->addLayout(form2);
     setWidget(body);
 
-    connect(m_scene, &TfCurveScene::changed, this, &TransferFunctionDock::emitChanged);
+    connect(m_scene, &TfCurveScene::changed, this, [this] {
+        m_lastKey = m_dragging ? 100 + m_dragCount : 0; // a drag's moves merge into one undo step
+        emitChanged();
+    });
     connect(m_fieldBox, &QComboBox::currentIndexChanged, this, [this](int i) {
         if (!m_updating && i >= 0) selectField(i);
     });
-    connect(m_min, &QDoubleSpinBox::valueChanged, this, &TransferFunctionDock::edited);
-    connect(m_max, &QDoubleSpinBox::valueChanged, this, &TransferFunctionDock::edited);
-    connect(m_unit, &QDoubleSpinBox::valueChanged, this, &TransferFunctionDock::edited);
-    connect(m_scaleBox, &QComboBox::currentIndexChanged, this, &TransferFunctionDock::edited);
+    connect(m_min, &QDoubleSpinBox::valueChanged, this, [this] {
+        m_lastKey = 1;
+        edited();
+    });
+    connect(m_max, &QDoubleSpinBox::valueChanged, this, [this] {
+        m_lastKey = 2;
+        edited();
+    });
+    connect(m_unit, &QDoubleSpinBox::valueChanged, this, [this] {
+        m_lastKey = 3;
+        edited();
+    });
+    connect(m_scaleBox, &QComboBox::currentIndexChanged, this, [this] {
+        m_lastKey = 0;
+        edited();
+    });
     connect(m_resetRange, &QPushButton::clicked, this, [this] {
+        m_lastKey = 0;
         resetRange();
         syncControls();
         emitChanged();
@@ -140,6 +164,14 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent) : QDockWidget(tr("Tr
         const QString path = QFileDialog::getOpenFileName(this, tr("Import ParaView preset"), QString(),
                                                           tr("ParaView presets (*.json);;All files (*)"));
         if (!path.isEmpty()) importParaViewPreset(path);
+    });
+    connect(importCt, &QPushButton::clicked, this, [this] {
+        const QString path = QFileDialog::getOpenFileName(this, tr("Import VisIt colour table"), QString(),
+                                                          tr("VisIt colour tables (*.ct);;All files (*)"));
+        if (path.isEmpty()) return;
+        QStringList warnings;
+        if (importVisItColorTable(path, &warnings).isEmpty() && !warnings.isEmpty() && isVisible())
+            QMessageBox::information(this, tr("Slabcast"), tr("Imported %1:\n%2").arg(path, warnings.join('\n')));
     });
     setEnabled(false);
     m_tf.colors = presets().front().colors;
@@ -156,6 +188,14 @@ QStringList TransferFunctionDock::presetNames() {
 bool TransferFunctionDock::eventFilter(QObject* watched, QEvent* event) {
     if (watched == m_view && (event->type() == QEvent::Resize || event->type() == QEvent::Show))
         m_view->fitInView(m_scene->sceneRect(), Qt::IgnoreAspectRatio);
+    if (watched == m_view->viewport()) {
+        if (event->type() == QEvent::MouseButtonPress) {
+            ++m_dragCount;
+            m_dragging = true;
+        } else if (event->type() == QEvent::MouseButtonRelease) {
+            m_dragging = false;
+        }
+    }
     return QDockWidget::eventFilter(watched, event);
 }
 
@@ -170,6 +210,7 @@ void TransferFunctionDock::setVolume(std::shared_ptr<const Volume> volume) {
     setEnabled(m_volume && !m_volume->fields.empty());
     if (!isEnabled()) return;
     m_field = 0;
+    m_lastKey = 0;
     m_tf = defaultTransferFunction(m_volume->fields[0], m_volume->bounds());
     m_scene->setPoints(m_tf.colors, m_tf.opacities);
     syncControls();
@@ -189,6 +230,7 @@ void TransferFunctionDock::selectField(int field) {
     m_tf.rangeMin = d.rangeMin;
     m_tf.rangeMax = d.rangeMax;
     m_tf.scale = d.scale;
+    m_lastKey = 0;
     syncControls();
     Q_EMIT fieldChanged(field);
     emitChanged();
@@ -267,6 +309,7 @@ TransferFunction TransferFunctionDock::transferFunction() const {
 
 void TransferFunctionDock::applyTransferFunction(const TransferFunction& tf) {
     tf.validate();
+    m_lastKey = 0;
     m_tf = tf;
     m_scene->setPoints(tf.colors, tf.opacities);
     syncControls();
@@ -287,6 +330,24 @@ QString TransferFunctionDock::importParaViewPreset(const QString& path) {
         TransferFunction tf = in.tf;
         if (!(tf.unitDistance > 0.0) || tf.unitDistance == 1.0) tf.unitDistance = m_tf.unitDistance;
         applyTransferFunction(tf);
+        return {};
+    } catch (const std::exception& e) {
+        const QString message = QString::fromStdString(e.what());
+        if (isVisible())
+            QMessageBox::warning(this, tr("Slabcast"), tr("Cannot import %1:\n%2").arg(path, message));
+        return message;
+    }
+}
+
+QString TransferFunctionDock::importVisItColorTable(const QString& path, QStringList* warnings) {
+    try {
+        const VisItColorTable table = readVisItColorTable(path.toStdString());
+        TransferFunction tf = transferFunction();
+        tf.colors = table.colors;
+        tf.name = QFileInfo(path).completeBaseName().toStdString();
+        applyTransferFunction(tf);
+        if (warnings)
+            for (const std::string& w : table.warnings) *warnings << QString::fromStdString(w);
         return {};
     } catch (const std::exception& e) {
         const QString message = QString::fromStdString(e.what());

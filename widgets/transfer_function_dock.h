@@ -41,6 +41,12 @@ class TransferFunctionDock : public QDockWidget {
     /// Throws RangeError as TransferFunction::validate().
     void applyTransferFunction(const TransferFunction& tf);
     int currentField() const { return m_field; }
+    /// Selects field `field` (as the field selector does): keeps the points, takes the field's range.
+    /// Ignored when out of range.
+    void setCurrentField(int field) { selectField(field); }
+    /// What the last emitted change came from, for merging undo steps: 1 range minimum, 2 range maximum,
+    /// 3 unit distance (spin-box edits), 100 + n the n-th drag in the curve editor, 0 anything else.
+    int lastEditKey() const { return m_lastKey; }
 
     /// The names of the built-in presets; applyPreset(i) replaces the colour points by preset i's.
     static QStringList presetNames();
@@ -48,6 +54,10 @@ class TransferFunctionDock : public QDockWidget {
     /// Reads a ParaView preset file and applies it; errors (naming the file) go to a message box when the
     /// dock is visible, and are returned; empty on success.
     QString importParaViewPreset(const QString& path);
+    /// Reads a VisIt colour table (.ct) and replaces the colour points by its colours (opacity, range and
+    /// scale stay). Errors (naming the file and line) go to a message box when the dock is visible, and
+    /// are returned; empty on success. Warnings go to the dock's tooltip-free status: the returned list.
+    QString importVisItColorTable(const QString& path, QStringList* warnings = nullptr);
 
     TfCurveScene* scene() const { return m_scene; }
     QComboBox* fieldComboBox() const { return m_fieldBox; }
@@ -86,6 +96,9 @@ class TransferFunctionDock : public QDockWidget {
     QComboBox* m_presetBox;
     QPushButton* m_resetRange;
     bool m_updating = false;
+    int m_lastKey = 0;
+    int m_dragCount = 0;
+    bool m_dragging = false;
 };
 
 } // namespace slabcast

@@ -19,7 +19,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <numbers>
+#include <stop_token>
+#include <string>
+#include <thread>
 
 namespace slabcast {
 
@@ -55,6 +61,200 @@ struct Viewport::GlState {
     int height = 0;
 };
 
+// ---- the worker: meshes frames off the GUI thread into a buffer ----
+
+/// One complete frame as the pipeline delivered it: copies of every MeshedSlab (the spans only live during
+/// consumeSlab). The vectors are kept frame to frame (`count` of `slabs` are in use), so a steady view
+/// allocates nothing.
+struct Viewport::BufferedFrame {
+    struct Slab {
+        std::size_t order = 0;
+        double zFar = 0.0;
+        double zNear = 0.0;
+        double planeZ = 0.0;
+        double thickness = 0.0;
+        std::size_t culledTriangles = 0;
+        std::vector<glm::vec2> positions;
+        std::vector<float> values;
+        std::vector<std::uint32_t> triangles;
+    };
+    FrameInfo info;
+    std::vector<Slab> slabs;
+    std::size_t count = 0;
+    FrameStats stats;
+    int level = 0;
+    const Volume* volume = nullptr;
+    std::uint64_t generation = 0;
+    std::chrono::steady_clock::time_point requested{};
+};
+
+namespace {
+/// Everything one worker frame needs, copied from the GUI thread's state when the frame is requested.
+struct FrameRequest {
+    std::uint64_t generation = 0;
+    Camera camera;
+    std::shared_ptr<const Volume> volume;
+    std::size_t field = 0;
+    PipelineSettings settings;
+    std::shared_ptr<const TransferTable> table;
+    int level = 0;
+    std::chrono::steady_clock::time_point requested{};
+    /// A navigation frame (Auto, the user dragging): a later navigation request does not stop it before it
+    /// has run for `patience` seconds (it will be done soon; stopping every frame at each mouse move would
+    /// show nothing until the user lets go), it waits behind it instead.
+    bool interactive = false;
+    double patience = 0.0;
+    /// False: the frame in flight runs to its end (it stays useful, e.g. a transfer-function edit only
+    /// changes the culling, which the queued frame redoes from the cached meshes at once).
+    bool stopInFlight = true;
+};
+} // namespace
+
+/// Owns the FramePipeline (used by its thread only: the settings, volume and table travel with each request
+/// and are set between frames) and the thread. submit() replaces any queued request and stops the frame in
+/// flight, so only the last requested view is meshed. A complete frame is swapped into the "ready" buffer
+/// and announced through `onFrame` (called on the worker thread); a failure through `onError`.
+class Viewport::Worker : private SlabConsumer {
+  public:
+    Worker(std::function<void()> onFrame, std::function<void(std::string)> onError)
+        : m_onFrame(std::move(onFrame)), m_onError(std::move(onError)),
+          m_writing(std::make_unique<BufferedFrame>()), m_ready(std::make_unique<BufferedFrame>()),
+          m_thread([this] { run(); }) {}
+
+    /// Stops the frame in flight (within milliseconds) and joins the thread.
+    ~Worker() override {
+        {
+            std::lock_guard lock(m_mutex);
+            m_quit = true;
+            m_pending.reset();
+            m_stop.request_stop();
+        }
+        m_wake.notify_all();
+        m_thread.join();
+    }
+    Worker(const Worker&) = delete;
+    Worker& operator=(const Worker&) = delete;
+
+    /// Queues `request` in place of any queued one and asks the frame in flight to stop (unless both are
+    /// navigation frames and the one in flight is younger than the request's patience). Never blocks on a
+    /// frame (the lock is held only to swap small state).
+    void submit(FrameRequest request) {
+        {
+            std::lock_guard lock(m_mutex);
+            const double age =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - m_runningSince).count();
+            const bool wait = !request.stopInFlight ||
+                              (request.interactive && m_runningInteractive && age < m_runningPatience);
+            m_pending = std::move(request);
+            if (m_running && !wait) m_stop.request_stop();
+        }
+        m_wake.notify_all();
+    }
+
+    /// A request queued or meshing, or a complete frame not yet taken.
+    bool busy() const {
+        std::lock_guard lock(m_mutex);
+        return m_pending.has_value() || m_running || m_readyFresh;
+    }
+
+    /// Swaps the latest complete frame into `display` (which hands its buffers back for re-use); false
+    /// when no new frame arrived since the last call.
+    bool take(std::unique_ptr<BufferedFrame>& display) {
+        std::lock_guard lock(m_mutex);
+        if (!m_readyFresh) return false;
+        if (!display) display = std::make_unique<BufferedFrame>();
+        std::swap(display, m_ready);
+        m_readyFresh = false;
+        return true;
+    }
+
+  private:
+    void run() {
+        std::unique_lock lock(m_mutex);
+        for (;;) {
+            m_wake.wait(lock, [this] { return m_quit || m_pending.has_value(); });
+            if (m_quit) return;
+            FrameRequest request = std::move(*m_pending);
+            m_pending.reset();
+            m_stop = std::stop_source();
+            const std::stop_token token = m_stop.get_token();
+            m_running = true;
+            m_runningInteractive = request.interactive;
+            m_runningPatience = request.patience;
+            m_runningSince = std::chrono::steady_clock::now();
+            lock.unlock();
+
+            bool delivered = false;
+            std::string error;
+            try {
+                if (m_pipeline.volume() != request.volume) m_pipeline.setVolume(request.volume, request.field);
+                else m_pipeline.setField(request.field);
+                m_pipeline.setSettings(request.settings);
+                m_pipeline.setTransferTable(request.table);
+                const FrameStats stats = m_pipeline.render(request.camera, *this, token);
+                if (stats.complete) {
+                    m_writing->stats = stats;
+                    m_writing->level = request.level;
+                    m_writing->volume = request.volume.get();
+                    m_writing->generation = request.generation;
+                    m_writing->requested = request.requested;
+                    delivered = true;
+                }
+            } catch (const std::exception& e) {
+                error = e.what();
+            }
+
+            lock.lock();
+            m_running = false;
+            if (delivered) {
+                std::swap(m_writing, m_ready);
+                m_readyFresh = true;
+            }
+            lock.unlock();
+            if (delivered) m_onFrame();
+            if (!error.empty()) m_onError(error);
+            lock.lock();
+        }
+    }
+
+    void beginFrame(const FrameInfo& frame) override {
+        m_writing->info = frame;
+        m_writing->count = 0;
+    }
+    void consumeSlab(const MeshedSlab& slab) override {
+        BufferedFrame& f = *m_writing;
+        if (f.count == f.slabs.size()) f.slabs.emplace_back();
+        BufferedFrame::Slab& s = f.slabs[f.count++];
+        s.order = slab.order;
+        s.zFar = slab.zFar;
+        s.zNear = slab.zNear;
+        s.planeZ = slab.planeZ;
+        s.thickness = slab.thickness;
+        s.culledTriangles = slab.culledTriangles;
+        s.positions.assign(slab.positions.begin(), slab.positions.end());
+        s.values.assign(slab.values.begin(), slab.values.end());
+        s.triangles.assign(slab.triangles.begin(), slab.triangles.end());
+    }
+    void endFrame(bool) override {}
+
+    std::function<void()> m_onFrame;
+    std::function<void(std::string)> m_onError;
+    mutable std::mutex m_mutex;
+    std::condition_variable m_wake;
+    std::optional<FrameRequest> m_pending;
+    bool m_running = false;
+    bool m_runningInteractive = false;
+    double m_runningPatience = 0.0;
+    std::chrono::steady_clock::time_point m_runningSince{};
+    bool m_quit = false;
+    bool m_readyFresh = false;
+    std::stop_source m_stop;
+    std::unique_ptr<BufferedFrame> m_writing; ///< worker thread only
+    std::unique_ptr<BufferedFrame> m_ready;   ///< under m_mutex
+    FramePipeline m_pipeline;                 ///< worker thread only
+    std::thread m_thread;                     ///< last: starts once everything above exists
+};
+
 Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent), m_wheelIdle(new QTimer(this)) {
     QSurfaceFormat format;
     format.setVersion(3, 3);
@@ -63,14 +263,22 @@ Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent), m_wheelIdle(new QTi
     setFocusPolicy(Qt::StrongFocus);
     setMinimumSize(200, 150);
     m_settings.threads = 0;
-    m_pipeline.setSettings(m_settings);
     m_wheelIdle->setSingleShot(true);
     m_wheelIdle->setInterval(300);
     connect(m_wheelIdle, &QTimer::timeout, this, &Viewport::endInteraction);
     m_camera.projection = Projection::Perspective;
+    // The callbacks run on the worker thread: they only post to this object's (GUI) thread. Posted calls
+    // still queued when the viewport is destroyed are dropped with it.
+    m_worker = std::make_unique<Worker>(
+        [this] { QMetaObject::invokeMethod(this, [this] { frameArrived(); }, Qt::QueuedConnection); },
+        [this](std::string error) {
+            const QString message = QString::fromStdString(error);
+            QMetaObject::invokeMethod(this, [this, message] { Q_EMIT renderFailed(message); }, Qt::QueuedConnection);
+        });
 }
 
 Viewport::~Viewport() {
+    m_worker.reset(); // the only wait on the worker: stops the frame in flight and joins
     makeCurrent();
     releaseGl();
     doneCurrent();
@@ -79,6 +287,7 @@ Viewport::~Viewport() {
 void Viewport::releaseGl() {
     m_compositor.reset();
     m_gl.reset();
+    m_compositeDirty = true;
 }
 
 void Viewport::contextDestroyed() {
@@ -103,6 +312,7 @@ void Viewport::initializeGL() {
         gl->vao.create();
         m_compositor = std::move(compositor);
         m_gl = std::move(gl);
+        m_compositeDirty = true;
     } catch (const std::exception& e) {
         const QString message = tr("OpenGL 3.3 is not available: %1").arg(QString::fromStdString(e.what()));
         QMetaObject::invokeMethod(this, [this, message] { Q_EMIT renderFailed(message); }, Qt::QueuedConnection);
@@ -114,23 +324,23 @@ void Viewport::resizeGL(int, int) {}
 Bounds Viewport::dataBounds() const { return m_levels.empty() ? Bounds{} : m_levels.front()->bounds(); }
 
 void Viewport::setLevels(std::vector<std::shared_ptr<const Volume>> levels, bool newData) {
-    const Volume* drawn = m_lastLevel >= 0 && std::size_t(m_lastLevel) < m_levels.size() ? m_levels[std::size_t(m_lastLevel)].get() : nullptr;
     m_levels = std::move(levels);
     if (newData) {
         m_times.clear();
         m_field = 0;
         m_settings.clipBox.reset();
-        m_pipeline.setSettings(m_settings);
         m_drawLevel = int(m_levels.size()) - 1; // coarsest first, then refine
         resetCamera();
     } else {
         // Keep drawing the same volume (its index moved when finer levels arrived), then refine.
         m_drawLevel = 0;
         for (std::size_t i = 0; i < m_levels.size(); ++i)
-            if (m_levels[i].get() == drawn) m_drawLevel = int(i);
+            if (m_levels[i].get() == m_drawnVolume) m_drawLevel = int(i);
     }
     m_lastLevel = -1;
-    update();
+    for (std::size_t i = 0; i < m_levels.size(); ++i)
+        if (m_levels[i].get() == m_drawnVolume) m_lastLevel = int(i);
+    requestFrame();
 }
 
 void Viewport::setField(int field) {
@@ -140,25 +350,30 @@ void Viewport::setField(int field) {
                          std::to_string(m_levels.front()->fields.size()) + ")");
     m_field = std::size_t(field);
     m_times.clear();
-    update();
+    requestFrame();
 }
 
 void Viewport::setTransferFunction(const TransferFunction& tf) {
+    const auto previous = m_table;
     m_table = std::make_shared<const TransferTable>(tf);
-    m_pipeline.setTransferTable(m_table);
     if (m_compositor) {
         makeCurrent();
         m_compositor->setTransferTable(m_table);
         doneCurrent();
     }
+    // The buffered frame is redrawn with the new table at once (its meshes do not depend on the table).
+    // Its culling does, on the opacity only: when that changed, a worker frame re-delivers the cached
+    // meshes culled anew (fast) and replaces it.
+    m_compositeDirty = true;
     update();
+    // The frame in flight is not stopped: its meshes stay good, and the queued frame re-culls them.
+    if (!previous || previous->opacityKey() != m_table->opacityKey()) requestFrame(false);
 }
 
 void Viewport::setClipBox(const std::optional<Bounds>& box) {
     m_settings.clipBox = box;
-    m_pipeline.setSettings(m_settings);
     m_times.clear(); // fewer points: the old times do not apply
-    update();
+    requestFrame();
 }
 
 void Viewport::setLevelChoice(bool autoLevel, int fixedLevel, double budgetSeconds) {
@@ -166,7 +381,7 @@ void Viewport::setLevelChoice(bool autoLevel, int fixedLevel, double budgetSecon
     m_fixedLevel = fixedLevel;
     m_budget = budgetSeconds;
     if (m_auto && !m_interacting) m_drawLevel = std::max(0, m_lastLevel);
-    update();
+    requestFrame();
 }
 
 void Viewport::setBackground(const glm::dvec3& linearRgb) {
@@ -187,6 +402,8 @@ QString Viewport::renderer() const {
     return m_compositor ? QString::fromStdString(m_compositor->renderer()) : QString();
 }
 
+bool Viewport::framePending() const { return m_submitQueued || m_displayFresh || (m_worker && m_worker->busy()); }
+
 int Viewport::levelToDraw() {
     const int n = int(m_levels.size());
     if (!m_auto) return std::clamp(m_fixedLevel, 0, n - 1);
@@ -196,6 +413,56 @@ int Viewport::levelToDraw() {
         m_drawLevel = chooseAutoLevel(levelTimes(), points, m_budget);
     }
     return std::clamp(m_drawLevel, 0, n - 1);
+}
+
+void Viewport::requestFrame(bool stopInFlight) {
+    update();
+    m_submitStops = m_submitStops || stopInFlight;
+    if (m_submitQueued) return;
+    m_submitQueued = true;
+    // At the next event-loop turn: a burst of changes (a slider drag, several setters in a row) is one frame.
+    QMetaObject::invokeMethod(this, [this] { submitFrame(); }, Qt::QueuedConnection);
+}
+
+void Viewport::submitFrame() {
+    m_submitQueued = false;
+    const bool stop = m_submitStops;
+    m_submitStops = false;
+    if (m_levels.empty() || !m_table || !m_worker) return;
+    FrameRequest request;
+    request.level = levelToDraw();
+    request.generation = ++m_requested;
+    request.camera = m_camera;
+    request.volume = m_levels[std::size_t(request.level)];
+    request.field = std::min(m_field, request.volume->fields.empty() ? 0 : request.volume->fields.size() - 1);
+    request.settings = m_settings;
+    request.table = m_table;
+    request.requested = std::chrono::steady_clock::now();
+    request.interactive = m_auto && m_interacting;
+    // Twice what the frame should take: the budget, or the level's last time when that is longer (the
+    // coarsest level may not fit the budget).
+    const auto known = m_times.find(request.volume.get());
+    request.patience = 2.0 * std::max(m_budget, known == m_times.end() ? 0.0 : known->second);
+    request.stopInFlight = stop;
+    m_worker->submit(std::move(request));
+}
+
+void Viewport::frameArrived() {
+    if (!m_worker || !m_worker->take(m_display)) return;
+    const BufferedFrame& f = *m_display;
+    if (f.stats.complete && !f.stats.reusedMeshes) m_times[f.volume] = f.stats.totalSeconds;
+    m_displayFresh = true;
+    m_compositeDirty = true;
+    update();
+    // Refine one level per frame once the user has stopped; input in between takes precedence (it submits a
+    // newer frame, and this one's refinement is skipped).
+    int index = -1;
+    for (std::size_t i = 0; i < m_levels.size(); ++i)
+        if (m_levels[i].get() == f.volume) index = int(i);
+    if (f.generation == m_requested && m_auto && !m_interacting && index > 0 && index == m_drawLevel) {
+        --m_drawLevel;
+        requestFrame();
+    }
 }
 
 void Viewport::drawBackgroundOnly() {
@@ -212,20 +479,36 @@ void Viewport::drawBackgroundOnly() {
     m_gl->program.release();
 }
 
+void Viewport::compositeBuffered() {
+    const BufferedFrame& f = *m_display;
+    m_compositor->beginFrame(f.info);
+    MeshedSlab slab;
+    for (std::size_t i = 0; i < f.count; ++i) {
+        const BufferedFrame::Slab& s = f.slabs[i];
+        slab.order = s.order;
+        slab.zFar = s.zFar;
+        slab.zNear = s.zNear;
+        slab.planeZ = s.planeZ;
+        slab.thickness = s.thickness;
+        slab.culledTriangles = s.culledTriangles;
+        slab.positions = s.positions;
+        slab.values = s.values;
+        slab.triangles = s.triangles;
+        m_compositor->consumeSlab(slab);
+    }
+    m_compositor->endFrame(true);
+}
+
 void Viewport::paintGL() {
-    if (!m_compositor || !m_gl || m_levels.empty() || !m_table) {
+    if (!m_compositor || !m_gl || m_levels.empty() || !m_table || !m_display) {
         drawBackgroundOnly();
         return;
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    const int level = levelToDraw();
     const int w = std::max(1, int(std::lround(width() * devicePixelRatioF())));
     const int h = std::max(1, int(std::lround(height() * devicePixelRatioF())));
-    FrameStats stats;
+    const bool fresh = m_displayFresh;
+    m_displayFresh = false;
     try {
-        const auto& volume = m_levels[std::size_t(level)];
-        if (m_pipeline.volume() != volume) m_pipeline.setVolume(volume, m_field);
-        else m_pipeline.setField(m_field);
         if (w != m_gl->width || h != m_gl->height) {
             CompositorSettings cs;
             cs.width = w;
@@ -234,8 +517,16 @@ void Viewport::paintGL() {
             m_compositor->setSettings(cs);
             m_gl->width = w;
             m_gl->height = h;
+            m_compositeDirty = true;
         }
-        stats = m_pipeline.render(m_camera, *m_compositor);
+        // Compositing a buffered frame costs an upload and a draw, no meshing: done whenever the frame,
+        // the table or the size changed; other paints (exposes) only show the texture again.
+        if (m_compositeDirty) {
+            const auto c0 = std::chrono::steady_clock::now();
+            compositeBuffered();
+            m_compositeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+            m_compositeDirty = false;
+        }
     } catch (const std::exception& e) {
         const QString message = QString::fromStdString(e.what());
         QMetaObject::invokeMethod(this, [this, message] { Q_EMIT renderFailed(message); }, Qt::QueuedConnection);
@@ -261,21 +552,19 @@ void Viewport::paintGL() {
     m_gl->program.release();
     f->glBindTexture(GL_TEXTURE_2D, 0);
 
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (stats.complete && !stats.reusedMeshes) m_times[m_levels[std::size_t(level)].get()] = stats.totalSeconds;
-    m_lastLevel = level;
-    Q_EMIT frameRendered(level, stats, seconds);
-
-    // Refine one level per event-loop turn once the user has stopped; input in between takes precedence.
-    if (m_auto && !m_interacting && level > 0 && !m_refineQueued) {
-        m_refineQueued = true;
-        QTimer::singleShot(0, this, [this] {
-            m_refineQueued = false;
-            if (m_interacting || !m_auto || m_drawLevel <= 0) return;
-            --m_drawLevel;
-            update();
-        });
-    }
+    if (!fresh) return;
+    const BufferedFrame& frame = *m_display;
+    m_drawnCamera = frame.info.camera;
+    m_drawnVolume = frame.volume;
+    m_lastLevel = -1;
+    for (std::size_t i = 0; i < m_levels.size(); ++i)
+        if (m_levels[i].get() == frame.volume) m_lastLevel = int(i);
+    if (m_lastLevel < 0) return; // a frame of data replaced meanwhile: shown, but not reported
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - frame.requested).count();
+    FrameStats stats = frame.stats;
+    stats.consumeSeconds += m_compositeSeconds; // the copy into the buffer (worker) + the GL composite (here)
+    Q_EMIT frameRendered(m_lastLevel, stats, seconds);
+    if (!framePending()) Q_EMIT idle();
 }
 
 // ---- navigation ----
@@ -283,22 +572,22 @@ void Viewport::paintGL() {
 void Viewport::setCamera(const Camera& camera) {
     camera.validate();
     m_camera = camera;
-    update();
+    requestFrame();
 }
 
 void Viewport::resetCamera() {
     m_camera = Camera::axisView(dataBounds(), ViewAxis::MinusZ, m_camera.projection, m_camera.viewAngle);
-    update();
+    requestFrame();
 }
 
 void Viewport::viewAlong(ViewAxis axis) {
     m_camera = Camera::axisView(dataBounds(), axis, m_camera.projection, m_camera.viewAngle);
-    update();
+    requestFrame();
 }
 
 void Viewport::viewIsometric() {
     m_camera = Camera::isometric(dataBounds(), m_camera.projection, m_camera.viewAngle);
-    update();
+    requestFrame();
 }
 
 void Viewport::toggleProjection() {
@@ -311,7 +600,7 @@ void Viewport::toggleProjection() {
         m_camera.eye = m_camera.centre - m_camera.viewDirection() * d;
         m_camera.projection = Projection::Perspective;
     }
-    update();
+    requestFrame();
 }
 
 void Viewport::rotateBy(double dx, double dy) {
@@ -327,7 +616,7 @@ void Viewport::rotateBy(double dx, double dy) {
     const glm::dmat3 cameraRotation = glm::transpose(objectRotation);
     m_camera.eye = m_camera.centre + cameraRotation * (m_camera.eye - m_camera.centre);
     m_camera.up = cameraRotation * up;
-    update();
+    requestFrame();
 }
 
 void Viewport::panBy(double dx, double dy) {
@@ -341,14 +630,14 @@ void Viewport::panBy(double dx, double dy) {
     const glm::dvec3 offset = (-dx * right + dy * up) * perPixel;
     m_camera.eye += offset;
     m_camera.centre += offset;
-    update();
+    requestFrame();
 }
 
 void Viewport::zoomBy(double factor) {
     if (!(factor > 0.0) || !std::isfinite(factor)) return;
     if (m_camera.projection == Projection::Orthographic) m_camera.parallelScale *= factor;
     else m_camera.eye = m_camera.centre + (m_camera.eye - m_camera.centre) * factor;
-    update();
+    requestFrame();
 }
 
 void Viewport::beginInteraction() { m_interacting = true; }
@@ -356,7 +645,7 @@ void Viewport::beginInteraction() { m_interacting = true; }
 void Viewport::endInteraction() {
     if (!m_interacting) return;
     m_interacting = false;
-    update(); // draws the level Auto chose once more, then refines
+    requestFrame(); // draws the level Auto chose once more (re-using its meshes), then refines
 }
 
 void Viewport::mousePressEvent(QMouseEvent* event) {

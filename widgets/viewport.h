@@ -10,6 +10,8 @@
 #include <QOpenGLWidget>
 #include <QPoint>
 
+#include <cstdint>
+
 #include <map>
 #include <memory>
 #include <optional>
@@ -27,11 +29,22 @@ class GlCompositor;
 /// along -axis), I (isometric), O (orthographic/perspective).
 ///
 /// Level of detail: with Auto on, a frame during navigation draws the finest level whose last frame time
-/// (chooseAutoLevel) fits the budget; once the user stops, a zero timer refines one level per event-loop
-/// turn down to the finest. Frames run on the GUI thread (the pipeline meshes on its workers meanwhile,
-/// but render() blocks until the frame is composited): a finest level that takes a second to mesh
-/// blocks the interface for that second. Transfer-function and orthographic zoom/pan changes re-use the
-/// meshes.
+/// (chooseAutoLevel) fits the budget; once the user stops, the view refines one level per frame down to the
+/// finest (each refinement a worker frame; new input cancels it).
+///
+/// Threads: slicing and meshing run on a worker thread the viewport owns (FramePipeline::render into a
+/// buffer of the delivered slabs); the GUI thread only composites the last complete buffered frame with the
+/// GL compositor (an upload and a draw: fast on a GPU; with a software GL such as llvmpipe about 1 ms per
+/// 1,000 points), whenever the frame, the table or the size changed. A new view, or a change of levels,
+/// field, clip box or level choice, requests a stop on the frame in flight and queues a new one (changes
+/// within one event-loop turn coalesce); only the last requested view is meshed. One exception: during an
+/// Auto navigation a navigation frame that has run for less than twice the budget (or than twice its
+/// level's last time, when longer) runs to its end (the next view waits behind it), or a drag would show
+/// nothing until the release. The GUI thread never waits for the worker,
+/// except in the destructor (which stops the frame in flight, within milliseconds). A transfer-function
+/// edit redraws the buffered frame with the new table at once; when its opacity changed (culling depends on
+/// it) a worker frame re-delivers the cached meshes culled anew, queued behind the frame in flight, which it
+/// does not stop (that frame's meshes stay good). Orthographic zoom/pan re-use the meshes.
 class Viewport : public QOpenGLWidget {
     Q_OBJECT
   public:
@@ -69,10 +82,19 @@ class Viewport : public QOpenGLWidget {
     std::vector<double> levelTimes() const;
     /// The GL compositor's renderer, empty before initializeGL.
     QString renderer() const;
+    /// True while a frame is queued for the worker or being meshed (its result not yet shown).
+    bool framePending() const;
+    /// The camera of the frame drawn last (what the compositor was given), empty before the first frame.
+    std::optional<Camera> lastDrawnCamera() const { return m_drawnCamera; }
 
   Q_SIGNALS:
-    /// A frame was drawn: the level, its pipeline stats, and the wall time of the whole frame (seconds).
+    /// A frame was drawn: the level, its pipeline stats (consumeSeconds: the copy into the frame buffer on
+    /// the worker plus the GL composite on the GUI thread), and the wall time of the whole frame, from the
+    /// request to the composite (seconds).
     void frameRendered(int level, const slabcast::FrameStats& stats, double seconds);
+    /// Emitted after frameRendered when no further frame is queued or meshing (Auto has refined to its
+    /// end): the view shows the last requested state; e.g. the moment to take a screenshot.
+    void idle();
     void renderFailed(const QString& message);
 
   protected:
@@ -87,6 +109,14 @@ class Viewport : public QOpenGLWidget {
 
   private:
     struct GlState;
+    class Worker;
+    struct BufferedFrame;
+    /// Queues a worker frame for the current state at the next event-loop turn (bursts coalesce); unless
+    /// `stopInFlight` is false (for every request of the burst), the frame in flight is stopped.
+    void requestFrame(bool stopInFlight = true);
+    void submitFrame();
+    void frameArrived();
+    void compositeBuffered();
     void releaseGl();
     void contextDestroyed();
     void beginInteraction();
@@ -97,8 +127,17 @@ class Viewport : public QOpenGLWidget {
 
     std::vector<std::shared_ptr<const Volume>> m_levels;
     std::map<const Volume*, double> m_times; ///< last re-meshing frame time per level
-    FramePipeline m_pipeline;
     PipelineSettings m_settings;
+    std::unique_ptr<Worker> m_worker;          ///< owns the pipeline and the thread that meshes
+    std::unique_ptr<BufferedFrame> m_display;  ///< the frame the GUI composites (GUI thread only)
+    bool m_displayFresh = false;               ///< m_display arrived and was not yet composited
+    bool m_compositeDirty = true;              ///< the compositor's texture does not show m_display yet
+    double m_compositeSeconds = 0.0;           ///< the last GL composite of a buffered frame
+    bool m_submitQueued = false;
+    bool m_submitStops = false;                ///< the queued submit stops the frame in flight
+    std::uint64_t m_requested = 0;             ///< generation of the last submitted frame
+    std::optional<Camera> m_drawnCamera;
+    const Volume* m_drawnVolume = nullptr;
     std::unique_ptr<GlCompositor> m_compositor;
     std::unique_ptr<GlState> m_gl;
     std::shared_ptr<const TransferTable> m_table;
@@ -111,7 +150,6 @@ class Viewport : public QOpenGLWidget {
     bool m_interacting = false;
     int m_drawLevel = 0;
     int m_lastLevel = -1;
-    bool m_refineQueued = false;
     QPoint m_lastMouse;
     Qt::MouseButton m_dragButton = Qt::NoButton;
     bool m_panning = false;

@@ -25,6 +25,9 @@ HierarchyLoader::HierarchyLoader(QObject* parent) : QObject(parent) {
 HierarchyLoader::~HierarchyLoader() {
     if (m_cancelFile) m_cancelFile->store(true);
     if (m_reply) m_reply->abort();
+    // The reader thread posts to this object: it must be gone before the object is (a cancelled read stops
+    // at its next chunk).
+    m_fileTask.waitForFinished();
 }
 
 void HierarchyLoader::load(const QString& pathOrUrl) {
@@ -80,6 +83,10 @@ void HierarchyLoader::emitNewLevels(std::size_t before) {
 // A file is read on a worker thread in chunks; every level (and the end) comes back to this thread as a
 // queued call, unless the load was cancelled or superseded meanwhile.
 void HierarchyLoader::loadFile(const QString& path) {
+    // A previous read (cancelled by load()) stops at its next chunk; wait for it so that no reader of a
+    // superseded load outlives this object.
+    if (m_cancelFile) m_cancelFile->store(true);
+    m_fileTask.waitForFinished();
     auto cancelled = std::make_shared<std::atomic<bool>>(false);
     m_cancelFile = cancelled;
     const quint64 generation = m_generation;
@@ -92,7 +99,7 @@ void HierarchyLoader::loadFile(const QString& path) {
             },
             Qt::QueuedConnection);
     };
-    (void)QtConcurrent::run([path, cancelled, post] {
+    m_fileTask = QtConcurrent::run([path, cancelled, post] {
         QFile file(path);
         if (!file.open(QIODevice::ReadOnly)) {
             const QString error = path + ": cannot open it: " + file.errorString();

@@ -3,6 +3,7 @@
 
 #include "data/volume.h"
 
+#include <QFuture>
 #include <QObject>
 #include <QString>
 
@@ -58,6 +59,7 @@ class HierarchyLoader : public QObject {
     QNetworkReply* m_reply = nullptr;
     std::unique_ptr<HierarchyStreamReader> m_reader;
     std::shared_ptr<std::atomic<bool>> m_cancelFile;
+    QFuture<void> m_fileTask; ///< the file reader; the destructor waits for it (it posts to this object)
     bool m_headerSent = false;
     bool m_loading = false;
     int m_stallTimeoutMs = 30000;

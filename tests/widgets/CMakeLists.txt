@@ -12,6 +12,19 @@ target_link_libraries(dock_test PRIVATE slabcast_widgets Qt6::Test)
 add_test(NAME widgets.docks COMMAND dock_test)
 set_tests_properties(widgets.docks PROPERTIES LABELS widgets TIMEOUT 120 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 
+# The viewport meshes off the GUI thread (GL: xcb under Xvfb, like the main window).
+add_executable(viewport_test viewport_test.cpp)
+target_link_libraries(viewport_test PRIVATE slabcast_widgets Qt6::Test)
+add_test(NAME widgets.viewport COMMAND viewport_test)
+set_tests_properties(widgets.viewport PROPERTIES LABELS widgets TIMEOUT 240)
+
+# File > Export Frame: the job (CPU, and GL on its worker thread: xcb under Xvfb, skipped without a display),
+# tiling, cancel, and the dialog.
+add_executable(export_frame_test export_frame_test.cpp)
+target_link_libraries(export_frame_test PRIVATE slabcast_widgets Qt6::Test)
+add_test(NAME widgets.export_frame COMMAND export_frame_test)
+set_tests_properties(widgets.export_frame PROPERTIES LABELS widgets TIMEOUT 300)
+
 # The main window in-process (it lives in app/), and the app itself for the screenshot.
 add_executable(main_window_test main_window_test.cpp ${PROJECT_SOURCE_DIR}/app/main_window.cpp
   ${PROJECT_SOURCE_DIR}/app/main_window.h)
@@ -30,3 +43,13 @@ add_test(NAME app.bad_file_exits_2
   COMMAND slabcast ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt --screenshot ${CMAKE_CURRENT_BINARY_DIR}/bad.png)
 set_tests_properties(app.demo_scene_screenshot app.bad_file_exits_2 PROPERTIES LABELS widgets TIMEOUT 120)
 set_tests_properties(app.bad_file_exits_2 PROPERTIES WILL_FAIL TRUE)
+
+# Sessions, undo/redo, the title, recent files and the German translation in the workbench (GL: xcb).
+add_executable(workbench_session_test workbench_session_test.cpp ${PROJECT_SOURCE_DIR}/app/main_window.cpp
+  ${PROJECT_SOURCE_DIR}/app/main_window.h)
+target_include_directories(workbench_session_test PRIVATE ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(workbench_session_test PRIVATE slabcast_widgets Qt6::Concurrent Qt6::Test)
+target_compile_definitions(workbench_session_test PRIVATE SLABCAST_QM="$<TARGET_FILE_DIR:slabcast>/slabcast_de.qm")
+add_dependencies(workbench_session_test slabcast)
+add_test(NAME widgets.workbench_session COMMAND workbench_session_test)
+set_tests_properties(widgets.workbench_session PROPERTIES LABELS widgets TIMEOUT 240)

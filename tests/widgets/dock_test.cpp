@@ -15,6 +15,7 @@
 #include <QSignalSpy>
 #include <QSpinBox>
 #include <QTableWidget>
+#include <QTemporaryDir>
 #include <QtTest/QtTest>
 
 #include <cmath>
@@ -167,6 +168,43 @@ class DockTest : public QObject {
         const QString error = dock.importParaViewPreset("/nonexistent/preset.json");
         QVERIFY2(error.contains("preset.json"), qPrintable(error));
         QCOMPARE(spy.count(), 0); // nothing changed
+    }
+    void tfDockImportsVisItColorTable() {
+        TransferFunctionDock dock;
+        dock.setVolume(makeVolume());
+        const TransferFunction before = dock.transferFunction();
+        QTemporaryDir dir;
+        const QString path = dir.filePath("fire.ct");
+        QFile file(path);
+        QVERIFY(file.open(QIODevice::WriteOnly));
+        file.write("<?xml version=\"1.0\"?>\n<Object name=\"ColorTable\">\n<Object name=\"ColorControlPointList\">\n"
+                   "<Object name=\"ColorControlPoint\"><Field name=\"colors\" type=\"unsignedCharArray\" length=\"4\">"
+                   "0 0 0 255</Field><Field name=\"position\" type=\"float\">0</Field></Object>\n"
+                   "<Object name=\"ColorControlPoint\"><Field name=\"colors\" type=\"unsignedCharArray\" length=\"4\">"
+                   "255 51 0 255</Field><Field name=\"position\" type=\"float\">0.6</Field></Object>\n"
+                   "<Object name=\"ColorControlPoint\"><Field name=\"colors\" type=\"unsignedCharArray\" length=\"4\">"
+                   "255 255 255 255</Field><Field name=\"position\" type=\"float\">1</Field></Object>\n"
+                   "</Object>\n</Object>\n");
+        file.close();
+        QSignalSpy spy(&dock, &TransferFunctionDock::transferFunctionChanged);
+        QCOMPARE(dock.importVisItColorTable(path), QString());
+        QCOMPARE(spy.count(), 1);
+        const TransferFunction tf = dock.transferFunction();
+        QCOMPARE(tf.colors.size(), std::size_t(3));
+        QCOMPARE(tf.colors[1].t, 0.6);
+        QCOMPARE(tf.colors[1].rgb.y, 0.2);
+        QCOMPARE(tf.opacities.size(), before.opacities.size()); // opacity, range kept
+        QCOMPARE(tf.rangeMin, before.rangeMin);
+        QCOMPARE(tf.name, std::string("fire"));
+        // A broken table changes nothing and names the file.
+        QFile bad(dir.filePath("bad.ct"));
+        QVERIFY(bad.open(QIODevice::WriteOnly));
+        bad.write("<Object name=\"ColorTable\"><Object name=\"ColorControlPoint\"><Field name=\"colors\">1 2</Field>");
+        bad.close();
+        const QString error = dock.importVisItColorTable(dir.filePath("bad.ct"));
+        QVERIFY2(error.contains("bad.ct"), qPrintable(error));
+        QCOMPARE(spy.count(), 1);
+        QCOMPARE(dock.transferFunction().colors[1].t, 0.6);
     }
     void curveSceneAddDragDelete() {
         TransferFunctionDock dock;

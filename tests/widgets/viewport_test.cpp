@@ -1,0 +1,276 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The viewport meshes off the GUI thread (GL: xcb under Xvfb; skipped without a display or OpenGL 3.3):
+// the event loop keeps turning while a 300K-point level meshes, a burst of camera changes ends with
+// exactly the last camera drawn, Auto refines from the coarsest level to the finest, a colour-only
+// transfer-function edit needs no worker frame while an opacity edit re-delivers the cached meshes, and
+// destroying the viewport mid-frame leaves no thread behind.
+#include "demo/demo_scenes.h"
+#include "viewport.h"
+
+#include <QDir>
+#include <QElapsedTimer>
+#include <QMouseEvent>
+#include <QSignalSpy>
+#include <QTimer>
+#include <QtTest/QtTest>
+
+#include <algorithm>
+#include <memory>
+
+using namespace slabcast;
+
+namespace {
+std::shared_ptr<const Volume> demo(std::size_t points) {
+    DemoOptions options;
+    options.scene = DemoScene::Halos;
+    options.points = points;
+    options.seed = 3;
+    return std::make_shared<const Volume>(generateDemoScene(options));
+}
+
+TransferFunction rampFor(const Volume& volume, double maxOpacity) {
+    const auto& values = volume.fields.front().values;
+    const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+    return TransferFunction::ramp(double(*lo), double(*hi), maxOpacity);
+}
+
+bool sameCamera(const Camera& a, const Camera& b) {
+    return a.eye == b.eye && a.centre == b.centre && a.up == b.up && a.projection == b.projection &&
+           a.viewAngle == b.viewAngle && a.parallelScale == b.parallelScale;
+}
+
+/// Threads of this process (Linux: /proc/self/task).
+int threadCount() { return int(QDir("/proc/self/task").entryList(QDir::Dirs | QDir::NoDotAndDotDot).size()); }
+
+/// Shows `vp` and waits for its first paint; false when there is no OpenGL 3.3 to draw with.
+bool showAndInitialize(Viewport& vp) {
+    vp.resize(320, 240);
+    vp.show();
+    if (!QTest::qWaitForWindowExposed(&vp)) return false;
+    QTest::qWait(20);
+    return !vp.renderer().isEmpty();
+}
+} // namespace
+
+class ViewportTest : public QObject {
+    Q_OBJECT
+  private:
+    std::shared_ptr<const Volume> m_fine;   // 300,000 points
+    std::shared_ptr<const Volume> m_coarse; // 20,000 points, same fields
+
+    /// A left drag of up to `moves` moves 10 ms apart, ended early once `untilFrames` frames were drawn;
+    /// returns the frames drawn before the release.
+    static qsizetype drag(Viewport& vp, int moves, qsizetype untilFrames) {
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        const auto send = [&vp](QEvent::Type type, QPoint p, Qt::MouseButton button, Qt::MouseButtons buttons) {
+            QMouseEvent event(type, QPointF(p), QPointF(vp.mapToGlobal(p)), button, buttons, Qt::NoModifier);
+            QCoreApplication::sendEvent(&vp, &event);
+        };
+        QPoint p(100, 100);
+        send(QEvent::MouseButtonPress, p, Qt::LeftButton, Qt::LeftButton);
+        for (int i = 0; i < moves && frames.size() < untilFrames; ++i) {
+            p += QPoint(2, 1);
+            send(QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton);
+            QTest::qWait(10);
+        }
+        const qsizetype during = frames.size();
+        send(QEvent::MouseButtonRelease, p, Qt::LeftButton, Qt::NoButton);
+        return during;
+    }
+
+  private Q_SLOTS:
+    void initTestCase() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("no X display (run under xvfb-run with QT_QPA_PLATFORM=xcb)");
+        m_fine = demo(300'000);
+        m_coarse = demo(20'000);
+    }
+
+    void eventLoopRunsWhileALevelMeshes() {
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_fine, 0.5));
+        vp.setLevelChoice(false, 0, 0.033);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        int ticksInFlight = 0;
+        QTimer ticker;
+        ticker.setInterval(10);
+        connect(&ticker, &QTimer::timeout, this, [&] {
+            if (frames.isEmpty() && vp.framePending()) ++ticksInFlight;
+        });
+        ticker.start();
+        vp.setLevels({m_fine}, true);
+        QVERIFY(vp.framePending());
+        QVERIFY(frames.wait(120000));
+        ticker.stop();
+        const auto stats = frames.first().at(1).value<FrameStats>();
+        qInfo("300K-point frame: %.0f ms of meshing, %d ticks of a 10 ms timer while it was in flight",
+              stats.totalSeconds * 1000.0, ticksInFlight);
+        QVERIFY(stats.complete);
+        QVERIFY(stats.points > 0);
+        QVERIFY(stats.triangles > 0);
+        QCOMPARE(frames.first().at(0).toInt(), 0);
+        // A GUI thread blocked by the meshing would not have turned its event loop in between.
+        QVERIFY2(ticksInFlight >= 3, qPrintable(QString::number(ticksInFlight)));
+        QVERIFY(vp.lastDrawnCamera().has_value());
+        QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
+    }
+
+    void burstOfCameraChangesDrawsTheLast() {
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_fine, 0.5));
+        vp.setLevelChoice(false, 0, 0.033);
+        vp.setLevels({m_fine}, true);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        QVERIFY(frames.wait(120000));
+        frames.clear();
+        const Camera first = vp.camera();
+        for (int i = 0; i < 50; ++i) {
+            vp.rotateBy(7.0, 3.0); // perspective: every one needs new meshes
+            QCoreApplication::processEvents(); // submits it, stopping the one in flight
+            if (i % 10 == 9) QTest::qWait(3);
+        }
+        QVERIFY(!sameCamera(first, vp.camera()));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        QVERIFY(!frames.isEmpty());
+        QVERIFY(frames.size() < 50); // cancelled and coalesced, not 50 frames one after the other
+        QVERIFY(vp.lastDrawnCamera().has_value());
+        QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
+        QVERIFY(frames.last().at(1).value<FrameStats>().complete);
+    }
+
+    void autoRefinesFromCoarsestToFinest() {
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_fine, 0.5));
+        vp.setLevelChoice(true, 0, 0.033);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        QSignalSpy idle(&vp, &Viewport::idle);
+        vp.setLevels({m_fine, m_coarse}, true);
+        QVERIFY(idle.wait(120000));
+        QCOMPARE(vp.lastLevel(), 0); // idle only once refined to the finest
+        QVERIFY(!vp.framePending());
+        QCOMPARE(idle.size(), 1);
+        QVERIFY(frames.size() >= 2);
+        QCOMPARE(frames.first().at(0).toInt(), 1); // the coarse level first
+        QCOMPARE(frames.last().at(0).toInt(), 0);  // then the finest
+        const std::vector<double> times = vp.levelTimes();
+        QCOMPARE(times.size(), std::size_t(2));
+        QVERIFY(std::isfinite(times[0]) && times[0] > 0.0);
+        QVERIFY(std::isfinite(times[1]) && times[1] > 0.0);
+    }
+
+    void dragShowsCoarseFramesThenRefines() {
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_fine, 0.5));
+        vp.setLevelChoice(true, 0, 0.033);
+        vp.setLevels({m_fine, m_coarse}, true);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, 120000);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        const qsizetype duringDrag = drag(vp, 2000, 5);
+        qInfo("%lld frames drawn during the drag", qint64(duringDrag));
+        // Navigation frames are not all stopped by the next move: the user sees the view turn, coarse.
+        QVERIFY(duringDrag >= 1);
+        for (qsizetype i = 0; i < duringDrag; ++i) QCOMPARE(frames.at(i).at(0).toInt(), 1);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, 120000);
+        QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
+    }
+
+    void slowNavigationFramesAreNotStarvedByMoves() {
+        // One 300K-point level and a generous budget (1 s): each navigation frame meshes for longer than the
+        // 10 ms between moves. Were each move to stop the frame in flight, none would be drawn until the
+        // release; a navigation frame younger than twice the budget runs to its end instead.
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_fine, 0.5));
+        vp.setLevelChoice(true, 0, 1.0);
+        vp.setLevels({m_fine}, true);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, 120000);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        // Up to 20 s of moves: more than enough for one frame, never enough were each one stopped.
+        const qsizetype duringDrag = drag(vp, 2000, 2);
+        qInfo("%lld frames drawn during the drag", qint64(duringDrag));
+        QVERIFY(duringDrag >= 1);
+        QVERIFY(!frames.first().at(1).value<FrameStats>().reusedMeshes);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
+    }
+
+    void colourEditRecompositesOpacityEditReCulls() {
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        TransferFunction tf = rampFor(*m_coarse, 0.5);
+        vp.setTransferFunction(tf);
+        vp.setLevelChoice(false, 0, 0.033);
+        vp.setLevels({m_coarse}, true);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        QVERIFY(frames.wait(60000));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 60000);
+        frames.clear();
+
+        tf.colors.front().rgb = glm::dvec3(1.0, 0.0, 0.0); // same opacity: same culling, no worker frame
+        vp.setTransferFunction(tf);
+        QVERIFY(!vp.framePending());
+        QTest::qWait(50);
+        QVERIFY(frames.isEmpty());
+
+        tf.opacities.back().opacity = 0.9; // culling changes: the cached meshes are re-delivered
+        vp.setTransferFunction(tf);
+        QVERIFY(vp.framePending());
+        QVERIFY(frames.wait(60000));
+        QVERIFY(frames.first().at(1).value<FrameStats>().reusedMeshes);
+    }
+
+    void opacityEditDoesNotStopTheFrameInFlight() {
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        TransferFunction tf = rampFor(*m_fine, 0.5);
+        vp.setTransferFunction(tf);
+        vp.setLevelChoice(false, 0, 0.033);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        vp.setLevels({m_fine}, true);
+        QCoreApplication::processEvents(); // the 300K frame meshes now
+        QVERIFY(vp.framePending());
+        tf.opacities.back().opacity = 0.8;
+        vp.setTransferFunction(tf);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        // The first frame finished its meshing (had it been stopped, the second would have meshed anew);
+        // the second re-culled its meshes. (The first may never be shown: the second can arrive before the
+        // next paint.)
+        QVERIFY(!frames.isEmpty());
+        QVERIFY(frames.last().at(1).value<FrameStats>().reusedMeshes);
+        QVERIFY(std::isfinite(vp.levelTimes().at(0)));
+    }
+
+    void destroyingMidFrameLeavesNoThread() {
+        {
+            // Warm-up: whatever the platform and the GL driver start once per process is started now.
+            Viewport warm;
+            if (!showAndInitialize(warm)) QSKIP("no OpenGL 3.3");
+        }
+        QTest::qWait(50);
+        const int before = threadCount();
+        auto* vp = new Viewport;
+        if (!showAndInitialize(*vp)) {
+            delete vp;
+            QSKIP("no OpenGL 3.3");
+        }
+        QSignalSpy frames(vp, &Viewport::frameRendered);
+        vp->setTransferFunction(rampFor(*m_fine, 0.5));
+        vp->setLevelChoice(false, 0, 0.033);
+        vp->setLevels({m_fine}, true);
+        QCoreApplication::processEvents(); // submitted: the worker meshes now
+        QTest::qWait(5);
+        QVERIFY(vp->framePending());
+        QVERIFY(frames.isEmpty());
+        QElapsedTimer clock;
+        clock.start();
+        delete vp;
+        qInfo("destroyed mid-frame in %lld ms", qint64(clock.elapsed()));
+        QTRY_VERIFY_WITH_TIMEOUT(threadCount() <= before, 5000);
+    }
+};
+
+QTEST_MAIN(ViewportTest)
+#include "viewport_test.moc"

@@ -1,0 +1,345 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Sessions, undo/redo, the title's '*', recent files and the German translation in the workbench, checked
+// on the models the window edits. The viewport is a QOpenGLWidget: xcb under Xvfb (skips without DISPLAY).
+#include "clip_box_dock.h"
+#include "level_dock.h"
+#include "main_window.h"
+#include "io/atomic_file.h"
+#include "model/preset_export.h"
+#include "tf_curve_scene.h"
+#include "transfer_function_dock.h"
+#include "undo_commands.h"
+#include "viewport.h"
+
+#include <QCheckBox>
+#include <QDoubleSpinBox>
+#include <QMouseEvent>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTranslator>
+#include <QUndoStack>
+#include <QtTest/QtTest>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+using namespace slabcast;
+
+namespace {
+
+/// 400 points of a seeded generator in [0, 1] x [0, 2] x [0, 3] with two fields, as CSV.
+void writeCsv(const QString& path) {
+    std::mt19937 rng(11);
+    auto unit = [&] { return double(rng()) / 4294967296.0; };
+    std::ofstream out(path.toStdString());
+    out << "x,y,z,density,temperature\n";
+    for (int i = 0; i < 400; ++i) {
+        const double x = unit(), y = 2.0 * unit(), z = 3.0 * unit();
+        out << x << ',' << y << ',' << z << ',' << 1.0 + 9.0 * unit() << ',' << -5.0 + 10.0 * unit() << '\n';
+    }
+}
+
+bool near(const glm::dvec3& a, const glm::dvec3& b) { return glm::length(a - b) <= 1e-9 * (1.0 + glm::length(a)); }
+
+bool sameCameraApprox(const Camera& a, const Camera& b) {
+    return near(a.eye, b.eye) && near(a.centre, b.centre) && near(a.up, b.up) &&
+           std::abs(a.viewAngle - b.viewAngle) < 1e-9 && a.projection == b.projection &&
+           std::abs(a.parallelScale - b.parallelScale) <= 1e-9 * a.parallelScale;
+}
+
+/// A left drag on the viewport from `from` to `to`, as the mouse sends it.
+void drag(QWidget* w, QPoint from, QPoint to) {
+    QMouseEvent press(QEvent::MouseButtonPress, from, w->mapToGlobal(from), Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(w, &press);
+    for (int i = 1; i <= 5; ++i) {
+        const QPoint p = from + (to - from) * i / 5;
+        QMouseEvent move(QEvent::MouseMove, p, w->mapToGlobal(p), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+        QApplication::sendEvent(w, &move);
+    }
+    QMouseEvent release(QEvent::MouseButtonRelease, to, w->mapToGlobal(to), Qt::LeftButton, Qt::NoButton, Qt::NoModifier);
+    QApplication::sendEvent(w, &release);
+}
+
+} // namespace
+
+class WorkbenchSessionTest : public QObject {
+    Q_OBJECT
+    QTemporaryDir m_dir;
+    QString m_data;
+
+    void openData(MainWindow& window) {
+        window.setInteractive(false);
+        window.resize(900, 600);
+        window.show();
+        QSignalSpy spy(&window, &MainWindow::loadFinished);
+        window.openFile(m_data);
+        QVERIFY(spy.wait(60000));
+        QVERIFY2(spy.first().at(0).toBool(), qPrintable(spy.first().at(1).toString()));
+    }
+
+  private Q_SLOTS:
+    void initTestCase() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("no X display (run under xvfb-run with QT_QPA_PLATFORM=xcb)");
+        QVERIFY(m_dir.isValid());
+        // Recent files and layout go to a throw-away settings folder, not the user's.
+        QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, m_dir.filePath("settings"));
+        QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, m_dir.filePath("settings"));
+        QCoreApplication::setOrganizationName("SlabcastTest");
+        QCoreApplication::setApplicationName("workbench_session_test");
+        m_data = m_dir.filePath("points.csv");
+        writeCsv(m_data);
+    }
+
+    void saveAndReopenRestoresTheState() {
+        MainWindow window;
+        openData(window);
+        TransferFunction tf = window.transferFunctionDock()->transferFunction();
+        tf.opacities = {{0.0, 0.0}, {0.4, 0.8}, {1.0, 0.1}};
+        tf.unitDistance = 0.25;
+        window.transferFunctionDock()->applyTransferFunction(tf);
+        Bounds box;
+        box.min = {0.1, 0.2, 0.3};
+        box.max = {0.9, 1.5, 2.5};
+        window.clipBoxDock()->setClipBox(box);
+        window.levelDock()->setAutoLevel(false);
+        window.levelDock()->setBudgetMilliseconds(50);
+        window.viewport()->rotateBy(40, -25);
+        window.viewport()->zoomBy(0.8);
+        const Camera camera = window.viewport()->camera();
+        const QString path = m_dir.filePath("state.slabcast");
+        const QString error = window.saveSessionAs(path);
+        QVERIFY2(error.isEmpty(), qPrintable(error));
+        QVERIFY(!window.hasUnsavedChanges());
+
+        MainWindow other;
+        other.setInteractive(false);
+        other.show();
+        QSignalSpy applied(&other, &MainWindow::sessionApplied);
+        QCOMPARE(other.openSession(path), QString());
+        QVERIFY(applied.wait(60000));
+        QVERIFY(sameCameraApprox(other.viewport()->camera(), camera));
+        const TransferFunction back = other.transferFunctionDock()->transferFunction();
+        QCOMPARE(back.opacities.size(), std::size_t(3));
+        QCOMPARE(back.opacities[1].t, 0.4);
+        QCOMPARE(back.opacities[1].opacity, 0.8);
+        QCOMPARE(back.unitDistance, 0.25);
+        QCOMPARE(back.rangeMin, tf.rangeMin);
+        const auto clip = other.clipBoxDock()->clipBox();
+        QVERIFY(clip.has_value());
+        QVERIFY(near(clip->min, box.min) && near(clip->max, box.max));
+        QVERIFY(!other.levelDock()->autoLevel());
+        QCOMPARE(other.levelDock()->budgetSpinBox()->value(), 50);
+        QCOMPARE(other.sessionPath(), QFileInfo(path).absoluteFilePath());
+        QVERIFY(!other.hasUnsavedChanges());
+    }
+
+    void corruptSessionLeavesTheStateAndNamesTheFile() {
+        MainWindow window;
+        openData(window);
+        window.viewport()->rotateBy(10, 5);
+        const Camera camera = window.viewport()->camera();
+        const TransferFunction tf = window.transferFunctionDock()->transferFunction();
+        const auto clip = window.clipBoxDock()->clipBox();
+        const int steps = window.undoStack()->count();
+        // A session cut off in the middle of the camera.
+        const QString good = m_dir.filePath("good.slabcast");
+        QVERIFY(window.saveSessionAs(good).isEmpty());
+        QFile in(good);
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        const QByteArray text = in.readAll();
+        const QString bad = m_dir.filePath("truncated.slabcast");
+        QFile out(bad);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(text.left(text.size() / 2));
+        out.close();
+        window.viewport()->rotateBy(-30, 0); // differs from the good session too
+        const Camera moved = window.viewport()->camera();
+        Q_UNUSED(camera);
+
+        const QString error = window.openSession(bad);
+        QVERIFY(!error.isEmpty());
+        QVERIFY2(error.contains("truncated.slabcast"), qPrintable(error));
+        QVERIFY(sameCamera(window.viewport()->camera(), moved));
+        QVERIFY(sameTransferFunction(window.transferFunctionDock()->transferFunction(), tf));
+        QVERIFY(sameClipBox(window.clipBoxDock()->clipBox(), clip));
+        QCOMPARE(window.sessionPath(), QFileInfo(good).absoluteFilePath());
+        QVERIFY(window.undoStack()->count() >= steps);
+    }
+
+    void missingDataFileIsAnErrorWithoutInteraction() {
+        // A session whose data file went away: without interaction there is nobody to ask.
+        const QString data = m_dir.filePath("gone.csv");
+        writeCsv(data);
+        const QString path = m_dir.filePath("gone.slabcast");
+        {
+            MainWindow window;
+            window.setInteractive(false);
+            window.show();
+            QSignalSpy spy(&window, &MainWindow::loadFinished);
+            window.openFile(data);
+            QVERIFY(spy.wait(60000));
+            QVERIFY(window.saveSessionAs(path).isEmpty());
+        }
+        QVERIFY(QFile::remove(data));
+        MainWindow window;
+        openData(window);
+        const Camera camera = window.viewport()->camera();
+        const QString error = window.openSession(path);
+        QVERIFY2(error.contains("gone.csv") && error.contains("gone.slabcast"), qPrintable(error));
+        QVERIFY(sameCamera(window.viewport()->camera(), camera));
+        QVERIFY(window.sessionPath().isEmpty());
+    }
+
+    void applyViewTakesCameraAndTransferFunctionOnly() {
+        MainWindow window;
+        openData(window);
+        TransferFunction tf = window.transferFunctionDock()->transferFunction();
+        tf.opacities = {{0.0, 0.3}, {1.0, 0.6}};
+        window.transferFunctionDock()->applyTransferFunction(tf);
+        window.viewport()->rotateBy(60, 0);
+        const Camera camera = window.viewport()->camera();
+        const QString path = m_dir.filePath("view.slabcast");
+        QVERIFY(window.saveSessionAs(path).isEmpty());
+
+        MainWindow other;
+        openData(other);
+        other.levelDock()->setBudgetMilliseconds(120);
+        const int steps = other.undoStack()->count();
+        QCOMPARE(other.applySessionView(path), QString());
+        QVERIFY(sameCameraApprox(other.viewport()->camera(), camera));
+        QCOMPARE(other.transferFunctionDock()->transferFunction().opacities.size(), std::size_t(2));
+        QCOMPARE(other.levelDock()->budgetSpinBox()->value(), 120); // the rest stays
+        QCOMPARE(other.undoStack()->count(), steps + 1);             // one undo step
+        other.undoStack()->undo();
+        QVERIFY(!sameCameraApprox(other.viewport()->camera(), camera));
+    }
+
+    void importsAParaViewCamera() {
+        MainWindow window;
+        openData(window);
+        Camera camera = window.viewport()->camera();
+        camera.eye += glm::dvec3(0.3, -0.2, 0.5);
+        camera.viewAngle = 22.0;
+        const QString path = m_dir.filePath("view.pvcc");
+        writeFileAtomically(path.toStdString(), paraViewCameraXml(camera));
+        QCOMPARE(window.importParaViewCamera(path), QString());
+        QVERIFY(sameCameraApprox(window.viewport()->camera(), camera));
+        const QString bad = m_dir.filePath("bad.pvcc");
+        writeFileAtomically(bad.toStdString(), "<PVCameraConfiguration>");
+        QVERIFY(window.importParaViewCamera(bad).contains("bad.pvcc"));
+        QVERIFY(sameCameraApprox(window.viewport()->camera(), camera)); // unchanged
+    }
+
+    void undoRedoTransferFunctionEdit() {
+        MainWindow window;
+        openData(window);
+        QUndoStack* undo = window.undoStack();
+        QCOMPARE(undo->count(), 0);
+        const TransferFunction before = window.transferFunctionDock()->transferFunction();
+        QDoubleSpinBox* unit = window.transferFunctionDock()->unitDistanceSpinBox();
+        unit->setValue(before.unitDistance * 2.0);
+        unit->setValue(before.unitDistance * 3.0); // the same spin box: merged into one step
+        QCOMPARE(undo->count(), 1);
+        QCOMPARE(window.transferFunctionDock()->transferFunction().unitDistance, unit->value());
+        const double edited = unit->value();
+        undo->undo();
+        QVERIFY(sameTransferFunction(window.transferFunctionDock()->transferFunction(), before));
+        undo->redo();
+        QCOMPARE(window.transferFunctionDock()->transferFunction().unitDistance, edited);
+        // A different control is a separate step.
+        window.transferFunctionDock()->scene()->addOpacityPoint(0.5, 0.9);
+        QCOMPARE(undo->count(), 2);
+        undo->undo();
+        QCOMPARE(window.transferFunctionDock()->transferFunction().opacities.size(), before.opacities.size());
+        QCOMPARE(window.transferFunctionDock()->transferFunction().unitDistance, edited);
+    }
+
+    void undoRedoClipBoxChange() {
+        MainWindow window;
+        openData(window);
+        QUndoStack* undo = window.undoStack();
+        ClipBoxDock* dock = window.clipBoxDock();
+        QVERIFY(!dock->clipBox());
+        dock->enableCheckBox()->setChecked(true);
+        QCOMPARE(undo->count(), 1);
+        const Bounds full = *dock->clipBox();
+        dock->boundSpinBox(0)->setValue(full.min.x + 0.2 * (full.max.x - full.min.x));
+        dock->boundSpinBox(0)->setValue(full.min.x + 0.3 * (full.max.x - full.min.x));
+        QCOMPARE(undo->count(), 2);
+        const double x = dock->clipBox()->min.x;
+        undo->undo();
+        QCOMPARE(dock->clipBox()->min.x, full.min.x);
+        undo->undo();
+        QVERIFY(!dock->clipBox());
+        undo->redo();
+        undo->redo();
+        QVERIFY(dock->clipBox());
+        QCOMPARE(dock->clipBox()->min.x, x);
+    }
+
+    void undoRedoCameraDragIsOneStep() {
+        MainWindow window;
+        openData(window);
+        QUndoStack* undo = window.undoStack();
+        Viewport* view = window.viewport();
+        const Camera before = view->camera();
+        drag(view, QPoint(200, 200), QPoint(300, 260));
+        QTRY_COMPARE(undo->count(), 1);
+        const Camera after = view->camera();
+        QVERIFY(!sameCamera(before, after));
+        undo->undo();
+        QVERIFY(sameCamera(view->camera(), before));
+        undo->redo();
+        QVERIFY(sameCamera(view->camera(), after));
+        // A click without a move is no step.
+        drag(view, QPoint(100, 100), QPoint(100, 100));
+        QTest::qWait(50);
+        QCOMPARE(undo->count(), 1);
+    }
+
+    void titleShowsUnsavedChanges() {
+        MainWindow window;
+        openData(window);
+        QVERIFY(window.windowTitle().contains("points.csv"));
+        QVERIFY(window.windowTitle().contains("[*]"));
+        QVERIFY(!window.isWindowModified());
+        window.viewport()->rotateBy(5, 5); // not through an event: not recorded
+        window.levelDock()->setBudgetMilliseconds(77);
+        QVERIFY(window.isWindowModified());
+        const QString path = m_dir.filePath("title.slabcast");
+        QVERIFY(window.saveSessionAs(path).isEmpty());
+        QVERIFY(!window.isWindowModified());
+        QVERIFY(window.windowTitle().contains("title.slabcast"));
+        window.transferFunctionDock()->unitDistanceSpinBox()->setValue(0.5);
+        QVERIFY(window.isWindowModified());
+        window.undoStack()->undo(); // back to the saved state
+        QVERIFY(!window.isWindowModified());
+    }
+
+    void recentFilesKeepTheNewestEight() {
+        QSettings().remove("recentFiles");
+        MainWindow window;
+        openData(window);
+        QCOMPARE(MainWindow::recentFiles().value(0), QFileInfo(m_data).absoluteFilePath());
+        for (int i = 0; i < 10; ++i)
+            QVERIFY(window.saveSessionAs(m_dir.filePath(QString("recent%1.slabcast").arg(i))).isEmpty());
+        const QStringList files = MainWindow::recentFiles();
+        QCOMPARE(files.size(), MainWindow::kMaxRecentFiles);
+        QCOMPARE(files.first(), QFileInfo(m_dir.filePath("recent9.slabcast")).absoluteFilePath());
+        QCOMPARE(files.last(), QFileInfo(m_dir.filePath("recent2.slabcast")).absoluteFilePath());
+        QVERIFY(!files.contains(QFileInfo(m_data).absoluteFilePath()));
+    }
+
+    void germanTranslationLoads() {
+        QTranslator translator;
+        QVERIFY2(translator.load(SLABCAST_QM), SLABCAST_QM);
+        QCOMPARE(translator.translate("slabcast::MainWindow", "&File"), QString("&Datei"));
+        QCOMPARE(translator.translate("slabcast::MainWindow", "&Undo"), QString::fromUtf8("&Rückgängig"));
+        QCOMPARE(translator.translate("slabcast::MainWindow", "Open &Session..."), QString::fromUtf8("&Sitzung öffnen..."));
+    }
+};
+
+QTEST_MAIN(WorkbenchSessionTest)
+#include "workbench_session_test.moc"
