@@ -34,19 +34,11 @@ int reference(std::span<const std::string> args, std::ostream& out) {
     if (p.positional.size() != 1) throw UsageError("reference takes one DATA file (or demo:halos, or a SESSION)");
     const auto [outPath, extension] = imageOutput(p, "reference");
     // A session gives the data, field, camera, transfer function, size and background; options override.
-    std::optional<Session> session;
-    if (std::filesystem::path(p.positional[0]).extension() == ".slabcast") {
-        LoadedSession loaded = loadSession(p.positional[0]);
-        for (const std::string& w : loaded.warnings)
-            out << "warning: " << p.positional[0] << ": " << w << "\n";
-        session = std::move(loaded.session);
-    }
-    const std::string data = session ? session->dataFile.string() : p.positional[0];
-    const auto level = std::size_t(integerOption(
-        p, "--level", session && !session->level.automatic ? session->level.fixed : 0, 0, 64));
-    const auto [width, height] = session && !p.value("--size")
-                                     ? std::pair<int, int>(session->width, session->height)
-                                     : parseSize(p.value("--size").value_or("1024x768"));
+    const FrameArguments arguments = frameArguments(p, out);
+    const std::optional<Session>& session = arguments.session;
+    const std::string& data = arguments.data;
+    const std::size_t level = arguments.level;
+    const int width = arguments.width, height = arguments.height;
     if (std::int64_t(width) * height > ImageRgba::kMaxImagePixels)
         throw RangeError("a reference image of " + std::to_string(width) + "x" + std::to_string(height) +
                          " does not fit in memory");

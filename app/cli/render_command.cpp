@@ -80,21 +80,11 @@ int render(std::span<const std::string> args, std::ostream& out) {
     if (p.positional.size() != 1) throw UsageError("render takes one DATA file (or demo:halos, or a SESSION)");
     const auto [outPath, extension] = imageOutput(p, "render");
     // A session gives everything; options given beside it override its values.
-    std::optional<Session> session;
-    if (std::filesystem::path(p.positional[0]).extension() == ".slabcast") {
-        LoadedSession loaded = loadSession(p.positional[0]);
-        for (const std::string& w : loaded.warnings)
-            out << "warning: " << p.positional[0] << ": " << w << "\n";
-        session = std::move(loaded.session);
-    }
-    const std::string data = session ? session->dataFile.string() : p.positional[0];
-    const auto level = std::size_t(integerOption(
-        p, "--level", session && !session->level.automatic ? session->level.fixed : 0, 0, 64));
-
-    // Everything that can be checked before the data is read.
-    const auto [width, height] = session && !p.value("--size")
-                                     ? std::pair<int, int>(session->width, session->height)
-                                     : parseSize(p.value("--size").value_or("1024x768"));
+    const FrameArguments arguments = frameArguments(p, out);
+    const std::optional<Session>& session = arguments.session;
+    const std::string& data = arguments.data;
+    const std::size_t level = arguments.level;
+    const int width = arguments.width, height = arguments.height;
     const std::string compositorName = p.value("--compositor").value_or("auto");
     if (compositorName != "auto" && compositorName != "gl" && compositorName != "cpu")
         throw UsageError("unknown compositor '" + compositorName + "': expected auto, gl or cpu");

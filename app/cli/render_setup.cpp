@@ -13,6 +13,7 @@
 #include <QSaveFile>
 
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 #include <iomanip>
 #include <map>
@@ -151,6 +152,22 @@ std::pair<std::filesystem::path, std::string> imageOutput(const Parsed& p, const
     if (extension != ".exr" && extension != ".png")
         throw UsageError("output '" + *output + "' must end in .exr or .png");
     return {path, extension};
+}
+
+FrameArguments frameArguments(const Parsed& p, std::ostream& out) {
+    FrameArguments a;
+    if (std::filesystem::path(p.positional[0]).extension() == ".slabcast") {
+        LoadedSession loaded = loadSession(p.positional[0]);
+        for (const std::string& w : loaded.warnings)
+            out << "warning: " << p.positional[0] << ": " << w << "\n";
+        a.session = std::move(loaded.session);
+    }
+    const std::optional<Session>& s = a.session;
+    a.data = s ? s->dataFile.string() : p.positional[0];
+    a.level = std::size_t(integerOption(p, "--level", s && !s->level.automatic ? s->level.fixed : 0, 0, 64));
+    std::tie(a.width, a.height) = s && !p.value("--size") ? std::pair<int, int>(s->width, s->height)
+                                                          : parseSize(p.value("--size").value_or("1024x768"));
+    return a;
 }
 
 std::pair<int, int> parseSize(const std::string& text) {

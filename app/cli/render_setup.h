@@ -2,6 +2,7 @@
 #pragma once
 
 #include "cli/options.h"
+#include "model/session.h"
 #include "data/volume.h"
 #include "model/camera.h"
 #include "model/transfer_function.h"
@@ -10,6 +11,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <ostream>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +41,17 @@ TransferFunction makeTransferFunction(const Parsed& p, const Field& field, const
 
 /// WIDTHxHEIGHT in pixels. Throws UsageError when malformed, RangeError outside [1, 65536] per side.
 std::pair<int, int> parseSize(const std::string& text);
+
+/// What render and reference take from their positional argument: the session it names (a `.slabcast` file,
+/// its warnings written to `out`), the data file, and the level and image size — from the session unless
+/// --level / --size override them. Throws IoError for a bad session.
+struct FrameArguments {
+    std::optional<Session> session;
+    std::string data;
+    std::size_t level = 0;
+    int width = 1024, height = 768;
+};
+FrameArguments frameArguments(const Parsed& p, std::ostream& out);
 
 /// The -o / --output image of `command` and its lower-case extension, ".exr" or ".png". Throws UsageError
 /// when it is missing or has another extension.
