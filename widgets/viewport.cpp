@@ -5,7 +5,9 @@
 #include "level_dock.h"
 #include "render/gl_compositor.h"
 
+#include <QGestureEvent>
 #include <QKeyEvent>
+#include <QNativeGestureEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QOpenGLExtraFunctions>
@@ -263,6 +265,7 @@ Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent), m_wheelIdle(new QTi
     setFocusPolicy(Qt::StrongFocus);
     setMinimumSize(200, 150);
     m_settings.threads = 0;
+    grabGesture(Qt::PinchGesture);
     m_wheelIdle->setSingleShot(true);
     m_wheelIdle->setInterval(300);
     connect(m_wheelIdle, &QTimer::timeout, this, &Viewport::endInteraction);
@@ -303,7 +306,7 @@ void Viewport::initializeGL() {
     try {
         auto compositor = std::make_unique<GlCompositor>();
         compositor->initialize();
-        compositor->setWireframes(false, true);
+        compositor->setWireframes(m_showBoundingBox, true);
         if (m_table) compositor->setTransferTable(m_table);
         auto gl = std::make_unique<GlState>();
         if (!gl->program.addShaderFromSourceCode(QOpenGLShader::Vertex, kVertexShader) ||
@@ -377,11 +380,29 @@ void Viewport::setClipBox(const std::optional<Bounds>& box) {
 }
 
 void Viewport::setLevelChoice(bool autoLevel, int fixedLevel, double budgetSeconds) {
+    setLevelChoice(autoLevel, fixedLevel, budgetSeconds, m_refineCap);
+}
+
+void Viewport::setLevelChoice(bool autoLevel, int fixedLevel, double budgetSeconds, int refineCap) {
+    if (refineCap < 0) throw RangeError("refinement cap " + std::to_string(refineCap) + " outside [0, inf)");
     m_auto = autoLevel;
     m_fixedLevel = fixedLevel;
     m_budget = budgetSeconds;
-    if (m_auto && !m_interacting) m_drawLevel = std::max(0, m_lastLevel);
+    m_refineCap = refineCap;
+    if (m_auto && !m_interacting) m_drawLevel = std::max({0, m_lastLevel, refineCap});
     requestFrame();
+}
+
+void Viewport::setShowBoundingBox(bool on) {
+    if (on == m_showBoundingBox) return;
+    m_showBoundingBox = on;
+    if (m_compositor) {
+        makeCurrent();
+        m_compositor->setWireframes(m_showBoundingBox, true);
+        doneCurrent();
+    }
+    m_compositeDirty = true; // the buffered frame is composited again, with or without the box
+    update();
 }
 
 void Viewport::setBackground(const glm::dvec3& linearRgb) {
@@ -412,6 +433,8 @@ int Viewport::levelToDraw() {
         for (const auto& level : m_levels) points.push_back(level->pointCount());
         m_drawLevel = chooseAutoLevel(levelTimes(), points, m_budget);
     }
+    // Never finer than the cap (clamped to the coarsest level there is).
+    m_drawLevel = std::max(m_drawLevel, std::min(m_refineCap, n - 1));
     return std::clamp(m_drawLevel, 0, n - 1);
 }
 
@@ -459,7 +482,8 @@ void Viewport::frameArrived() {
     int index = -1;
     for (std::size_t i = 0; i < m_levels.size(); ++i)
         if (m_levels[i].get() == f.volume) index = int(i);
-    if (f.generation == m_requested && m_auto && !m_interacting && index > 0 && index == m_drawLevel) {
+    if (f.generation == m_requested && m_auto && !m_interacting && index > std::min(m_refineCap, int(m_levels.size()) - 1) &&
+        index == m_drawLevel) {
         --m_drawLevel;
         requestFrame();
     }
@@ -673,6 +697,40 @@ void Viewport::mouseReleaseEvent(QMouseEvent* event) {
     m_dragButton = Qt::NoButton;
     endInteraction();
     event->accept();
+}
+
+bool Viewport::event(QEvent* event) {
+    if (event->type() == QEvent::NativeGesture) {
+        auto* gesture = static_cast<QNativeGestureEvent*>(event);
+        if (gesture->gestureType() == Qt::ZoomNativeGesture) {
+            // value(): the change of scale since the last event (positive: fingers apart, zoom in).
+            if (m_camera.projection == Projection::Perspective) {
+                beginInteraction();
+                m_wheelIdle->start();
+            }
+            zoomBy(std::exp(-gesture->value()));
+            event->accept();
+            return true;
+        }
+        if (gesture->gestureType() == Qt::EndNativeGesture) {
+            m_wheelIdle->start();
+            event->accept();
+            return true;
+        }
+    } else if (event->type() == QEvent::Gesture) {
+        auto* gestures = static_cast<QGestureEvent*>(event);
+        if (auto* pinch = static_cast<QPinchGesture*>(gestures->gesture(Qt::PinchGesture))) {
+            if (pinch->changeFlags() & QPinchGesture::ScaleFactorChanged) {
+                if (m_camera.projection == Projection::Perspective) beginInteraction();
+                const double scale = pinch->scaleFactor(); // since the last event
+                if (scale > 0.0) zoomBy(1.0 / scale);
+            }
+            if (pinch->state() == Qt::GestureFinished || pinch->state() == Qt::GestureCanceled) endInteraction();
+            gestures->accept(pinch);
+            return true;
+        }
+    }
+    return QOpenGLWidget::event(event);
 }
 
 void Viewport::wheelEvent(QWheelEvent* event) {

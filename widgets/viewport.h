@@ -61,6 +61,15 @@ class Viewport : public QOpenGLWidget {
     void setClipBox(const std::optional<Bounds>& box);
     /// Auto level of detail (with its budget in seconds), or always `fixedLevel` (clamped to the levels).
     void setLevelChoice(bool autoLevel, int fixedLevel, double budgetSeconds);
+    /// As above, with a refinement cap for Auto: it never draws a level finer than `refineCap` (0 = finest;
+    /// clamped to the levels), neither while navigating nor when it refines after the user stops. Throws
+    /// RangeError for a negative cap.
+    void setLevelChoice(bool autoLevel, int fixedLevel, double budgetSeconds, int refineCap);
+    /// Auto's refinement cap (0 = refine to the finest level).
+    int refineCap() const { return m_refineCap; }
+    /// Whether the data's bounding box is drawn as a wireframe (default on); the clip box always is.
+    void setShowBoundingBox(bool on);
+    bool showBoundingBox() const { return m_showBoundingBox; }
     /// Linear rgb the frame is drawn over.
     void setBackground(const glm::dvec3& linearRgb);
 
@@ -106,6 +115,9 @@ class Viewport : public QOpenGLWidget {
     void mouseReleaseEvent(QMouseEvent* event) override;
     void wheelEvent(QWheelEvent* event) override;
     void keyPressEvent(QKeyEvent* event) override;
+    /// Pinch zoom: a native zoom gesture (touchpads: macOS, Wayland/libinput) or a QPinchGesture
+    /// (touch screens) zooms as zoomBy does, by the gesture's scale change.
+    bool event(QEvent* event) override;
 
   private:
     struct GlState;
@@ -147,6 +159,8 @@ class Viewport : public QOpenGLWidget {
     bool m_auto = true;
     int m_fixedLevel = 0;
     double m_budget = 0.033;
+    int m_refineCap = 0;
+    bool m_showBoundingBox = true;
     bool m_interacting = false;
     int m_drawLevel = 0;
     int m_lastLevel = -1;
