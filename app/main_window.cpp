@@ -8,7 +8,9 @@
 
 #include "clip_box_dock.h"
 #include "data/error.h"
+#include "data/volume_summary.h"
 #include "demo/demo_scenes.h"
+#include "hierarchy/hierarchy_file.h"
 #include "io/file_buffer.h"
 #include "io/volume_reader.h"
 #include "level_dock.h"
@@ -32,6 +34,7 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QPushButton>
 #include <QSettings>
 #include <QStatusBar>
 #include <QTimer>
@@ -47,6 +50,7 @@ MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent), m_loader(new QFutureWatcher<LoadResult>(this)),
       m_builder(new QFutureWatcher<HierarchyResult>(this)), m_slabhLoader(new HierarchyLoader(this)),
       m_undo(new QUndoStack(this)), m_wheelCommit(new QTimer(this)) {
+    m_hierarchySaver = new QFutureWatcher<QString>(this);
     setWindowTitle(tr("Slabcast"));
     setAcceptDrops(true);
     m_settings.background = {0.1, 0.1, 0.12}; // the viewport's default
@@ -66,6 +70,7 @@ MainWindow::MainWindow(QWidget* parent)
     createStatusBar();
     connect(m_loader, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::loadingFinished);
     connect(m_builder, &QFutureWatcher<HierarchyResult>::finished, this, &MainWindow::hierarchyBuilt);
+    connect(m_hierarchySaver, &QFutureWatcher<QString>::finished, this, &MainWindow::hierarchySaveFinished);
     connect(m_slabhLoader, &HierarchyLoader::headerReady, this, [this](int levels, qint64) { m_incomingTotal = levels; });
     connect(m_slabhLoader, &HierarchyLoader::levelReady, this,
             [this](int, std::shared_ptr<const Volume> level) {
@@ -83,11 +88,7 @@ MainWindow::MainWindow(QWidget* parent)
             loadFailed(message);
             return;
         }
-        m_levelDock->setLevels([this] {
-            std::vector<std::size_t> points;
-            for (const auto& l : m_levels) points.push_back(l->pointCount());
-            return points;
-        }(), 0);
+        updateLevelFigures(0);
         if (!message.isEmpty()) statusBar()->showMessage(message, 8000);
         m_incoming.clear();
         Q_EMIT loadFinished(true, QString());
@@ -99,6 +100,7 @@ MainWindow::~MainWindow() {
     cancelHierarchy();
     m_loader->waitForFinished();
     m_builder->waitForFinished();
+    m_hierarchySaver->waitForFinished(); // a half-written temp file is not left behind
 }
 
 void MainWindow::createViewport() {
@@ -151,7 +153,8 @@ void MainWindow::createDocks() {
         m_lastClip = box;
     });
     connect(m_levelDock, &LevelDock::levelChoiceChanged, this, [this] {
-        m_viewport->setLevelChoice(m_levelDock->autoLevel(), m_levelDock->fixedLevel(), m_levelDock->budgetSeconds());
+        m_viewport->setLevelChoice(m_levelDock->autoLevel(), m_levelDock->fixedLevel(), m_levelDock->budgetSeconds(),
+                                   m_levelDock->refineCap());
         if (!m_applying) markModified();
     });
     connect(m_viewport, &Viewport::frameRendered, this, [this](int level, const FrameStats& stats, double seconds) {
@@ -170,6 +173,12 @@ void MainWindow::createStatusBar() {
     m_frameLabel = new QLabel(this);
     m_frameLabel->setMinimumWidth(300);
     statusBar()->addPermanentWidget(m_frameLabel);
+    m_saveHierarchyButton = new QPushButton(tr("Save hierarchy..."), this);
+    m_saveHierarchyButton->setToolTip(tr("Save the levels built for this file beside it (.slabh): "
+                                         "it then opens without building them again."));
+    m_saveHierarchyButton->hide();
+    statusBar()->addPermanentWidget(m_saveHierarchyButton);
+    connect(m_saveHierarchyButton, &QPushButton::clicked, this, &MainWindow::saveHierarchyInteractive);
 }
 
 void MainWindow::createActions() {
@@ -232,6 +241,12 @@ void MainWindow::createActions() {
     m_viewMenu = menuBar()->addMenu(tr("&View"));
     for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_levelDock, m_tfDock, m_clipDock, m_statsDock})
         m_viewMenu->addAction(dock->toggleViewAction());
+    m_viewMenu->addSeparator();
+    m_boundingBoxAction = m_viewMenu->addAction(tr("&Bounding box"));
+    m_boundingBoxAction->setCheckable(true);
+    m_boundingBoxAction->setChecked(m_viewport->showBoundingBox());
+    m_boundingBoxAction->setToolTip(tr("Draw the data's bounding box as a wireframe"));
+    connect(m_boundingBoxAction, &QAction::toggled, m_viewport, &Viewport::setShowBoundingBox);
 }
 
 void MainWindow::restoreLayout() {
@@ -352,13 +367,14 @@ void MainWindow::loadingFinished() {
 void MainWindow::showData(std::vector<std::shared_ptr<const Volume>> levels, bool newData) {
     m_levels = std::move(levels);
     m_viewport->setLevels(m_levels, newData);
-    std::vector<std::size_t> points;
-    for (const auto& l : m_levels) points.push_back(l->pointCount());
     const int pending = m_slabhLoader->isLoading() ? std::max(0, m_incomingTotal - int(m_levels.size()))
                         : m_builder->isRunning()   ? 1
                                                    : 0;
-    m_levelDock->setLevels(points, pending);
+    updateLevelFigures(pending);
     if (newData) {
+        m_builtHierarchy.reset(); // of the data shown before
+        m_builtHierarchySource.clear();
+        if (m_saveHierarchyButton) m_saveHierarchyButton->hide();
         m_dataPath = m_pendingDataPath;
         m_dataTitle = m_loadingTitle;
         m_applying = true;
@@ -399,9 +415,7 @@ void MainWindow::buildHierarchyInBackground() {
             return {nullptr, QString::fromStdString(e.what()), generation};
         }
     }));
-    // Show that more levels are coming.
-    std::vector<std::size_t> points{volume->pointCount()};
-    m_levelDock->setLevels(points, 1);
+    updateLevelFigures(1); // more levels are coming
 }
 
 void MainWindow::hierarchyBuilt() {
@@ -409,18 +423,93 @@ void MainWindow::hierarchyBuilt() {
     if (result.generation != m_generation) return; // built for data no longer shown
     if (!result.hierarchy || result.hierarchy->levels.empty()) {
         statusBar()->showMessage(tr("No hierarchy for %1: %2").arg(m_loadingTitle, result.error), 8000);
-        std::vector<std::size_t> points;
-        for (const auto& l : m_levels) points.push_back(l->pointCount());
-        m_levelDock->setLevels(points, 0);
+        updateLevelFigures(0);
         Q_EMIT hierarchyReady(0);
         return;
     }
     showData(result.hierarchy->levels, false);
     statusBar()->showMessage(tr("%1: %2 levels").arg(m_loadingTitle).arg(m_levels.size()), 5000);
+    if (!m_dataPath.isEmpty()) {
+        m_builtHierarchy = result.hierarchy;
+        m_builtHierarchySource = m_dataPath;
+        offerHierarchySave();
+    }
     Q_EMIT hierarchyReady(int(m_levels.size()));
 }
 
 // ---- Undo / redo --------------------------------------------------------------------------------------
+
+void MainWindow::updateLevelFigures(int pendingLevels) {
+    std::vector<std::size_t> points, memory;
+    std::uint64_t total = 0;
+    for (const auto& l : m_levels) {
+        points.push_back(l->pointCount());
+        memory.push_back(l->memoryBytes());
+        total += l->memoryBytes();
+    }
+    m_levelDock->setLevels(points, memory, pendingLevels);
+    m_statsDock->setMemoryBytes(total);
+}
+
+QString MainWindow::hierarchySavePath() const {
+    if (m_builtHierarchySource.isEmpty()) return {};
+    const QFileInfo data(m_builtHierarchySource);
+    return data.dir().filePath(data.completeBaseName() + QStringLiteral(".slabh"));
+}
+
+bool MainWindow::canSaveHierarchy() const { return m_builtHierarchy && !m_builtHierarchySource.isEmpty(); }
+
+void MainWindow::offerHierarchySave() {
+    if (!m_interactive || !canSaveHierarchy()) return;
+    m_saveHierarchyButton->setText(tr("Save hierarchy as %1").arg(QFileInfo(hierarchySavePath()).fileName()));
+    m_saveHierarchyButton->show();
+}
+
+void MainWindow::saveHierarchyInteractive() {
+    const QString path = hierarchySavePath();
+    if (path.isEmpty()) return;
+    if (QFileInfo::exists(path) &&
+        QMessageBox::question(this, tr("Save hierarchy"), tr("%1 exists. Replace it?").arg(path),
+                              QMessageBox::Yes | QMessageBox::No, QMessageBox::No) != QMessageBox::Yes)
+        return;
+    if (saveHierarchy(path)) m_saveHierarchyButton->hide();
+}
+
+bool MainWindow::saveHierarchy(const QString& path) {
+    if (!canSaveHierarchy() || m_hierarchySaver->isRunning()) return false;
+    const std::shared_ptr<const Hierarchy> hierarchy = m_builtHierarchy;
+    const std::filesystem::path source = m_builtHierarchySource.toStdString();
+    const std::filesystem::path target = path.toStdString();
+    m_hierarchySavingTo = path;
+    statusBar()->showMessage(tr("Saving %1 ...").arg(QFileInfo(path).fileName()));
+    m_hierarchySaver->setFuture(QtConcurrent::run([hierarchy, source, target]() -> QString {
+        try {
+            HierarchySource info;
+            info.name = source.filename().string();
+            info.bytes = std::filesystem::file_size(source);
+            info.crc32 = fileCrc32(source);
+            writeHierarchy(target, *hierarchy, info);
+            return {};
+        } catch (const std::exception& e) {
+            return QString::fromStdString(e.what());
+        }
+    }));
+    return true;
+}
+
+void MainWindow::hierarchySaveFinished() {
+    const QString error = m_hierarchySaver->result();
+    const QString path = m_hierarchySavingTo;
+    if (error.isEmpty()) {
+        statusBar()->showMessage(tr("Saved %1").arg(QFileInfo(path).fileName()), 5000);
+    } else {
+        statusBar()->showMessage(tr("Hierarchy not saved"), 5000);
+        if (m_interactive)
+            QMessageBox::warning(this, tr("Save hierarchy"), tr("Cannot save %1:\n%2").arg(path, error));
+        if (canSaveHierarchy() && m_interactive) offerHierarchySave(); // try again
+    }
+    Q_EMIT hierarchySaved(path, error.isEmpty() ? QString() : tr("Cannot save %1: %2").arg(path, error));
+}
 
 void MainWindow::createEditMenu() {
     QMenu* edit = menuBar()->addMenu(tr("&Edit"));
@@ -450,6 +539,7 @@ bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
             }
             break;
         case QEvent::Wheel:
+        case QEvent::NativeGesture: // a pinch: one camera move, like a wheel burst
             if (!m_cameraBeforeWheel) m_cameraBeforeWheel = m_viewport->camera();
             m_wheelCommit->start();
             break;

@@ -16,7 +16,9 @@
 #include <stop_token>
 #include <vector>
 
+class QAction;
 class QLabel;
+class QPushButton;
 class QMenu;
 class QTimer;
 class QUndoStack;
@@ -60,6 +62,18 @@ public:
     ClipBoxDock* clipBoxDock() const { return m_clipDock; }
     LevelDock* levelDock() const { return m_levelDock; }
     QUndoStack* undoStack() const { return m_undo; }
+    /// View > Bounding box (checkable, on by default): the data's bounding box drawn as a wireframe.
+    QAction* boundingBoxAction() const { return m_boundingBoxAction; }
+
+    /// Where the hierarchy built for the plain data file shown is offered to be saved: beside the data,
+    /// NAME.slabh (NAME: the file name without its last suffix); empty for a demo scene or a `.slabh`.
+    QString hierarchySavePath() const;
+    /// True when a built hierarchy of the data shown can be saved (it was built from a plain data file).
+    bool canSaveHierarchy() const;
+    /// Writes the built hierarchy to `path` (atomically, writeHierarchy, with the data file's name, size
+    /// and CRC-32) on a worker thread; hierarchySaved follows. Returns false (and does nothing) when there is
+    /// no built hierarchy or a save is already running. Errors go to a message box when interactive.
+    bool saveHierarchy(const QString& path);
 
     /// The session of what is shown now: data file (absolute; empty for a demo scene), field, level
     /// choice, camera, transfer function, clip box, the render settings of the last session opened (or the
@@ -92,6 +106,8 @@ Q_SIGNALS:
     void loadFinished(bool ok, const QString& error);
     /// The background hierarchy build of the current data ended (`levels` levels; 0 when it failed).
     void hierarchyReady(int levels);
+    /// A saveHierarchy() ended: `error` is empty on success, else it names the file and the problem.
+    void hierarchySaved(const QString& path, const QString& error);
     /// A session was applied to the data shown (after openSession(), once its data is shown).
     void sessionApplied(const QString& path);
 
@@ -113,6 +129,11 @@ private:
     void buildHierarchyInBackground();
     void hierarchyBuilt();
     void cancelHierarchy();
+    void offerHierarchySave();
+    void saveHierarchyInteractive();
+    void hierarchySaveFinished();
+    /// The level dock's rows (points, memory; `pendingLevels` still loading) and the stats dock's memory.
+    void updateLevelFigures(int pendingLevels);
     void createEditMenu();
     void createSessionActions(QMenu* file);
     void applySession(const Session& session, const QString& path);
@@ -147,6 +168,12 @@ private:
     StatsDock* m_statsDock = nullptr;
     QLabel* m_frameLabel = nullptr;
     QMenu* m_viewMenu = nullptr;
+    QAction* m_boundingBoxAction = nullptr;
+    QPushButton* m_saveHierarchyButton = nullptr; ///< in the status bar, shown when a built hierarchy can be saved
+    std::shared_ptr<const Hierarchy> m_builtHierarchy; ///< of the plain data file shown, null when none
+    QString m_builtHierarchySource; ///< the data file it was built from (absolute)
+    QFutureWatcher<QString>* m_hierarchySaver = nullptr; ///< the save in flight; its result is the error, empty on success
+    QString m_hierarchySavingTo;
     QFutureWatcher<LoadResult>* m_loader;
     QFutureWatcher<HierarchyResult>* m_builder;
     HierarchyLoader* m_slabhLoader;

@@ -212,53 +212,73 @@
 <context>
     <name>slabcast::LevelDock</name>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="44"/>
+        <location filename="../widgets/level_dock.cpp" line="45"/>
         <source>Hierarchy levels</source>
         <translation>Hierarchiestufen</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="49"/>
+        <location filename="../widgets/level_dock.cpp" line="50"/>
         <source>Level</source>
         <translation>Stufe</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="49"/>
+        <location filename="../widgets/level_dock.cpp" line="50"/>
         <source>Points</source>
         <translation>Punkte</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="49"/>
+        <location filename="../widgets/level_dock.cpp" line="50"/>
         <source>Frame time</source>
         <translation>Bildzeit</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="57"/>
+        <location filename="../widgets/level_dock.cpp" line="50"/>
+        <source>Memory</source>
+        <translation>Speicher</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="58"/>
         <source>Auto: coarser levels while navigating</source>
         <translation>Auto: gröbere Stufen während der Navigation</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="59"/>
+        <location filename="../widgets/level_dock.cpp" line="60"/>
         <source>While you navigate, draw the finest level that meets the frame-time budget; refine to the finest level once you stop.</source>
         <translation>Während der Navigation die feinste Stufe zeichnen, die das Bildzeit-Budget einhält; sobald Sie anhalten, bis zur feinsten Stufe verfeinern.</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="65"/>
+        <location filename="../widgets/level_dock.cpp" line="66"/>
         <source> ms</source>
         <translation> ms</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="66"/>
+        <location filename="../widgets/level_dock.cpp" line="67"/>
         <source>Frame-time budget:</source>
         <translation>Bildzeit-Budget:</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="93"/>
+        <location filename="../widgets/level_dock.cpp" line="71"/>
+        <source>finest</source>
+        <translation>feinste</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="72"/>
+        <source>Auto refines up to this level once you stop, and never draws a finer one (0: the finest level).</source>
+        <translation>Auto verfeinert bis zu dieser Stufe, sobald Sie anhalten, und zeichnet nie eine feinere (0: die feinste Stufe).</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="74"/>
+        <source>Refine up to level:</source>
+        <translation>Verfeinern bis Stufe:</translation>
+    </message>
+    <message>
         <location filename="../widgets/level_dock.cpp" line="111"/>
+        <location filename="../widgets/level_dock.cpp" line="129"/>
         <source>%1 ms</source>
         <translation>%1 ms</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="108"/>
+        <location filename="../widgets/level_dock.cpp" line="126"/>
         <source>loading...</source>
         <translation>wird geladen...</translation>
     </message>
@@ -266,366 +286,419 @@
 <context>
     <name>slabcast::MainWindow</name>
     <message>
-        <location filename="../app/main_window.cpp" line="50"/>
-        <location filename="../app/main_window.cpp" line="294"/>
-        <location filename="../app/main_window.cpp" line="330"/>
-        <location filename="../app/main_window.cpp" line="497"/>
-        <location filename="../app/main_window.cpp" line="505"/>
-        <location filename="../app/main_window.cpp" line="633"/>
-        <location filename="../app/main_window.cpp" line="640"/>
-        <location filename="../app/main_window.cpp" line="656"/>
-        <location filename="../app/main_window.cpp" line="663"/>
-        <location filename="../app/main_window.cpp" line="726"/>
-        <location filename="../app/main_window.cpp" line="738"/>
-        <location filename="../app/main_window.cpp" line="770"/>
-        <location filename="../app/main_window.cpp" line="772"/>
+        <location filename="../app/main_window.cpp" line="54"/>
+        <location filename="../app/main_window.cpp" line="309"/>
+        <location filename="../app/main_window.cpp" line="345"/>
+        <location filename="../app/main_window.cpp" line="587"/>
+        <location filename="../app/main_window.cpp" line="595"/>
+        <location filename="../app/main_window.cpp" line="723"/>
+        <location filename="../app/main_window.cpp" line="730"/>
+        <location filename="../app/main_window.cpp" line="746"/>
+        <location filename="../app/main_window.cpp" line="753"/>
+        <location filename="../app/main_window.cpp" line="816"/>
+        <location filename="../app/main_window.cpp" line="828"/>
+        <location filename="../app/main_window.cpp" line="860"/>
+        <location filename="../app/main_window.cpp" line="862"/>
         <source>Slabcast</source>
         <translation>Slabcast</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="176"/>
+        <location filename="../app/main_window.cpp" line="185"/>
         <source>&amp;File</source>
         <translation>&amp;Datei</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="177"/>
+        <location filename="../app/main_window.cpp" line="186"/>
         <source>&amp;Open...</source>
         <translation>&amp;Öffnen...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="180"/>
+        <location filename="../app/main_window.cpp" line="189"/>
         <source>Open data</source>
         <translation>Daten öffnen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="185"/>
+        <location filename="../app/main_window.cpp" line="194"/>
         <source>Open &amp;Demo Scene</source>
         <translation>&amp;Demoszene öffnen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="186"/>
+        <location filename="../app/main_window.cpp" line="195"/>
         <source>Halos (cosmology, 200K points)</source>
         <translation>Halos (Kosmologie, 200K Punkte)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="189"/>
+        <location filename="../app/main_window.cpp" line="198"/>
         <source>Marschner-Lobb (200K points)</source>
         <translation>Marschner-Lobb (200K Punkte)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="197"/>
+        <location filename="../app/main_window.cpp" line="206"/>
         <source>&amp;Quit</source>
         <translation>&amp;Beenden</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="293"/>
+        <location filename="../app/main_window.cpp" line="308"/>
         <source>Unknown demo scene %1</source>
         <translation>Unbekannte Demoszene %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="306"/>
+        <location filename="../app/main_window.cpp" line="321"/>
         <source>Demo scene: %1</source>
         <translation>Demoszene: %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="274"/>
-        <location filename="../app/main_window.cpp" line="299"/>
-        <location filename="../app/main_window.cpp" line="311"/>
+        <location filename="../app/main_window.cpp" line="289"/>
+        <location filename="../app/main_window.cpp" line="314"/>
+        <location filename="../app/main_window.cpp" line="326"/>
         <source>Still loading %1</source>
         <translation>%1 wird noch geladen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="282"/>
-        <location filename="../app/main_window.cpp" line="315"/>
+        <location filename="../app/main_window.cpp" line="297"/>
+        <location filename="../app/main_window.cpp" line="330"/>
         <source>Loading %1 ...</source>
         <translation>%1 wird geladen ...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="328"/>
+        <location filename="../app/main_window.cpp" line="343"/>
         <source>Loading failed</source>
         <translation>Laden fehlgeschlagen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="330"/>
+        <location filename="../app/main_window.cpp" line="345"/>
         <source>Cannot open %1:
 %2</source>
         <translation>%1 kann nicht geöffnet werden:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="347"/>
+        <location filename="../app/main_window.cpp" line="362"/>
         <source>%1: %2 points</source>
         <translation>%1: %2 Punkte</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="109"/>
+        <location filename="../app/main_window.cpp" line="111"/>
         <source>Cannot draw: %1</source>
         <translation>Zeichnen nicht möglich: %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="162"/>
+        <location filename="../app/main_window.cpp" line="165"/>
         <source>Level %1 | %2 points | %3 ms</source>
         <translation>Stufe %1 | %2 Punkte | %3 ms</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="181"/>
-        <location filename="../app/main_window.cpp" line="667"/>
+        <location filename="../app/main_window.cpp" line="176"/>
+        <source>Save hierarchy...</source>
+        <translation>Hierarchie speichern...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="177"/>
+        <source>Save the levels built for this file beside it (.slabh): it then opens without building them again.</source>
+        <translation>Die für diese Datei erstellten Stufen daneben speichern (.slabh): sie öffnet sich dann, ohne sie neu zu erstellen.</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="190"/>
+        <location filename="../app/main_window.cpp" line="757"/>
         <source>Volume data (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;All files (*)</source>
         <translation>Volumendaten (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;Alle Dateien (*)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="192"/>
+        <location filename="../app/main_window.cpp" line="201"/>
         <source>Open &amp;Recent</source>
         <translation>&amp;Zuletzt geöffnet</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="201"/>
+        <location filename="../app/main_window.cpp" line="210"/>
         <source>&amp;Camera</source>
         <translation>&amp;Kamera</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="202"/>
+        <location filename="../app/main_window.cpp" line="211"/>
         <source>Reset	R</source>
         <translation>Zurücksetzen	R</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="203"/>
+        <location filename="../app/main_window.cpp" line="212"/>
         <source>Isometric	I</source>
         <translation>Isometrisch	I</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="204"/>
+        <location filename="../app/main_window.cpp" line="213"/>
         <source>Orthographic / perspective	O</source>
         <translation>Orthographisch / perspektivisch	O</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="210"/>
+        <location filename="../app/main_window.cpp" line="219"/>
         <source>Look along +X	X</source>
         <translation>Blick entlang +X	X</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="210"/>
+        <location filename="../app/main_window.cpp" line="219"/>
         <source>Look along -X	Shift+X</source>
         <translation>Blick entlang -X	Shift+X</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="211"/>
+        <location filename="../app/main_window.cpp" line="220"/>
         <source>Look along +Y	Y</source>
         <translation>Blick entlang +Y	Y</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="211"/>
+        <location filename="../app/main_window.cpp" line="220"/>
         <source>Look along -Y	Shift+Y</source>
         <translation>Blick entlang -Y	Shift+Y</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="212"/>
+        <location filename="../app/main_window.cpp" line="221"/>
         <source>Look along +Z	Z</source>
         <translation>Blick entlang +Z	Z</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="212"/>
+        <location filename="../app/main_window.cpp" line="221"/>
         <source>Look along -Z	Shift+Z</source>
         <translation>Blick entlang -Z	Shift+Z</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="219"/>
+        <location filename="../app/main_window.cpp" line="228"/>
         <source>&amp;Session</source>
         <translation>&amp;Sitzung</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="220"/>
+        <location filename="../app/main_window.cpp" line="229"/>
         <source>&amp;Apply to current data...</source>
         <translation>Auf aktuelle Daten &amp;anwenden...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="221"/>
+        <location filename="../app/main_window.cpp" line="230"/>
         <source>Apply session</source>
         <translation>Sitzung anwenden</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="222"/>
-        <location filename="../app/main_window.cpp" line="519"/>
-        <location filename="../app/main_window.cpp" line="627"/>
+        <location filename="../app/main_window.cpp" line="231"/>
+        <location filename="../app/main_window.cpp" line="609"/>
+        <location filename="../app/main_window.cpp" line="717"/>
         <source>Slabcast sessions (*.slabcast);;All files (*)</source>
         <translation>Slabcast-Sitzungen (*.slabcast);;Alle Dateien (*)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="225"/>
+        <location filename="../app/main_window.cpp" line="234"/>
         <source>Import ParaView &amp;camera (.pvcc)...</source>
         <translation>ParaView-&amp;Kamera importieren (.pvcc)...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="226"/>
-        <location filename="../app/main_window.cpp" line="537"/>
+        <location filename="../app/main_window.cpp" line="235"/>
+        <location filename="../app/main_window.cpp" line="627"/>
         <source>Import ParaView camera</source>
         <translation>ParaView-Kamera importieren</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="227"/>
+        <location filename="../app/main_window.cpp" line="236"/>
         <source>ParaView cameras (*.pvcc);;All files (*)</source>
         <translation>ParaView-Kameras (*.pvcc);;Alle Dateien (*)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="232"/>
+        <location filename="../app/main_window.cpp" line="241"/>
         <source>&amp;View</source>
         <translation>&amp;Ansicht</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="341"/>
+        <location filename="../app/main_window.cpp" line="245"/>
+        <source>&amp;Bounding box</source>
+        <translation>&amp;Begrenzungsquader</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="248"/>
+        <source>Draw the data&apos;s bounding box as a wireframe</source>
+        <translation>Den Begrenzungsquader der Daten als Drahtgitter zeichnen</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="356"/>
         <source>%1 has no points with a field to draw</source>
         <translation>%1 hat keine Punkte mit einem darstellbaren Feld</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="411"/>
+        <location filename="../app/main_window.cpp" line="425"/>
         <source>No hierarchy for %1: %2</source>
         <translation>Keine Hierarchie für %1: %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="419"/>
+        <location filename="../app/main_window.cpp" line="431"/>
         <source>%1: %2 levels</source>
         <translation>%1: %2 Stufen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="426"/>
+        <location filename="../app/main_window.cpp" line="464"/>
+        <source>Save hierarchy as %1</source>
+        <translation>Hierarchie als %1 speichern</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="472"/>
+        <location filename="../app/main_window.cpp" line="508"/>
+        <source>Save hierarchy</source>
+        <translation>Hierarchie speichern</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="472"/>
+        <source>%1 exists. Replace it?</source>
+        <translation>%1 existiert bereits. Ersetzen?</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="484"/>
+        <source>Saving %1 ...</source>
+        <translation>%1 wird gespeichert ...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="506"/>
+        <source>Hierarchy not saved</source>
+        <translation>Hierarchie nicht gespeichert</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="511"/>
+        <source>Cannot save %1: %2</source>
+        <translation>%1 kann nicht gespeichert werden: %2</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="515"/>
         <source>&amp;Edit</source>
         <translation>&amp;Bearbeiten</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="427"/>
+        <location filename="../app/main_window.cpp" line="516"/>
         <source>&amp;Undo</source>
         <translation>&amp;Rückgängig</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="429"/>
+        <location filename="../app/main_window.cpp" line="518"/>
         <source>&amp;Redo</source>
         <translation>&amp;Wiederherstellen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="497"/>
+        <location filename="../app/main_window.cpp" line="587"/>
         <source>%1[*] - Slabcast</source>
         <translation>%1[*] - Slabcast</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="506"/>
+        <location filename="../app/main_window.cpp" line="596"/>
         <source>The session of %1 has unsaved changes.
 Save them?</source>
         <translation>Die Sitzung von %1 hat ungespeicherte Änderungen.
 Speichern?</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="516"/>
+        <location filename="../app/main_window.cpp" line="606"/>
         <source>Open &amp;Session...</source>
         <translation>&amp;Sitzung öffnen...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="518"/>
+        <location filename="../app/main_window.cpp" line="608"/>
         <source>Open session</source>
         <translation>Sitzung öffnen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="522"/>
+        <location filename="../app/main_window.cpp" line="612"/>
         <source>&amp;Save Session</source>
         <translation>Sitzung &amp;speichern</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="523"/>
+        <location filename="../app/main_window.cpp" line="613"/>
         <source>Save Session &amp;As...</source>
         <translation>Sitzung speichern &amp;unter...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="525"/>
+        <location filename="../app/main_window.cpp" line="615"/>
         <source>Export &amp;Presets...</source>
         <translation>&amp;Presets exportieren...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="526"/>
+        <location filename="../app/main_window.cpp" line="616"/>
         <source>Export &amp;Frame...</source>
         <translation>&amp;Bild exportieren...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="550"/>
+        <location filename="../app/main_window.cpp" line="640"/>
         <source>%1 in %2 s</source>
         <translation>%1 in %2 s</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="552"/>
-        <location filename="../app/main_window.cpp" line="582"/>
+        <location filename="../app/main_window.cpp" line="642"/>
+        <location filename="../app/main_window.cpp" line="672"/>
         <source>Export Frame</source>
         <translation>Bild exportieren</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="552"/>
-        <location filename="../app/main_window.cpp" line="582"/>
+        <location filename="../app/main_window.cpp" line="642"/>
+        <location filename="../app/main_window.cpp" line="672"/>
         <source>Cannot export the frame:
 %1</source>
         <translation>Das Bild kann nicht exportiert werden:
 %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="606"/>
+        <location filename="../app/main_window.cpp" line="696"/>
         <source>Cannot save %1:
 the data shown has no file (a demo scene); open a data file first</source>
         <translation>%1 kann nicht gespeichert werden:
 die angezeigten Daten haben keine Datei (eine Demoszene); öffnen Sie zuerst eine Datendatei</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="610"/>
+        <location filename="../app/main_window.cpp" line="508"/>
+        <location filename="../app/main_window.cpp" line="700"/>
         <source>Cannot save %1:
 %2</source>
         <translation>%1 kann nicht gespeichert werden:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="615"/>
+        <location filename="../app/main_window.cpp" line="504"/>
+        <location filename="../app/main_window.cpp" line="705"/>
         <source>Saved %1</source>
         <translation>%1 gespeichert</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="626"/>
+        <location filename="../app/main_window.cpp" line="716"/>
         <source>Save session</source>
         <translation>Sitzung speichern</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="639"/>
+        <location filename="../app/main_window.cpp" line="729"/>
         <source>Session not opened</source>
         <translation>Sitzung nicht geöffnet</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="643"/>
+        <location filename="../app/main_window.cpp" line="733"/>
         <source>Cannot open %1 while %2 is still loading</source>
         <translation>%1 kann nicht geöffnet werden, solange %2 noch lädt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="649"/>
-        <location filename="../app/main_window.cpp" line="737"/>
+        <location filename="../app/main_window.cpp" line="739"/>
+        <location filename="../app/main_window.cpp" line="827"/>
         <source>Cannot open session %1:
 %2</source>
         <translation>Sitzung %1 kann nicht geöffnet werden:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="654"/>
+        <location filename="../app/main_window.cpp" line="744"/>
         <source>%1: %2 warnings</source>
         <translation>%1: %2 Warnungen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="656"/>
-        <location filename="../app/main_window.cpp" line="726"/>
+        <location filename="../app/main_window.cpp" line="746"/>
+        <location filename="../app/main_window.cpp" line="816"/>
         <source>Session %1:
 %2</source>
         <translation>Sitzung %1:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="662"/>
+        <location filename="../app/main_window.cpp" line="752"/>
         <source>Cannot open session %1:
 its data file %2 does not exist</source>
         <translation>Sitzung %1 kann nicht geöffnet werden:
 ihre Datendatei %2 existiert nicht</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="664"/>
+        <location filename="../app/main_window.cpp" line="754"/>
         <source>The data file of session %1 is missing:
 %2
 Please locate it.</source>
@@ -634,86 +707,86 @@ Please locate it.</source>
 Bitte suchen Sie sie.</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="666"/>
+        <location filename="../app/main_window.cpp" line="756"/>
         <source>Where is %1?</source>
         <translation>Wo ist %1?</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="669"/>
+        <location filename="../app/main_window.cpp" line="759"/>
         <source>Session %1 not opened: its data file %2 is missing</source>
         <translation>Sitzung %1 nicht geöffnet: ihre Datendatei %2 fehlt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="695"/>
+        <location filename="../app/main_window.cpp" line="785"/>
         <source>the data has no field %1; showing %2</source>
         <translation>die Daten haben kein Feld %1; %2 wird angezeigt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="732"/>
+        <location filename="../app/main_window.cpp" line="822"/>
         <source>No data is shown</source>
         <translation>Es werden keine Daten angezeigt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="741"/>
+        <location filename="../app/main_window.cpp" line="831"/>
         <source>Apply session %1</source>
         <translation>Sitzung %1 anwenden</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="749"/>
+        <location filename="../app/main_window.cpp" line="839"/>
         <source>Applied the camera and transfer function of %1</source>
         <translation>Kamera und Transferfunktion von %1 angewendet</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="754"/>
+        <location filename="../app/main_window.cpp" line="844"/>
         <source>Export presets to</source>
         <translation>Presets exportieren nach</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="757"/>
+        <location filename="../app/main_window.cpp" line="847"/>
         <source>ParaView</source>
         <translation>ParaView</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="757"/>
+        <location filename="../app/main_window.cpp" line="847"/>
         <source>VisIt</source>
         <translation>VisIt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="757"/>
+        <location filename="../app/main_window.cpp" line="847"/>
         <source>OSPRay</source>
         <translation>OSPRay</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="758"/>
+        <location filename="../app/main_window.cpp" line="848"/>
         <source>Export presets</source>
         <translation>Presets exportieren</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="758"/>
+        <location filename="../app/main_window.cpp" line="848"/>
         <source>Renderer:</source>
         <translation>Renderer:</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="770"/>
+        <location filename="../app/main_window.cpp" line="860"/>
         <source>Wrote:
 %1</source>
         <translation>Geschrieben:
 %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="772"/>
+        <location filename="../app/main_window.cpp" line="862"/>
         <source>Cannot export presets to %1:
 %2</source>
         <translation>Presets können nicht nach %1 exportiert werden:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="803"/>
+        <location filename="../app/main_window.cpp" line="893"/>
         <source>No recent files</source>
         <translation>Keine zuletzt geöffneten Dateien</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="805"/>
+        <location filename="../app/main_window.cpp" line="895"/>
         <source>&amp;Clear list</source>
         <translation>Liste &amp;leeren</translation>
     </message>
@@ -721,87 +794,92 @@ Bitte suchen Sie sie.</translation>
 <context>
     <name>slabcast::StatsDock</name>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="19"/>
+        <location filename="../widgets/stats_dock.cpp" line="21"/>
         <source>Recent frame times; the line is 33 ms (30 frames per second)</source>
         <translation>Letzte Bildzeiten; die Linie liegt bei 33 ms (30 Bilder pro Sekunde)</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="52"/>
+        <location filename="../widgets/stats_dock.cpp" line="54"/>
         <source>Level</source>
         <translation>Stufe</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="53"/>
+        <location filename="../widgets/stats_dock.cpp" line="55"/>
         <source>Points</source>
         <translation>Punkte</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="54"/>
+        <location filename="../widgets/stats_dock.cpp" line="56"/>
         <source>Slabs (drawn / all)</source>
         <translation>Schichten (gezeichnet / alle)</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="55"/>
+        <location filename="../widgets/stats_dock.cpp" line="57"/>
         <source>Triangles drawn</source>
         <translation>Gezeichnete Dreiecke</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="56"/>
+        <location filename="../widgets/stats_dock.cpp" line="58"/>
         <source>Triangles culled</source>
         <translation>Verworfene Dreiecke</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="57"/>
+        <location filename="../widgets/stats_dock.cpp" line="59"/>
         <source>Transform</source>
         <translation>Transformation</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="58"/>
+        <location filename="../widgets/stats_dock.cpp" line="60"/>
         <source>Slice (all workers)</source>
         <translation>Schneiden (alle Threads)</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="59"/>
+        <location filename="../widgets/stats_dock.cpp" line="61"/>
         <source>Mesh (all workers)</source>
         <translation>Vernetzen (alle Threads)</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="60"/>
+        <location filename="../widgets/stats_dock.cpp" line="62"/>
         <source>Cull (all workers)</source>
         <translation>Verwerfen (alle Threads)</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="61"/>
+        <location filename="../widgets/stats_dock.cpp" line="63"/>
         <source>Composite</source>
         <translation>Compositing</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="62"/>
+        <location filename="../widgets/stats_dock.cpp" line="64"/>
         <source>Frame</source>
         <translation>Bild</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="63"/>
+        <location filename="../widgets/stats_dock.cpp" line="65"/>
         <source>Frames per second</source>
         <translation>Bilder pro Sekunde</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="67"/>
+        <location filename="../widgets/stats_dock.cpp" line="66"/>
+        <source>Memory (all levels)</source>
+        <translation>Speicher (alle Stufen)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/stats_dock.cpp" line="70"/>
         <source>Stats</source>
         <translation>Statistik</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="93"/>
+        <location filename="../widgets/stats_dock.cpp" line="100"/>
         <source>%1 ms</source>
         <translation>%1 ms</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="96"/>
+        <location filename="../widgets/stats_dock.cpp" line="103"/>
         <source>%1 / %2</source>
         <translation>%1 / %2</translation>
     </message>
     <message>
-        <location filename="../widgets/stats_dock.cpp" line="102"/>
+        <location filename="../widgets/stats_dock.cpp" line="109"/>
         <source>re-used</source>
         <translation>wiederverwendet</translation>
     </message>
@@ -985,7 +1063,7 @@ Bitte suchen Sie sie.</translation>
 <context>
     <name>slabcast::Viewport</name>
     <message>
-        <location filename="../widgets/viewport.cpp" line="317"/>
+        <location filename="../widgets/viewport.cpp" line="320"/>
         <source>OpenGL 3.3 is not available: %1</source>
         <translation>OpenGL 3.3 ist nicht verfügbar: %1</translation>
     </message>

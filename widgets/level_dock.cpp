@@ -2,6 +2,7 @@
 #include "level_dock.h"
 
 #include "data/error.h"
+#include "data/volume_summary.h"
 
 #include <QCheckBox>
 #include <QFormLayout>
@@ -45,8 +46,8 @@ LevelDock::LevelDock(QWidget* parent) : QDockWidget(tr("Hierarchy levels"), pare
     setObjectName("LevelDock");
     auto* body = new QWidget(this);
     auto* layout = new QVBoxLayout(body);
-    m_table = new QTableWidget(0, 3, body);
-    m_table->setHorizontalHeaderLabels({tr("Level"), tr("Points"), tr("Frame time")});
+    m_table = new QTableWidget(0, 4, body);
+    m_table->setHorizontalHeaderLabels({tr("Level"), tr("Points"), tr("Frame time"), tr("Memory")});
     m_table->verticalHeader()->hide();
     m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
     m_table->setSelectionMode(QAbstractItemView::SingleSelection);
@@ -64,11 +65,19 @@ LevelDock::LevelDock(QWidget* parent) : QDockWidget(tr("Hierarchy levels"), pare
     m_budget->setValue(33);
     m_budget->setSuffix(tr(" ms"));
     form->addRow(tr("Frame-time budget:"), m_budget);
+    m_cap = new QSpinBox(body);
+    m_cap->setRange(0, 64);
+    m_cap->setValue(0);
+    m_cap->setSpecialValueText(tr("finest"));
+    m_cap->setToolTip(tr("Auto refines up to this level once you stop, and never draws a finer one "
+                         "(0: the finest level)."));
+    form->addRow(tr("Refine up to level:"), m_cap);
     layout->addLayout(form);
     setWidget(body);
 
     connect(m_auto, &QCheckBox::toggled, this, [this] { Q_EMIT levelChoiceChanged(); });
     connect(m_budget, &QSpinBox::valueChanged, this, [this] { Q_EMIT levelChoiceChanged(); });
+    connect(m_cap, &QSpinBox::valueChanged, this, [this] { Q_EMIT levelChoiceChanged(); });
     connect(m_table, &QTableWidget::cellClicked, this, [this](int row, int) {
         const int level = row - m_loading;
         if (level < 0) return; // still loading
@@ -79,7 +88,16 @@ LevelDock::LevelDock(QWidget* parent) : QDockWidget(tr("Hierarchy levels"), pare
 }
 
 void LevelDock::setLevels(const std::vector<std::size_t>& points, int loadingLevels) {
+    setLevels(points, {}, loadingLevels);
+}
+
+void LevelDock::setLevels(const std::vector<std::size_t>& points, const std::vector<std::size_t>& memoryBytes,
+                          int loadingLevels) {
+    if (!memoryBytes.empty() && memoryBytes.size() != points.size())
+        throw RangeError("LevelDock::setLevels: " + std::to_string(memoryBytes.size()) + " memory sizes for " +
+                         std::to_string(points.size()) + " levels");
     m_points = points;
+    m_memory = memoryBytes;
     m_seconds.assign(points.size(), std::nan(""));
     m_loading = std::max(0, loadingLevels);
     m_fixedLevel = std::clamp(m_fixedLevel, 0, std::max(0, int(points.size()) - 1));
@@ -109,12 +127,18 @@ void LevelDock::rebuild() {
         set(1, loading ? QString() : locale.toString(qulonglong(m_points[std::size_t(level)])));
         const double s = loading ? std::nan("") : m_seconds[std::size_t(level)];
         set(2, std::isfinite(s) ? tr("%1 ms").arg(s * 1000.0, 0, 'f', 1) : QString());
+        set(3, loading || m_memory.empty() ? QString()
+                                           : QString::fromStdString(humanBytes(m_memory[std::size_t(level)])));
     }
 }
 
 bool LevelDock::autoLevel() const { return m_auto->isChecked(); }
 
 double LevelDock::budgetSeconds() const { return m_budget->value() / 1000.0; }
+
+int LevelDock::refineCap() const { return m_cap->value(); }
+
+void LevelDock::setRefineCap(int level) { m_cap->setValue(level); }
 
 void LevelDock::setAutoLevel(bool on) { m_auto->setChecked(on); }
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "stats_dock.h"
 
+#include "data/volume_summary.h"
+
 #include <QFormLayout>
 #include <QLabel>
 #include <QLocale>
@@ -61,6 +63,7 @@ constexpr Row kRows[] = {
     {"composite", QT_TRANSLATE_NOOP("slabcast::StatsDock", "Composite")},
     {"frame", QT_TRANSLATE_NOOP("slabcast::StatsDock", "Frame")},
     {"fps", QT_TRANSLATE_NOOP("slabcast::StatsDock", "Frames per second")},
+    {"memory", QT_TRANSLATE_NOOP("slabcast::StatsDock", "Memory (all levels)")},
 };
 } // namespace
 
@@ -86,6 +89,10 @@ QLabel* StatsDock::label(const QString& key) const { return m_body->findChild<QL
 QString StatsDock::valueText(const QString& key) const {
     const QLabel* l = label(key);
     return l ? l->text() : QString();
+}
+
+void StatsDock::setMemoryBytes(std::uint64_t bytes) {
+    label("memory")->setText(QString::fromStdString(humanBytes(bytes)));
 }
 
 void StatsDock::addFrame(int level, const FrameStats& s, double seconds) {

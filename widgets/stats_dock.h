@@ -5,6 +5,7 @@
 
 #include <QDockWidget>
 
+#include <cstdint>
 #include <deque>
 
 class QLabel;
@@ -12,7 +13,7 @@ class QLabel;
 namespace slabcast {
 
 /// The "Stats" dock: the last frame's level, points, slabs, triangles drawn and culled, the time of each
-/// pipeline stage, frames per second, and a plot of recent frame times.
+/// pipeline stage, frames per second, the memory of the data shown, and a plot of recent frame times.
 class StatsDock : public QDockWidget {
     Q_OBJECT
   public:
@@ -25,8 +26,11 @@ class StatsDock : public QDockWidget {
     void addFrame(int level, const FrameStats& stats, double seconds);
     /// Recent frame times in seconds, oldest first (at most kHistory).
     const std::deque<double>& frameTimes() const { return m_times; }
+    /// The memory the data shown holds, in bytes (the sum of its levels' Volume::memoryBytes()); shown in
+    /// the "memory" row (humanBytes), "-" before the first call.
+    void setMemoryBytes(std::uint64_t bytes);
     /// The text of row `key` ("points", "slabs", "triangles", "culled", "transform", "slice", "mesh",
-    /// "cull", "composite", "fps", "level"); empty for an unknown key.
+    /// "cull", "composite", "fps", "level", "memory"); empty for an unknown key.
     QString valueText(const QString& key) const;
 
   private:

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The docks drive their models: set a control, check what they emit. Offscreen platform, no GL.
 #include "clip_box_dock.h"
+#include "data/error.h"
 #include "data/volume.h"
+#include "data/volume_summary.h"
 #include "level_dock.h"
 #include "stats_dock.h"
 #include "tf_curve_scene.h"
@@ -85,6 +87,31 @@ class DockTest : public QObject {
         QTest::mouseClick(dock.autoCheckBox(), Qt::LeftButton);
         QVERIFY(dock.autoLevel());
     }
+    void levelDockMemoryAndRefinementCap() {
+        LevelDock dock;
+        QCOMPARE(dock.table()->columnCount(), 4);
+        QCOMPARE(dock.table()->horizontalHeaderItem(3)->text(), QString("Memory"));
+        dock.setLevels({1000, 100}, {3u << 20, 1536}, 1);
+        QCOMPARE(dock.table()->rowCount(), 3);
+        QCOMPARE(dock.table()->item(0, 3)->text(), QString()); // the loading row
+        QCOMPARE(dock.table()->item(1, 3)->text(), QString::fromStdString(humanBytes(3u << 20)));
+        QCOMPARE(dock.table()->item(2, 3)->text(), QString::fromStdString(humanBytes(1536)));
+        QCOMPARE(dock.memoryBytes().size(), std::size_t(2));
+        dock.setLevels({1000, 100}); // degenerate: no memory known
+        QCOMPARE(dock.table()->item(0, 3)->text(), QString());
+        QVERIFY_THROWS_EXCEPTION(RangeError, dock.setLevels({1000, 100}, {5}, 0));
+
+        QCOMPARE(dock.refineCap(), 0); // default: the finest
+        QCOMPARE(dock.refineCapSpinBox()->text(), dock.refineCapSpinBox()->specialValueText());
+        QSignalSpy spy(&dock, &LevelDock::levelChoiceChanged);
+        dock.refineCapSpinBox()->setValue(2);
+        QCOMPARE(dock.refineCap(), 2);
+        QCOMPARE(spy.count(), 1);
+        dock.setRefineCap(1000); // clamped by the spin box
+        QCOMPARE(dock.refineCap(), dock.refineCapSpinBox()->maximum());
+        dock.setRefineCap(-3);
+        QCOMPARE(dock.refineCap(), 0);
+    }
     void clipBoxDockEmitsTheBox() {
         ClipBoxDock dock;
         const auto v = makeVolume();
@@ -127,6 +154,11 @@ class DockTest : public QObject {
         for (int i = 0; i < 200; ++i) dock.addFrame(0, s, 0.001 * i);
         QCOMPARE(dock.frameTimes().size(), StatsDock::kHistory);
         QCOMPARE(dock.frameTimes().back(), 0.199);
+        QCOMPARE(dock.valueText("memory"), QString("-")); // degenerate: no data yet
+        dock.setMemoryBytes(5u << 20);
+        QCOMPARE(dock.valueText("memory"), QString::fromStdString(humanBytes(5u << 20)));
+        dock.setMemoryBytes(0);
+        QCOMPARE(dock.valueText("memory"), QString::fromStdString(humanBytes(0)));
     }
     void tfDockRangeScaleAndUnit() {
         TransferFunctionDock dock;

@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The workbench in-process (GL: xcb under Xvfb): a corrupt file keeps the data shown and reports the
 // error; the --screenshot smoke test draws something other than the background in the centre.
+#include "demo/demo_scenes.h"
+#include "hierarchy/hierarchy_file.h"
+#include "io/vtk_xml_writer.h"
 #include "main_window.h"
 #include "viewport.h"
+
+#include <QAction>
 
 #include <QImage>
 #include <QProcess>
@@ -46,6 +51,65 @@ class MainWindowTest : public QObject {
         QVERIFY(window.levels().size() >= 1);
         QVERIFY(window.viewport()->levels() == window.levels());
         QVERIFY(window.currentVolume()->pointCount() > 0);
+    }
+    void plainFileHierarchyIsSavedBesideTheData() {
+        QTemporaryDir dir;
+        DemoOptions options;
+        options.scene = DemoScene::Halos;
+        options.points = 30000;
+        options.seed = 11;
+        const QString data = dir.filePath("halos.vtu");
+        writeVtkXml(generateDemoScene(options), data.toStdString());
+        MainWindow window;
+        window.setInteractive(false);
+        window.show();
+        QVERIFY(!window.canSaveHierarchy()); // degenerate: nothing built yet
+        QVERIFY(!window.saveHierarchy(dir.filePath("nothing.slabh")));
+        QSignalSpy built(&window, &MainWindow::hierarchyReady);
+        window.openFile(data);
+        QVERIFY(built.wait(120000));
+        const int levels = built.first().at(0).toInt();
+        QVERIFY2(levels >= 2, qPrintable(QString::number(levels)));
+        QVERIFY(window.canSaveHierarchy());
+        QCOMPARE(window.hierarchySavePath(), dir.filePath("halos.slabh"));
+
+        QSignalSpy saved(&window, &MainWindow::hierarchySaved);
+        QVERIFY(window.saveHierarchy(window.hierarchySavePath()));
+        QVERIFY(saved.wait(60000));
+        QCOMPARE(saved.first().at(0).toString(), dir.filePath("halos.slabh"));
+        QVERIFY2(saved.first().at(1).toString().isEmpty(), qPrintable(saved.first().at(1).toString()));
+        const Hierarchy back = readHierarchy(dir.filePath("halos.slabh").toStdString());
+        QCOMPARE(int(back.levelCount()), levels);
+        QCOMPARE(back.levels.front()->pointCount(), window.levels().front()->pointCount());
+        QVERIFY(looksLikeHierarchy(dir.filePath("halos.slabh").toStdString()));
+
+        // A folder that does not exist: the error names the file, nothing is written.
+        saved.clear();
+        const QString bad = dir.filePath("missing/halos.slabh");
+        QVERIFY(window.saveHierarchy(bad));
+        QVERIFY(saved.wait(60000));
+        QVERIFY2(saved.first().at(1).toString().contains(bad), qPrintable(saved.first().at(1).toString()));
+        QVERIFY(!QFileInfo::exists(bad));
+
+        // A demo scene has no file to save beside.
+        QSignalSpy demoBuilt(&window, &MainWindow::hierarchyReady);
+        window.openDemo("halos", 3000);
+        QVERIFY(demoBuilt.wait(120000));
+        QVERIFY(!window.canSaveHierarchy());
+        QVERIFY(window.hierarchySavePath().isEmpty());
+    }
+    void levelAndMemoryFiguresAndBoundingBoxToggle() {
+        MainWindow window;
+        window.setInteractive(false);
+        window.show();
+        QVERIFY(window.boundingBoxAction());
+        QVERIFY(window.boundingBoxAction()->isCheckable());
+        QVERIFY(window.boundingBoxAction()->isChecked()); // default on
+        QVERIFY(window.viewport()->showBoundingBox());
+        window.boundingBoxAction()->trigger();
+        QVERIFY(!window.viewport()->showBoundingBox());
+        window.boundingBoxAction()->trigger();
+        QVERIFY(window.viewport()->showBoundingBox());
     }
     void screenshotIsNotEmpty() {
         QTemporaryDir dir;

@@ -4,12 +4,15 @@
 // exactly the last camera drawn, Auto refines from the coarsest level to the finest, a colour-only
 // transfer-function edit needs no worker frame while an opacity edit re-delivers the cached meshes, and
 // destroying the viewport mid-frame leaves no thread behind.
+#include "data/error.h"
 #include "demo/demo_scenes.h"
 #include "viewport.h"
 
 #include <QDir>
 #include <QElapsedTimer>
 #include <QMouseEvent>
+#include <QNativeGestureEvent>
+#include <QPointingDevice>
 #include <QSignalSpy>
 #include <QTimer>
 #include <QtTest/QtTest>
@@ -158,6 +161,92 @@ class ViewportTest : public QObject {
         QCOMPARE(times.size(), std::size_t(2));
         QVERIFY(std::isfinite(times[0]) && times[0] > 0.0);
         QVERIFY(std::isfinite(times[1]) && times[1] > 0.0);
+    }
+
+    void autoRespectsTheRefinementCap() {
+        Viewport vp;
+        QVERIFY_THROWS_EXCEPTION(RangeError, vp.setLevelChoice(true, 0, 0.033, -1)); // degenerate: negative
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_fine, 0.5));
+        vp.setLevelChoice(true, 0, 0.033, 1); // refine no further than level 1
+        QCOMPARE(vp.refineCap(), 1);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        QSignalSpy idle(&vp, &Viewport::idle);
+        vp.setLevels({m_fine, m_coarse}, true);
+        QVERIFY(idle.wait(120000));
+        QCOMPARE(vp.lastLevel(), 1);
+        for (const QList<QVariant>& f : frames) QCOMPARE(f.at(0).toInt(), 1); // never the finest
+        // The old overload keeps the cap.
+        vp.setLevelChoice(true, 0, 0.05);
+        QCOMPARE(vp.refineCap(), 1);
+        QVERIFY(idle.wait(120000));
+        QCOMPARE(vp.lastLevel(), 1);
+        // Lifting the cap refines to the finest.
+        idle.clear();
+        vp.setLevelChoice(true, 0, 0.033, 0);
+        QTRY_VERIFY_WITH_TIMEOUT(!idle.isEmpty() && vp.lastLevel() == 0, 120000);
+        // A cap beyond the coarsest level draws the coarsest.
+        idle.clear();
+        vp.setLevelChoice(true, 0, 0.033, 7);
+        QTRY_VERIFY_WITH_TIMEOUT(!idle.isEmpty() && vp.lastLevel() == 1, 120000);
+    }
+
+    void pinchZoomsTheCamera() {
+        Viewport vp;
+        vp.setLevels({m_coarse}, true);
+        const auto pinch = [&vp](Qt::NativeGestureType type, double value) {
+            const QPointF p(50, 50);
+            QNativeGestureEvent event(type, QPointingDevice::primaryPointingDevice(), 2, p, p,
+                                      QPointF(vp.mapToGlobal(p.toPoint())), value, QPointF());
+            QCoreApplication::sendEvent(&vp, &event);
+            return event.isAccepted();
+        };
+        const auto distance = [&vp] { return glm::length(vp.camera().eye - vp.camera().centre); };
+        const double before = distance();
+        QVERIFY(before > 0.0);
+        pinch(Qt::BeginNativeGesture, 0.0);
+        QVERIFY(pinch(Qt::ZoomNativeGesture, 0.5)); // fingers apart: closer
+        QVERIFY(std::abs(distance() - before * std::exp(-0.5)) < 1e-9 * before);
+        QVERIFY(pinch(Qt::ZoomNativeGesture, -0.5)); // and back
+        QVERIFY(std::abs(distance() - before) < 1e-9 * before);
+        pinch(Qt::EndNativeGesture, 0.0);
+        vp.toggleProjection(); // orthographic: the parallel scale
+        const double scale = vp.camera().parallelScale;
+        QVERIFY(pinch(Qt::ZoomNativeGesture, 0.25));
+        QVERIFY(std::abs(vp.camera().parallelScale - scale * std::exp(-0.25)) < 1e-9 * scale);
+        const double eye = distance();
+        QVERIFY(pinch(Qt::ZoomNativeGesture, 0.0)); // degenerate: no change of scale
+        QVERIFY(std::abs(vp.camera().parallelScale - scale * std::exp(-0.25)) < 1e-9 * scale);
+        QCOMPARE(distance(), eye);
+    }
+
+    void boundingBoxWireframeToggles() {
+        Viewport vp;
+        QVERIFY(vp.showBoundingBox()); // default on
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_coarse, 0.05));
+        vp.setLevelChoice(false, 0, 0.033);
+        QSignalSpy idle(&vp, &Viewport::idle);
+        vp.setLevels({m_coarse}, true);
+        QVERIFY(idle.wait(120000));
+        vp.viewIsometric(); // the box's edges are not hidden behind one another
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        QTest::qWait(50);
+        const QImage with = vp.grabFramebuffer();
+        vp.setShowBoundingBox(false);
+        QVERIFY(!vp.showBoundingBox());
+        QTest::qWait(50);
+        const QImage without = vp.grabFramebuffer();
+        QCOMPARE(with.size(), without.size());
+        int different = 0;
+        for (int y = 0; y < with.height(); ++y)
+            for (int x = 0; x < with.width(); ++x)
+                if (with.pixel(x, y) != without.pixel(x, y)) ++different;
+        QVERIFY2(different > 50, qPrintable(QString("%1 pixels differ").arg(different)));
+        vp.setShowBoundingBox(true);
+        QTest::qWait(50);
+        const QImage again = vp.grabFramebuffer();
+        QVERIFY(again == with); // the same frame, with the box again
     }
 
     void dragShowsCoarseFramesThenRefines() {
