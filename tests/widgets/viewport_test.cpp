@@ -7,6 +7,9 @@
 #include "data/error.h"
 #include "demo/demo_scenes.h"
 #include "viewport.h"
+#include "pipeline/frame_pipeline.h"
+#include "render/frame_export.h"
+#include "render/cpu_compositor.h"
 
 #include <QDir>
 #include <QElapsedTimer>
@@ -16,6 +19,8 @@
 #include <QSignalSpy>
 #include <QTimer>
 #include <QtTest/QtTest>
+
+#include <cmath>
 
 #include <algorithm>
 #include <memory>
@@ -358,6 +363,58 @@ class ViewportTest : public QObject {
         delete vp;
         qInfo("destroyed mid-frame in %lld ms", qint64(clock.elapsed()));
         QTRY_VERIFY_WITH_TIMEOUT(threadCount() <= before, 5000);
+    }
+
+    // The viewport's picture is slabcast-cli render's picture of the same state: the same pipeline and
+    // transfer function through the CPU compositor (what render uses without a display), flattened over the
+    // background and sRGB-encoded as the viewport does, against the viewport's framebuffer.
+    void screenshotMatchesTheRenderOfTheSameState() {
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        const TransferFunction tf = rampFor(*m_coarse, 0.8);
+        vp.setTransferFunction(tf);
+        vp.setLevelChoice(false, 0, 0.033);
+        const glm::dvec3 background(0.1, 0.1, 0.12);
+        vp.setBackground(background);
+        QSignalSpy idle(&vp, &Viewport::idle);
+        vp.setLevels({m_coarse}, true);
+        QVERIFY(idle.wait(60000));
+        QTest::qWait(50);
+        const QImage shot = vp.grabFramebuffer().convertToFormat(QImage::Format_RGB888);
+
+        FramePipeline pipeline;
+        pipeline.setVolume(m_coarse);
+        pipeline.setTransferTable(std::make_shared<const TransferTable>(tf));
+        CompositorSettings cs;
+        cs.width = shot.width();
+        cs.height = shot.height();
+        CpuCompositor cpu(cs);
+        cpu.setTransferTable(std::make_shared<const TransferTable>(tf));
+        cpu.setWireframes(vp.showBoundingBox(), false);
+        const ImageRgba image = renderFrame(pipeline, cpu, vp.camera(), cs.width, cs.height).flattenOver(background);
+        const auto encode = [](float c) {
+            c = std::clamp(c, 0.0f, 1.0f);
+            return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+        };
+        double sum = 0.0, max = 0.0;
+        std::size_t lit = 0;
+        for (int row = 0; row < shot.height(); ++row)
+            for (int col = 0; col < shot.width(); ++col) {
+                const QRgb q = shot.pixel(col, row);
+                const glm::vec4 p = image.at(col, row);
+                const double d[3] = {qRed(q) - 255.0 * encode(p.x), qGreen(q) - 255.0 * encode(p.y),
+                                     qBlue(q) - 255.0 * encode(p.z)};
+                for (double e : d) {
+                    sum += e * e;
+                    max = std::max(max, std::abs(e));
+                }
+                lit += qRed(q) != qRed(shot.pixel(0, 0));
+            }
+        const double rmse = std::sqrt(sum / (3.0 * double(shot.width()) * double(shot.height())));
+        qInfo("viewport %dx%d vs the CPU render of the same state: RMSE %.2f / 255, max %.0f / 255",
+              shot.width(), shot.height(), rmse, max);
+        QVERIFY2(lit > 1000, "the screenshot shows the data");
+        QVERIFY(rmse < 2.0);
     }
 };
 
