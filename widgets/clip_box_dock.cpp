@@ -8,9 +8,11 @@
 #include <QGridLayout>
 #include <QLabel>
 #include <QPushButton>
+#include <QSlider>
 #include <QSignalBlocker>
 #include <QVBoxLayout>
 
+#include <algorithm>
 #include <cmath>
 
 namespace slabcast {
@@ -33,6 +35,20 @@ ClipBoxDock::ClipBoxDock(QWidget* parent) : QDockWidget(tr("Clip box"), parent) 
         connect(spin, &QDoubleSpinBox::valueChanged, this, [this, i] { boundEdited(i); });
     }
     for (int a = 0; a < 3; ++a) grid->addWidget(new QLabel(axes[a], body), 1 + a, 0);
+    // Sliders for dragging the bounds, under the spin boxes: the spin boxes hold the value, the sliders follow.
+    for (int i = 0; i < 6; ++i) {
+        auto* slider = new QSlider(Qt::Horizontal, body);
+        slider->setRange(0, kSliderSteps);
+        m_sliders[std::size_t(i)] = slider;
+        grid->addWidget(slider, 4 + i % 3, 1 + i / 3);
+        connect(slider, &QSlider::valueChanged, this, [this, i](int step) {
+            if (m_updating) return;
+            const int axis = i % 3;
+            const double lo = m_data.min[axis], hi = m_data.max[axis];
+            m_bounds[std::size_t(i)]->setValue(lo + (hi - lo) * step / kSliderSteps);
+        });
+    }
+    for (int a = 0; a < 3; ++a) grid->addWidget(new QLabel(axes[a], body), 4 + a, 0);
     layout->addLayout(grid);
     m_reset = new QPushButton(tr("Reset to data bounds"), body);
     layout->addWidget(m_reset);
@@ -68,6 +84,7 @@ void ClipBoxDock::setDataBounds(const Bounds& bounds) {
         spin->setSingleStep(extent > 0.0 ? extent / 100.0 : 1.0);
         spin->setValue(i < 3 ? lo : hi);
     }
+    syncSliders();
     m_updating = false;
 }
 
@@ -93,7 +110,20 @@ void ClipBoxDock::boundEdited(int index) {
         else lo->setValue(hi->value());
     }
     m_lastKey = index + 1;
+    syncSliders();
     if (m_enable->isChecked()) emitChanged();
+}
+
+void ClipBoxDock::syncSliders() {
+    for (int i = 0; i < 6; ++i) {
+        QSlider* slider = m_sliders[std::size_t(i)];
+        if (!slider) continue;
+        const int axis = i % 3;
+        const double lo = m_data.min[axis], hi = m_data.max[axis];
+        const double t = hi > lo ? (m_bounds[std::size_t(i)]->value() - lo) / (hi - lo) : 0.0;
+        const QSignalBlocker block(slider);
+        slider->setValue(int(std::lround(std::clamp(t, 0.0, 1.0) * kSliderSteps)));
+    }
 }
 
 void ClipBoxDock::setClipBox(const std::optional<Bounds>& box) {
@@ -110,6 +140,7 @@ void ClipBoxDock::setClipBox(const std::optional<Bounds>& box) {
             spin->setValue(i < 3 ? box->min[i] : box->max[i % 3]);
         }
     }
+    syncSliders();
     m_updating = false;
     m_lastKey = 0;
     emitChanged();

@@ -11,6 +11,7 @@
 
 class QCheckBox;
 class QDoubleSpinBox;
+class QSlider;
 class QPushButton;
 
 namespace slabcast {
@@ -37,6 +38,9 @@ class ClipBoxDock : public QDockWidget {
 
     /// Spin box of bound `index`: 0..2 the minimum x, y, z, 3..5 the maximum.
     QDoubleSpinBox* boundSpinBox(int index) const { return m_bounds.at(std::size_t(index)); }
+    /// The slider of bound `index` (as boundSpinBox), 0..kSliderSteps over the data's extent on that axis.
+    QSlider* boundSlider(int index) const { return m_sliders.at(std::size_t(index)); }
+    static constexpr int kSliderSteps = 1000;
     QCheckBox* enableCheckBox() const { return m_enable; }
     QPushButton* resetButton() const { return m_reset; }
 
@@ -50,6 +54,8 @@ class ClipBoxDock : public QDockWidget {
     Bounds m_data;
     QCheckBox* m_enable;
     std::array<QDoubleSpinBox*, 6> m_bounds{};
+    std::array<QSlider*, 6> m_sliders{}; ///< the same bounds, 0..1000 over the data's extent
+    void syncSliders();
     QPushButton* m_reset;
     bool m_updating = false;
     int m_lastKey = 0;

@@ -17,7 +17,11 @@ class ScientificSpinBox : public QDoubleSpinBox {
         setKeyboardTracking(false);
     }
 
-    QString textFromValue(double value) const override { return QString::number(value, 'g', 6); }
+    /// %g with 6 digits; with decimals set explicitly (fewer than the 323 kept by default), fixed notation with
+    /// that many decimals, so that coordinates far from the origin (1e6 + 1e-3) still show their digits.
+    QString textFromValue(double value) const override {
+        return decimals() < 323 ? QString::number(value, 'f', decimals()) : QString::number(value, 'g', 6);
+    }
     double valueFromText(const QString& text) const override { return text.toDouble(); }
     QValidator::State validate(QString& text, int&) const override {
         bool ok = false;

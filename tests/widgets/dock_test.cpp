@@ -15,6 +15,7 @@
 #include <QKeyEvent>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QSlider>
 #include <QSpinBox>
 #include <QTableWidget>
 #include <QTemporaryDir>
@@ -134,6 +135,12 @@ class DockTest : public QObject {
         QCOMPARE(dock.clipBox()->min.x, 0.0);
         dock.resetButton()->click();
         QCOMPARE(dock.clipBox()->min.z, 0.0);
+        // The sliders follow the spin boxes and drive them.
+        QCOMPARE(dock.boundSlider(5)->value(), ClipBoxDock::kSliderSteps);
+        dock.boundSlider(5)->setValue(ClipBoxDock::kSliderSteps / 2); // max z to the middle of 0..8
+        QCOMPARE(dock.clipBox()->max.z, 4.0);
+        dock.boundSpinBox(2)->setValue(2.0);
+        QCOMPARE(dock.boundSlider(2)->value(), ClipBoxDock::kSliderSteps / 4);
         dock.enableCheckBox()->setChecked(false);
         QVERIFY(!spy.takeLast().at(0).value<std::optional<Bounds>>());
     }
