@@ -4,42 +4,42 @@
 <context>
     <name>slabcast::ClipBoxDock</name>
     <message>
-        <location filename="../widgets/clip_box_dock.cpp" line="18"/>
+        <location filename="../widgets/clip_box_dock.cpp" line="20"/>
         <source>Clip box</source>
         <translation>Clipbox</translation>
     </message>
     <message>
-        <location filename="../widgets/clip_box_dock.cpp" line="22"/>
+        <location filename="../widgets/clip_box_dock.cpp" line="24"/>
         <source>Clip to box</source>
         <translation>Auf Box beschneiden</translation>
     </message>
     <message>
-        <location filename="../widgets/clip_box_dock.cpp" line="25"/>
+        <location filename="../widgets/clip_box_dock.cpp" line="27"/>
         <source>Minimum</source>
         <translation>Minimum</translation>
     </message>
     <message>
-        <location filename="../widgets/clip_box_dock.cpp" line="26"/>
+        <location filename="../widgets/clip_box_dock.cpp" line="28"/>
         <source>Maximum</source>
         <translation>Maximum</translation>
     </message>
     <message>
-        <location filename="../widgets/clip_box_dock.cpp" line="27"/>
+        <location filename="../widgets/clip_box_dock.cpp" line="29"/>
         <source>x</source>
         <translation>x</translation>
     </message>
     <message>
-        <location filename="../widgets/clip_box_dock.cpp" line="27"/>
+        <location filename="../widgets/clip_box_dock.cpp" line="29"/>
         <source>y</source>
         <translation>y</translation>
     </message>
     <message>
-        <location filename="../widgets/clip_box_dock.cpp" line="27"/>
+        <location filename="../widgets/clip_box_dock.cpp" line="29"/>
         <source>z</source>
         <translation>z</translation>
     </message>
     <message>
-        <location filename="../widgets/clip_box_dock.cpp" line="37"/>
+        <location filename="../widgets/clip_box_dock.cpp" line="53"/>
         <source>Reset to data bounds</source>
         <translation>Auf Datengrenzen zurücksetzen</translation>
     </message>
