@@ -49,11 +49,12 @@ add_library(slabcast_core STATIC
 target_include_directories(slabcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_core
   PUBLIC glm::glm slabcast_warnings
-  PRIVATE CGAL::CGAL TBB::tbb ZLIB::ZLIB OpenEXR::OpenEXR ${HDF5_C_LIBRARIES} Qt6::Core)
+  PRIVATE CGAL::CGAL TBB::tbb TBB::tbbmalloc ZLIB::ZLIB OpenEXR::OpenEXR ${HDF5_C_LIBRARIES} Qt6::Core)
 target_include_directories(slabcast_core PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(slabcast_core PRIVATE ${HDF5_C_DEFINITIONS})
 # CGAL's translation units are the heavy ones; keep them optimised but do not let them slow the others.
-set_source_files_properties(hierarchy/delaunay_3d.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")
+set_source_files_properties(hierarchy/delaunay_3d.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic"
+  COMPILE_DEFINITIONS CGAL_LINKED_WITH_TBB)
 
 # slabcast_gl: the Qt OpenGL compositor (issue 4); for now the GL context probe it will grow from.
 add_library(slabcast_gl STATIC

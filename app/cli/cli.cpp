@@ -40,9 +40,10 @@ Commands:
            [--encoding appended|binary|ascii] [--no-compress] -o OUT.vtu
       Writes a built-in demo scene as a VTK XML unstructured grid; --tets adds
       the 3D Delaunay tetrahedra of its points.
-  build FILE [--min-points N] [--q SOLUTION.q] -o OUT.slabh
+  build FILE [--min-points N] [--threads N] [--q SOLUTION.q] -o OUT.slabh
       Builds the multi-resolution hierarchy (maximal independent sets of the
-      3D Delaunay graph, down to N points, default 4000) and writes it as a
+      3D Delaunay graph, down to N points, default 4000; --threads 1 for a
+      sequential, deterministic build, default all cores) and writes it as a
       progressive .slabh file, coarsest level first. info OUT.slabh lists it.
 )";
 constexpr const char* kUsageTail = R"(  export-presets SESSION [--to paraview|visit|ospray|all] [--name NAME] -o FOLDER
@@ -90,12 +91,14 @@ int hierarchyInfo(const std::string& path, std::ostream& out) {
 }
 
 int build(std::span<const std::string> args, std::ostream& out) {
-    const Parsed p = parse(args, {"-o", "--output", "--min-points", "--q"}, {});
+    const Parsed p = parse(args, {"-o", "--output", "--min-points", "--q", "--threads"}, {});
     if (p.positional.size() != 1) throw UsageError("build takes one input FILE");
     const auto output = p.value("-o") ? p.value("-o") : p.value("--output");
     if (!output) throw UsageError("build needs -o OUT.slabh");
     HierarchyOptions options;
     options.minPoints = std::size_t(integerOption(p, "--min-points", 4000, 4, 1000000000));
+    // A batch build has the cores to itself: parallel Delaunay insertion by default (0 = all cores).
+    options.threads = int(integerOption(p, "--threads", 0, 0, 256));
     ReadOptions read;
     if (auto q = p.value("--q")) read.plot3dSolution = *q;
     read.keepCells = false;

@@ -6,6 +6,7 @@
 #include "data/error.h"
 
 #include <CGAL/Delaunay_triangulation_3.h>
+#include <tbb/task_arena.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Spatial_sort_traits_adapter_3.h>
@@ -142,6 +143,42 @@ Tetrahedra delaunayTetrahedra(std::span<const glm::vec3> points) {
         result.cells.push_back({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
                                 c->vertex(3)->info()});
     return result;
+}
+
+Adjacency delaunayAdjacency(std::span<const glm::vec3> points, int threads) {
+    if (threads <= 1 || points.size() < 100000) return delaunayAdjacency(points);
+    checkInput(points);
+    // CGAL's parallel insertion: a lock grid over the bounding box, insertion in a oneTBB arena of `threads`.
+    using ParallelTds = CGAL::Triangulation_data_structure_3<VertexBase, CellBase, CGAL::Parallel_tag>;
+    using ParallelTriangulation =
+        CGAL::Delaunay_triangulation_3<Kernel, ParallelTds, CGAL::Default,
+                                       CGAL::Spatial_lock_grid_3<CGAL::Tag_priority_blocking>>;
+    std::vector<std::pair<Point, std::uint32_t>> pairs;
+    pairs.reserve(points.size());
+    CGAL::Bbox_3 box;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const Point p(points[i].x, points[i].y, points[i].z);
+        box += p.bbox();
+        pairs.emplace_back(p, std::uint32_t(i));
+    }
+    ParallelTriangulation::Lock_data_structure locks(box, 50);
+    std::vector<std::array<std::uint32_t, 4>> cells;
+    int dimension = -1;
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        ParallelTriangulation tr(pairs.begin(), pairs.end(), &locks);
+        dimension = tr.dimension();
+        if (dimension != 3) return;
+        cells.reserve(tr.number_of_finite_cells());
+        for (auto c = tr.finite_cells_begin(); c != tr.finite_cells_end(); ++c)
+            cells.push_back({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
+                             c->vertex(3)->info()});
+    });
+    if (dimension != 3) return delaunayAdjacency(points); // degenerate: the sequential path handles it
+    pairs = {};
+    Adjacency adj = adjacencyFromTetrahedra(cells, points.size());
+    adj.dimension = 3;
+    return adj;
 }
 
 Adjacency delaunayAdjacency(std::span<const glm::vec3> points) {

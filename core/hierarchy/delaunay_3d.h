@@ -52,6 +52,13 @@ Tetrahedra delaunayTetrahedra(std::span<const glm::vec3> points);
 /// point of an all-equal input). Throws as delaunayTetrahedra.
 Adjacency delaunayAdjacency(std::span<const glm::vec3> points);
 
+/// As above with CGAL's parallel insertion on `threads` threads (oneTBB) for 100,000 points or more; fewer
+/// points, threads <= 1 or degenerate input take the sequential path. The triangulation is the same for
+/// points in general position; where several Delaunay triangulations exist (cospherical points, as on
+/// structured grids) the parallel one may pick another, so it is not deterministic there. Expects distinct
+/// points (the hierarchy merges duplicates first): duplicates' info is then arbitrary.
+Adjacency delaunayAdjacency(std::span<const glm::vec3> points, int threads);
+
 /// Builds the adjacency of the edges of tetrahedra over `pointCount` points (6 per cell; shared edges
 /// once). Cells must refer to points below pointCount (throws RangeError otherwise).
 Adjacency adjacencyFromTetrahedra(std::span<const std::array<std::uint32_t, 4>> cells, std::size_t pointCount);

@@ -9,6 +9,7 @@
 #include <deque>
 #include <numeric>
 #include <string>
+#include <thread>
 
 namespace slabcast {
 namespace {
@@ -112,6 +113,8 @@ void HierarchyOptions::validate() const {
         throw RangeError("hierarchy max kept fraction " + std::to_string(maxKeptFraction) + " outside (0, 1)");
     if (maxLevels < 1 || maxLevels > 64)
         throw RangeError("hierarchy max levels " + std::to_string(maxLevels) + " outside [1, 64]");
+    if (threads < 0 || threads > 256)
+        throw RangeError("hierarchy threads " + std::to_string(threads) + " outside [0, 256]");
 }
 
 bool Hierarchy::isValid() const {
@@ -151,7 +154,8 @@ Hierarchy buildHierarchy(const Volume& volume, const HierarchyOptions& options) 
         std::vector<glm::vec3> points(level.size());
         for (std::size_t i = 0; i < level.size(); ++i)
             points[i] = volume.positions[level[i]];
-        const Adjacency graph = delaunayAdjacency(points);
+        const int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+        const Adjacency graph = delaunayAdjacency(points, threads);
         points = {};
         if (graph.edgeCount() == 0) break; // a single point or all equal: nothing to decimate
         const std::vector<std::uint32_t> selected = maximalIndependentSet(graph);

@@ -41,10 +41,16 @@ struct HierarchyOptions {
     /// Stop when a level keeps more than this fraction of the finer one's points (it stopped shrinking).
     double maxKeptFraction = 0.9;
     int maxLevels = 32;
+    /// Threads for the Delaunay tetrahedrization of large levels (CGAL's parallel insertion, oneTBB): 1 is
+    /// sequential and deterministic; more is faster when the cores are free and slower when they are busy
+    /// (measured, README), and on cospherical points (structured grids) may pick another of the valid
+    /// triangulations. 0 = one per hardware thread. In [0, 256].
+    int threads = 1;
     std::function<void(std::size_t level, const LevelReport&)> progress; ///< after each level
     std::stop_token stop; ///< checked between levels
 
-    /// Throws RangeError for minPoints outside [4, 10^9], maxKeptFraction outside (0, 1), maxLevels outside [1, 64].
+    /// Throws RangeError for minPoints outside [4, 10^9], maxKeptFraction outside (0, 1), maxLevels outside
+    /// [1, 64], threads outside [0, 256].
     void validate() const;
 };
 

@@ -315,3 +315,25 @@ TEST(HierarchyFile, CorruptionIsNamed) {
 
 } // namespace
 } // namespace slabcast
+
+namespace slabcast {
+namespace {
+
+// CGAL's parallel insertion gives the same Delaunay graph for points in general position (random points),
+// so the same hierarchy, file for file.
+TEST(Hierarchy, ParallelDelaunayGivesTheSameHierarchyOnRandomPoints) {
+    DemoOptions d;
+    d.points = 150000; // above the 100,000 points where the parallel path starts
+    const Volume v = generateDemoScene(d);
+    HierarchyOptions serial, parallel;
+    parallel.threads = 2;
+    const Hierarchy a = buildHierarchy(v, serial), b = buildHierarchy(v, parallel);
+    EXPECT_EQ(a.levelCounts, b.levelCounts);
+    EXPECT_EQ(a.inputIndex, b.inputIndex);
+    HierarchyOptions bad;
+    bad.threads = -1;
+    EXPECT_THROW(bad.validate(), RangeError);
+}
+
+} // namespace
+} // namespace slabcast
