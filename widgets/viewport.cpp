@@ -291,6 +291,8 @@ void Viewport::releaseGl() {
     m_compositor.reset();
     m_gl.reset();
     m_compositeDirty = true;
+    m_compositing = false;
+    m_hasImage = false;
 }
 
 void Viewport::contextDestroyed() {
@@ -503,12 +505,25 @@ void Viewport::drawBackgroundOnly() {
     m_gl->program.release();
 }
 
-void Viewport::compositeBuffered() {
+bool Viewport::compositeChunk() {
+    const auto t0 = std::chrono::steady_clock::now();
     const BufferedFrame& f = *m_display;
-    m_compositor->beginFrame(f.info);
+    if (m_compositeDirty || !m_compositing) {
+        // A newer frame, table or size restarts the composite (the one open is dropped).
+        m_compositor->beginFrame(f.info);
+        m_compositing = true;
+        m_compositeDirty = false;
+        m_compositeNext = 0;
+        m_compositeSeconds = 0.0;
+        m_compositePaints = 0;
+    } else {
+        m_compositor->resumeFrame(); // QOpenGLWidget bound its own framebuffer since the last chunk
+    }
+    ++m_compositePaints;
     MeshedSlab slab;
-    for (std::size_t i = 0; i < f.count; ++i) {
-        const BufferedFrame::Slab& s = f.slabs[i];
+    const auto spent = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    while (m_compositeNext < f.count) {
+        const BufferedFrame::Slab& s = f.slabs[m_compositeNext++];
         slab.order = s.order;
         slab.zFar = s.zFar;
         slab.zNear = s.zNear;
@@ -519,8 +534,20 @@ void Viewport::compositeBuffered() {
         slab.values = s.values;
         slab.triangles = s.triangles;
         m_compositor->consumeSlab(slab);
+        if (spent() >= kCompositeChunkSeconds) break;
     }
-    m_compositor->endFrame(true);
+    const bool done = m_compositeNext >= f.count;
+    if (done) {
+        m_compositor->endFrame(true);
+        m_compositing = false;
+        m_hasImage = true;
+    } else {
+        // Make sure the draws were issued, so that the time measured is the work and the next chunk does not
+        // pile onto this one's.
+        context()->extraFunctions()->glFinish();
+    }
+    m_compositeSeconds += spent();
+    return done;
 }
 
 void Viewport::paintGL() {
@@ -530,8 +557,7 @@ void Viewport::paintGL() {
     }
     const int w = std::max(1, int(std::lround(width() * devicePixelRatioF())));
     const int h = std::max(1, int(std::lround(height() * devicePixelRatioF())));
-    const bool fresh = m_displayFresh;
-    m_displayFresh = false;
+    bool fresh = false;
     try {
         if (w != m_gl->width || h != m_gl->height) {
             CompositorSettings cs;
@@ -543,18 +569,33 @@ void Viewport::paintGL() {
             m_gl->height = h;
             m_compositeDirty = true;
         }
-        // Compositing a buffered frame costs an upload and a draw, no meshing: done whenever the frame,
-        // the table or the size changed; other paints (exposes) only show the texture again.
-        if (m_compositeDirty) {
-            const auto c0 = std::chrono::steady_clock::now();
-            compositeBuffered();
-            m_compositeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-            m_compositeDirty = false;
+        // Compositing a buffered frame costs an upload and a draw per slab, no meshing: done whenever the
+        // frame, the table or the size changed, in chunks of kCompositeChunkSeconds per paint (with a software
+        // GL a multi-million-point frame takes seconds); until it is done each paint shows the last complete
+        // image, and asks for the next paint after the event loop has turned. Other paints (exposes) only show
+        // the texture again.
+        if (m_compositeDirty || m_compositing) {
+            if (compositeChunk()) {
+                fresh = m_displayFresh;
+                m_displayFresh = false;
+            } else {
+                QMetaObject::invokeMethod(this, [this] { update(); }, Qt::QueuedConnection);
+            }
         }
     } catch (const std::exception& e) {
         const QString message = QString::fromStdString(e.what());
         QMetaObject::invokeMethod(this, [this, message] { Q_EMIT renderFailed(message); }, Qt::QueuedConnection);
+        m_compositing = false;
+        m_displayFresh = false;
         context()->extraFunctions()->glBindFramebuffer(GL_FRAMEBUFFER, defaultFramebufferObject());
+        drawBackgroundOnly();
+        return;
+    }
+    if (!m_hasImage) { // the first composite is not done yet: nothing to show but the background
+        context()->extraFunctions()->glBindFramebuffer(GL_FRAMEBUFFER, defaultFramebufferObject());
+        context()->extraFunctions()->glViewport(0, 0, w, h);
+        context()->extraFunctions()->glDisable(GL_DEPTH_TEST);
+        context()->extraFunctions()->glDisable(GL_BLEND);
         drawBackgroundOnly();
         return;
     }

@@ -35,7 +35,9 @@ class GlCompositor;
 /// Threads: slicing and meshing run on a worker thread the viewport owns (FramePipeline::render into a
 /// buffer of the delivered slabs); the GUI thread only composites the last complete buffered frame with the
 /// GL compositor (an upload and a draw: fast on a GPU; with a software GL such as llvmpipe about 1 ms per
-/// 1,000 points), whenever the frame, the table or the size changed. A new view, or a change of levels,
+/// 1,000 points), whenever the frame, the table or the size changed; in chunks of at most about 15 ms per
+/// paint (then update() continues it after the event loop turned), showing the last complete image until
+/// the new one is done; a newer frame, table or size restarts it. A new view, or a change of levels,
 /// field, clip box or level choice, requests a stop on the frame in flight and queues a new one (changes
 /// within one event-loop turn coalesce); only the last requested view is meshed. One exception: during an
 /// Auto navigation a navigation frame that has run for less than twice the budget (or than twice its
@@ -93,6 +95,14 @@ class Viewport : public QOpenGLWidget {
     QString renderer() const;
     /// True while a frame is queued for the worker or being meshed (its result not yet shown).
     bool framePending() const;
+    /// The paintGL calls the last (or current) composite of a buffered frame took: compositing runs in
+    /// chunks of about kCompositeChunkSeconds per paint, each paint showing the last complete image until
+    /// the new one is done, so a large frame never blocks the GUI thread for long.
+    int compositePaints() const { return m_compositePaints; }
+    /// True while a buffered frame is being composited over several paints.
+    bool compositing() const { return m_compositing || m_compositeDirty; }
+    /// The time one paintGL composites slabs for, at most (it composites at least one slab).
+    static constexpr double kCompositeChunkSeconds = 0.015;
     /// The camera of the frame drawn last (what the compositor was given), empty before the first frame.
     std::optional<Camera> lastDrawnCamera() const { return m_drawnCamera; }
 
@@ -128,7 +138,9 @@ class Viewport : public QOpenGLWidget {
     void requestFrame(bool stopInFlight = true);
     void submitFrame();
     void frameArrived();
-    void compositeBuffered();
+    /// Composites slabs of m_display (beginning a composite when m_compositeDirty) for about
+    /// kCompositeChunkSeconds; true when the frame is done (its image is the compositor's texture()).
+    bool compositeChunk();
     void releaseGl();
     void contextDestroyed();
     void beginInteraction();
@@ -144,7 +156,11 @@ class Viewport : public QOpenGLWidget {
     std::unique_ptr<BufferedFrame> m_display;  ///< the frame the GUI composites (GUI thread only)
     bool m_displayFresh = false;               ///< m_display arrived and was not yet composited
     bool m_compositeDirty = true;              ///< the compositor's texture does not show m_display yet
-    double m_compositeSeconds = 0.0;           ///< the last GL composite of a buffered frame
+    double m_compositeSeconds = 0.0;           ///< the last GL composite of a buffered frame (all its chunks)
+    bool m_compositing = false;                ///< a composite of m_display is open in the compositor
+    std::size_t m_compositeNext = 0;           ///< the next slab of m_display to composite
+    bool m_hasImage = false;                   ///< the compositor's texture() holds a complete frame
+    int m_compositePaints = 0;                 ///< paintGL calls the current/last composite took
     bool m_submitQueued = false;
     bool m_submitStops = false;                ///< the queued submit stops the frame in flight
     std::uint64_t m_requested = 0;             ///< generation of the last submitted frame

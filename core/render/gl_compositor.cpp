@@ -22,8 +22,12 @@ struct GlCompositor::Gl {
     QOpenGLFunctions_3_3_Core* f = nullptr;
     QOpenGLShaderProgram slab;
     QOpenGLShaderProgram lines;
-    GLuint fbo = 0, colour = 0, depth = 0;
-    int width = 0, height = 0;
+    GLuint fbo = 0, depth = 0;
+    int width = 0, height = 0;       ///< the depth buffer's (and the frame being drawn's) size
+    std::array<GLuint, 2> colour{0, 0};
+    std::array<int, 2> colourWidth{0, 0}, colourHeight{0, 0};
+    int back = 0;                    ///< index of the colour texture frames draw into
+    bool hasFront = false;           ///< colour[1 - back] holds a complete frame
     GLuint vao = 0, vbo = 0, ibo = 0;
     GLuint lineVao = 0, lineVbo = 0;
     GLuint tableBuffer = 0, tableTexture = 0;
@@ -49,7 +53,7 @@ GlCompositor::~GlCompositor() {
     Gl& g = *m_gl;
     if (!g.f || !QOpenGLContext::currentContext()) return; // the context went first: GL freed its objects
     g.f->glDeleteFramebuffers(1, &g.fbo);
-    g.f->glDeleteTextures(1, &g.colour);
+    g.f->glDeleteTextures(2, g.colour.data());
     g.f->glDeleteRenderbuffers(1, &g.depth);
     g.f->glDeleteVertexArrays(1, &g.vao);
     g.f->glDeleteBuffers(1, &g.vbo);
@@ -135,7 +139,7 @@ void GlCompositor::setWireframes(bool boundingBox, bool clipBox) {
 }
 
 unsigned int GlCompositor::texture() const {
-    return m_gl->colour;
+    return m_gl->hasFront ? m_gl->colour[std::size_t(1 - m_gl->back)] : 0u;
 }
 
 void GlCompositor::beginFrame(const FrameInfo& frame) {
@@ -146,28 +150,35 @@ void GlCompositor::beginFrame(const FrameInfo& frame) {
     m_frame = frame;
     m_trianglesDrawn = 0;
 
-    if (g.width != m_settings.width || g.height != m_settings.height || g.fbo == 0) {
-        if (g.fbo == 0) {
-            f.glGenFramebuffers(1, &g.fbo);
-            f.glGenTextures(1, &g.colour);
-            f.glGenRenderbuffers(1, &g.depth);
-        }
-        f.glBindTexture(GL_TEXTURE_2D, g.colour);
+    if (g.fbo == 0) {
+        f.glGenFramebuffers(1, &g.fbo);
+        f.glGenTextures(2, g.colour.data());
+        f.glGenRenderbuffers(1, &g.depth);
+    }
+    const std::size_t back = std::size_t(g.back);
+    const bool colourResized = g.colourWidth[back] != m_settings.width || g.colourHeight[back] != m_settings.height;
+    const bool depthResized = g.width != m_settings.width || g.height != m_settings.height;
+    if (colourResized) {
+        f.glBindTexture(GL_TEXTURE_2D, g.colour[back]);
         f.glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, m_settings.width, m_settings.height, 0, GL_RGBA, GL_FLOAT,
                        nullptr);
         f.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         f.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        g.colourWidth[back] = m_settings.width;
+        g.colourHeight[back] = m_settings.height;
+    }
+    if (depthResized) {
         f.glBindRenderbuffer(GL_RENDERBUFFER, g.depth);
         f.glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, m_settings.width, m_settings.height);
-        f.glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-        f.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, g.colour, 0);
-        f.glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.depth);
-        if (f.glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-            throw Error("cannot make a " + std::to_string(m_settings.width) + "x" +
-                        std::to_string(m_settings.height) + " RGBA32F framebuffer");
         g.width = m_settings.width;
         g.height = m_settings.height;
     }
+    f.glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    f.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, g.colour[back], 0);
+    f.glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.depth);
+    if ((colourResized || depthResized) && f.glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw Error("cannot make a " + std::to_string(m_settings.width) + "x" + std::to_string(m_settings.height) +
+                    " RGBA32F framebuffer");
     if (m_tableDirty) {
         const std::vector<glm::vec4>& samples = m_table->samples();
         f.glBindBuffer(GL_TEXTURE_BUFFER, g.tableBuffer);
@@ -196,8 +207,19 @@ void GlCompositor::beginFrame(const FrameInfo& frame) {
     const bool lines = m_showBounds || (m_showClip && frame.clipBox);
     if (lines) drawWireframes();
 
+    m_frameTable = m_table;
+    m_frameLines = lines;
+    m_frameOpen = true;
+    bindSlabState();
+}
+
+void GlCompositor::bindSlabState() {
+    Gl& g = *m_gl;
+    QOpenGLFunctions_3_3_Core& f = *g.f;
+    const FrameInfo& frame = m_frame;
+    const TransferTable& table = *m_frameTable;
     // Slabs: over blending, tested against the wireframes' depth but not writing any.
-    if (lines) {
+    if (m_frameLines) {
         f.glEnable(GL_DEPTH_TEST);
         f.glDepthFunc(GL_LESS);
     } else {
@@ -212,15 +234,27 @@ void GlCompositor::beginFrame(const FrameInfo& frame) {
     g.slab.setUniformValue("uProjection", QMatrix4x4(glm::value_ptr(glm::transpose(g.projection))));
     g.slab.setUniformValue("uOrigin", float(frame.origin.x), float(frame.origin.y), float(frame.origin.z));
     g.slab.setUniformValue("uPerVertex", m_settings.classification == Classification::PerVertex);
-    g.slab.setUniformValue("uTableMap", float(m_table->coordinateOffset()), float(m_table->coordinateFactor()),
-                           m_table->logScale() ? 1.0f : 0.0f);
+    g.slab.setUniformValue("uTableMap", float(table.coordinateOffset()), float(table.coordinateFactor()),
+                           table.logScale() ? 1.0f : 0.0f);
     g.slab.setUniformValue("uTableSize", g.tableSize);
-    g.slab.setUniformValue("uSigmaScale", float(1.0 / m_table->unitDistance()));
+    g.slab.setUniformValue("uSigmaScale", float(1.0 / table.unitDistance()));
     g.slab.setUniformValue("uPerspective", frame.camera.projection == Projection::Perspective);
     g.slab.setUniformValue("uTable", 0);
     f.glActiveTexture(GL_TEXTURE0);
     f.glBindTexture(GL_TEXTURE_BUFFER, g.tableTexture);
     f.glBindVertexArray(g.vao);
+}
+
+void GlCompositor::resumeFrame() {
+    Gl& g = *m_gl;
+    if (!g.f || !m_frameOpen) throw Error("GlCompositor::resumeFrame: no frame is open (beginFrame first)");
+    QOpenGLFunctions_3_3_Core& f = *g.f;
+    f.glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    f.glViewport(0, 0, g.width, g.height);
+    f.glDisable(GL_CULL_FACE);
+    f.glDisable(GL_SCISSOR_TEST);
+    f.glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    bindSlabState();
 }
 
 void GlCompositor::drawWireframes() {
@@ -303,20 +337,29 @@ void GlCompositor::endFrame(bool) {
     f.glDisable(GL_BLEND);
     f.glDepthMask(GL_TRUE);
     f.glFlush();
+    if (m_frameOpen) { // the frame just drawn becomes the front (texture(), image()); the next draws into the other
+        g.back = 1 - g.back;
+        g.hasFront = true;
+    }
+    m_frameOpen = false;
 }
 
 ImageRgba GlCompositor::image() const {
     const Gl& g = *m_gl;
-    if (!g.f || g.fbo == 0) return {};
+    if (!g.f || g.fbo == 0 || !g.hasFront) return {};
     QOpenGLFunctions_3_3_Core& f = *g.f;
-    ImageRgba out(g.width, g.height);
-    std::vector<glm::vec4> rows(std::size_t(g.width) * std::size_t(g.height));
-    f.glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    const std::size_t front = std::size_t(1 - g.back);
+    const int width = g.colourWidth[front], height = g.colourHeight[front];
+    ImageRgba out(width, height);
+    std::vector<glm::vec4> rows(std::size_t(width) * std::size_t(height));
+    // The texture itself, not the framebuffer (which has the back texture attached).
+    f.glBindTexture(GL_TEXTURE_2D, g.colour[front]);
     f.glPixelStorei(GL_PACK_ALIGNMENT, 4);
-    f.glReadPixels(0, 0, g.width, g.height, GL_RGBA, GL_FLOAT, rows.data());
+    f.glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_FLOAT, rows.data());
+    f.glBindTexture(GL_TEXTURE_2D, 0);
     // GL's row 0 is the bottom one.
-    for (int r = 0; r < g.height; ++r)
-        std::copy_n(rows.begin() + std::ptrdiff_t(r) * g.width, g.width, &out.at(0, g.height - 1 - r));
+    for (int r = 0; r < height; ++r)
+        std::copy_n(rows.begin() + std::ptrdiff_t(r) * width, width, &out.at(0, height - 1 - r));
     return out;
 }
 

@@ -50,8 +50,18 @@ class GlCompositor : public ImageCompositor {
     void readImage(ImageRgba& out) const override { out = image(); }
     int maxImageSide() const override { return maxFramebufferSize(); }
     std::string name() const override { return "gl (" + renderer() + ")"; }
-    /// The frame's colour texture (GL_RGBA32F), for a viewport to draw.
+    /// The colour texture (GL_RGBA32F) of the last COMPLETE frame (the one endFrame finished), for a viewport
+    /// to draw; 0 before the first endFrame. Double buffered: a frame begun after it draws into a second
+    /// texture, so this one stays valid (and unchanged) until that frame's endFrame swaps them.
     unsigned int texture() const;
+    /// Continues the frame begun with beginFrame (and not yet ended) after other GL work on the context, e.g.
+    /// across QOpenGLWidget::paintGL calls: re-binds the frame's framebuffer, viewport, program and its
+    /// uniforms, transfer-table texture (unit 0), vertex array and depth/blend state, so that consumeSlab
+    /// can go on. The frame keeps the settings and table it was begun with. Throws Error when no frame is
+    /// open (no beginFrame since the last endFrame).
+    void resumeFrame();
+    /// True between beginFrame and endFrame.
+    bool frameOpen() const { return m_frameOpen; }
     /// The largest width or height the context's framebuffers take.
     int maxFramebufferSize() const;
     /// Renderer string of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
@@ -63,6 +73,7 @@ class GlCompositor : public ImageCompositor {
   private:
     struct Gl;
     void drawWireframes();
+    void bindSlabState();
     std::unique_ptr<Gl> m_gl;
     CompositorSettings m_settings;
     std::shared_ptr<const TransferTable> m_table;
@@ -71,6 +82,9 @@ class GlCompositor : public ImageCompositor {
     bool m_showClip = false;
     FrameInfo m_frame;
     std::size_t m_trianglesDrawn = 0;
+    std::shared_ptr<const TransferTable> m_frameTable; ///< the table the open frame was begun with
+    bool m_frameLines = false;                         ///< the open frame drew wireframes (depth test on)
+    bool m_frameOpen = false;
 };
 
 /// An offscreen OpenGL 3.3 core context made current on the calling thread, for headless rendering (the CLI,

@@ -12,5 +12,7 @@ foreach(case post/post.vtk fire_ug/fire_ug.vtu)
   add_test(NAME interop.paraview_${stem}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview_check.sh $<TARGET_FILE:slabcast-cli> $<TARGET_FILE:compare_png_exr>
             ${SLABCAST_SHARED_DATA}/${case} ${CMAKE_CURRENT_BINARY_DIR}/${stem} 2.5)
-  set_tests_properties(interop.paraview_${stem} PROPERTIES LABELS interop TIMEOUT 300 SKIP_RETURN_CODE 77)
+  # ParaView writes imported presets into its user settings: one pvpython at a time.
+  set_tests_properties(interop.paraview_${stem} PROPERTIES LABELS interop TIMEOUT 300 SKIP_RETURN_CODE 77
+                       RESOURCE_LOCK paraview)
 endforeach()

@@ -8,12 +8,15 @@
 #include "render/gl_compositor.h"
 
 #include <QGuiApplication>
+#include <QOpenGLContext>
+#include <QOpenGLFunctions>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <random>
 
 namespace slabcast {
 namespace {
@@ -111,6 +114,97 @@ TEST_F(GlCompositorTest, UniformSlabMatchesTheClosedForm) {
     const ImageRgba persp = m_gl->image();
     EXPECT_NEAR(persp.at(32, 24).w, expected, 2e-3);
     EXPECT_GT(persp.at(0, 0).w, persp.at(32, 24).w * 1.1);
+}
+
+// Double buffering and resumeFrame: a frame composited in two parts, with other GL work (another framebuffer,
+// viewport, blend state, texture and program unbound) in between, equals the one-pass composite, and texture()
+// / image() keep the previous complete frame until endFrame.
+TEST_F(GlCompositorTest, ResumedFrameEqualsOnePassAndTextureStaysComplete) {
+    const auto table = std::make_shared<const TransferTable>(TransferFunction::ramp(0.0, 1.0, 1.0));
+    m_gl->setTransferTable(table);
+    CompositorSettings s;
+    s.width = 40;
+    s.height = 30;
+    m_gl->setSettings(s);
+    Camera camera;
+    camera.projection = Projection::Perspective;
+    camera.eye = {0, 0, 5};
+    FrameInfo info;
+    info.camera = camera;
+    info.view = camera.viewMatrix();
+    info.bounds = Bounds{glm::dvec3(-10.0), glm::dvec3(10.0)};
+    std::mt19937 rng(7);
+    const auto unit = [&] { return double(rng() - rng.min()) / double(rng.max() - rng.min()); };
+    struct Part {
+        std::vector<glm::vec2> positions;
+        std::vector<float> values;
+        std::vector<std::uint32_t> triangles;
+        double planeZ;
+    };
+    std::vector<Part> parts;
+    for (int i = 0; i < 8; ++i) { // back to front, random triangles of random values
+        Part p;
+        p.planeZ = -9.0 + i;
+        for (int t = 0; t < 6; ++t) {
+            for (int v = 0; v < 3; ++v) {
+                p.positions.push_back({float(8.0 * unit() - 4.0), float(8.0 * unit() - 4.0)});
+                p.values.push_back(float(unit()));
+                p.triangles.push_back(std::uint32_t(p.triangles.size()));
+            }
+        }
+        parts.push_back(std::move(p));
+    }
+    const auto consume = [&](std::size_t from, std::size_t to) {
+        for (std::size_t i = from; i < to; ++i) {
+            MeshedSlab slab;
+            slab.planeZ = parts[i].planeZ;
+            slab.zFar = slab.planeZ - 0.5;
+            slab.zNear = slab.planeZ + 0.5;
+            slab.thickness = 1.0;
+            slab.positions = parts[i].positions;
+            slab.values = parts[i].values;
+            slab.triangles = parts[i].triangles;
+            m_gl->consumeSlab(slab);
+        }
+    };
+    EXPECT_EQ(m_gl->texture(), 0u); // nothing complete yet
+    EXPECT_THROW(m_gl->resumeFrame(), Error);
+    m_gl->beginFrame(info);
+    consume(0, parts.size());
+    m_gl->endFrame(true);
+    const ImageRgba onePass = m_gl->image();
+    const unsigned int onePassTexture = m_gl->texture();
+    ASSERT_NE(onePassTexture, 0u);
+    ASSERT_GT(meanAlpha(onePass), 0.01);
+
+    // Begin a different frame (first half only) that leaves the previous complete one in place.
+    m_gl->beginFrame(info);
+    consume(0, parts.size() / 2);
+    EXPECT_TRUE(m_gl->frameOpen());
+    EXPECT_EQ(m_gl->texture(), onePassTexture);
+    EXPECT_EQ(difference(m_gl->image(), onePass).max, 0.0);
+    // Other GL work, as a QOpenGLWidget's paint would do.
+    auto* f = QOpenGLContext::currentContext()->functions();
+    f->glBindFramebuffer(GL_FRAMEBUFFER, QOpenGLContext::currentContext()->defaultFramebufferObject());
+    f->glViewport(0, 0, 3, 2);
+    f->glDisable(GL_BLEND);
+    f->glEnable(GL_DEPTH_TEST);
+    f->glBindTexture(GL_TEXTURE_2D, 0);
+    f->glUseProgram(0);
+    m_gl->resumeFrame();
+    consume(parts.size() / 2, parts.size());
+    m_gl->endFrame(true);
+    EXPECT_FALSE(m_gl->frameOpen());
+    EXPECT_NE(m_gl->texture(), onePassTexture); // swapped: the other buffer holds the new frame
+    const ImageDifference d = difference(m_gl->image(), onePass);
+    EXPECT_LT(d.max, 1e-6);
+    // Without resumeFrame the second half would be drawn elsewhere (the check can fail): the images differ.
+    m_gl->beginFrame(info);
+    consume(0, parts.size() / 2);
+    f->glBindFramebuffer(GL_FRAMEBUFFER, QOpenGLContext::currentContext()->defaultFramebufferObject());
+    f->glUseProgram(0);
+    m_gl->endFrame(true);
+    EXPECT_GT(difference(m_gl->image(), onePass).max, 1e-3);
 }
 
 TEST_F(GlCompositorTest, RejectsFramesBeyondTheGlLimit) {

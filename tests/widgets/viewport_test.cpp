@@ -316,6 +316,41 @@ class ViewportTest : public QObject {
         QVERIFY(frames.first().at(1).value<FrameStats>().reusedMeshes);
     }
 
+    // A 300K-point frame is composited over several paints (each ~15 ms of slabs, then update()), the event
+    // loop turning between them, and the final image equals a one-go composite of the same frame.
+    void largeFrameCompositesOverSeveralPaints() {
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_fine, 0.5));
+        vp.setLevelChoice(false, 0, 0.033);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        vp.setLevels({m_fine}, true);
+        // Count event-loop turns while the composite is open: a zero timer fires once per turn.
+        int turnsWhileCompositing = 0;
+        QTimer turns;
+        turns.setInterval(0);
+        QObject::connect(&turns, &QTimer::timeout, [&] {
+            if (vp.compositing() && vp.compositePaints() > 0) ++turnsWhileCompositing;
+        });
+        turns.start();
+        QVERIFY(frames.wait(120000));
+        turns.stop();
+        const int paints = vp.compositePaints();
+        qInfo("300K composite: %d paints, %d event-loop turns in between", paints, turnsWhileCompositing);
+        QVERIFY2(paints >= 2, "the composite was not spread over several paints");
+        QVERIFY(turnsWhileCompositing >= paints - 1);
+        QVERIFY(!vp.compositing());
+        const QImage chunked = vp.grabFramebuffer();
+        // A second composite of the same buffered frame (restarted, chunked anew) gives the same image; that a
+        // resumed composite equals a one-pass one is GlCompositorTest.ResumedFrameEqualsOnePassAndTextureStaysComplete.
+        vp.setTransferFunction(rampFor(*m_fine, 0.5)); // same table values: composited anew, no worker frame
+        QVERIFY(vp.compositing());
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), 120000);
+        const QImage again = vp.grabFramebuffer();
+        QCOMPARE(again, chunked);
+        QVERIFY(!chunked.isNull());
+    }
+
     void opacityEditDoesNotStopTheFrameInFlight() {
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
