@@ -4,6 +4,7 @@
 #include "export_frame_dialog.h"
 #include "frame_export_job.h"
 
+#include <QProgressBar>
 #include <QProgressDialog>
 
 #include "clip_box_dock.h"
@@ -173,6 +174,18 @@ void MainWindow::createStatusBar() {
     m_frameLabel = new QLabel(this);
     m_frameLabel->setMinimumWidth(300);
     statusBar()->addPermanentWidget(m_frameLabel);
+    // The background hierarchy build: a busy bar naming the level being built, and Cancel.
+    m_buildProgress = new QProgressBar(this);
+    m_buildProgress->setRange(0, 0);
+    m_buildProgress->setMaximumWidth(220);
+    m_buildProgress->setTextVisible(true);
+    m_buildProgress->hide();
+    statusBar()->addPermanentWidget(m_buildProgress);
+    m_buildCancel = new QPushButton(tr("Cancel"), this);
+    m_buildCancel->setToolTip(tr("Stop building the hierarchy (the finest level stays shown)"));
+    m_buildCancel->hide();
+    statusBar()->addPermanentWidget(m_buildCancel);
+    connect(m_buildCancel, &QPushButton::clicked, this, &MainWindow::cancelHierarchy);
     m_saveHierarchyButton = new QPushButton(tr("Save hierarchy..."), this);
     m_saveHierarchyButton->setToolTip(tr("Save the levels built for this file beside it (.slabh): "
                                          "it then opens without building them again."));
@@ -399,6 +412,11 @@ void MainWindow::showData(std::vector<std::shared_ptr<const Volume>> levels, boo
 void MainWindow::cancelHierarchy() {
     m_buildStop.request_stop();
     m_buildStop = std::stop_source();
+    if (m_buildProgress) m_buildProgress->setFormat(tr("Cancelling..."));
+}
+
+bool MainWindow::buildingHierarchy() const {
+    return m_builder->isRunning();
 }
 
 void MainWindow::buildHierarchyInBackground() {
@@ -406,10 +424,19 @@ void MainWindow::buildHierarchyInBackground() {
     const std::shared_ptr<const Volume> volume = m_levels.front();
     const std::stop_token stop = m_buildStop.get_token();
     const quint64 generation = m_generation;
-    m_builder->setFuture(QtConcurrent::run([volume, stop, generation]() -> HierarchyResult {
+    m_buildProgress->setFormat(tr("Building levels..."));
+    m_buildProgress->show();
+    m_buildCancel->show();
+    m_builder->setFuture(QtConcurrent::run([this, volume, stop, generation]() -> HierarchyResult {
         try {
             HierarchyOptions options;
             options.stop = stop;
+            // Called on the worker after each level; the window outlives the build (its destructor waits).
+            options.progress = [this](std::size_t level, const LevelReport& report) {
+                const QString text = tr("Level %1 built: %2 points").arg(level).arg(report.points);
+                QMetaObject::invokeMethod(this, [this, text] { m_buildProgress->setFormat(text); },
+                                          Qt::QueuedConnection);
+            };
             return {std::make_shared<Hierarchy>(buildHierarchy(*volume, options)), {}, generation};
         } catch (const std::exception& e) {
             return {nullptr, QString::fromStdString(e.what()), generation};
@@ -419,6 +446,8 @@ void MainWindow::buildHierarchyInBackground() {
 }
 
 void MainWindow::hierarchyBuilt() {
+    m_buildProgress->hide();
+    m_buildCancel->hide();
     const HierarchyResult result = m_builder->result();
     if (result.generation != m_generation) return; // built for data no longer shown
     if (!result.hierarchy || result.hierarchy->levels.empty()) {

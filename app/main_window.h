@@ -18,6 +18,7 @@
 
 class QAction;
 class QLabel;
+class QProgressBar;
 class QPushButton;
 class QMenu;
 class QTimer;
@@ -129,6 +130,11 @@ private:
     void buildHierarchyInBackground();
     void hierarchyBuilt();
     void cancelHierarchy();
+  public:
+    /// A background hierarchy build is running (the status bar shows it, with Cancel).
+    bool buildingHierarchy() const;
+    QPushButton* buildCancelButton() const { return m_buildCancel; }
+  private:
     void offerHierarchySave();
     void saveHierarchyInteractive();
     void hierarchySaveFinished();
@@ -167,6 +173,8 @@ private:
     ClipBoxDock* m_clipDock = nullptr;
     StatsDock* m_statsDock = nullptr;
     QLabel* m_frameLabel = nullptr;
+    QProgressBar* m_buildProgress = nullptr;
+    QPushButton* m_buildCancel = nullptr;
     QMenu* m_viewMenu = nullptr;
     QAction* m_boundingBoxAction = nullptr;
     QPushButton* m_saveHierarchyButton = nullptr; ///< in the status bar, shown when a built hierarchy can be saved

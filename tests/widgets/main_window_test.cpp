@@ -11,6 +11,7 @@
 
 #include <QImage>
 #include <QProcess>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QtTest/QtTest>
@@ -52,6 +53,28 @@ class MainWindowTest : public QObject {
         QVERIFY(window.viewport()->levels() == window.levels());
         QVERIFY(window.currentVolume()->pointCount() > 0);
     }
+    void hierarchyBuildShowsProgressAndCancels() {
+        QTemporaryDir dir;
+        DemoOptions options;
+        options.points = 300000; // long enough to cancel mid-build
+        const QString data = dir.filePath("big.vtu");
+        writeVtkXml(generateDemoScene(options), data.toStdString());
+        MainWindow window;
+        window.setInteractive(false);
+        window.show();
+        QSignalSpy loaded(&window, &MainWindow::loadFinished);
+        QSignalSpy built(&window, &MainWindow::hierarchyReady);
+        window.openFile(data);
+        QVERIFY(loaded.wait(120000));
+        QTRY_VERIFY_WITH_TIMEOUT(window.buildingHierarchy(), 10000);
+        QVERIFY(window.buildCancelButton()->isVisible());
+        window.buildCancelButton()->click();
+        QVERIFY(built.wait(120000));
+        QCOMPARE(built.first().at(0).toInt(), 0); // cancelled: no hierarchy
+        QVERIFY(!window.buildCancelButton()->isVisible());
+        QCOMPARE(int(window.levels().size()), 1); // the finest level stays shown
+    }
+
     void plainFileHierarchyIsSavedBesideTheData() {
         QTemporaryDir dir;
         DemoOptions options;
