@@ -3,6 +3,7 @@
 // compositor works), and the time of a tiled 8192 x 8192 EXR export. Needs a display for GL:
 //   xvfb-run -a -s "-screen 0 1280x1024x24" env QT_QPA_PLATFORM=xcb build/tests/bench/compositor_bench
 // Options: --repeats N (5), --points 100000,1000000, --size 1024, --export 8192 (0 skips the export).
+#include "bench_support.h"
 #include "demo/demo_scenes.h"
 #include "io/exr_writer.h"
 #include "pipeline/frame_pipeline.h"
@@ -25,25 +26,11 @@ using namespace slabcast;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using namespace slabcast::bench;
 
-double seconds(Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
-std::vector<std::size_t> parseList(const char* s) {
-    std::vector<std::size_t> out;
-    std::stringstream in(s);
-    std::string item;
-    while (std::getline(in, item, ','))
-        out.push_back(std::stoul(item));
-    return out;
-}
+
 
 } // namespace
 
@@ -103,12 +90,12 @@ int main(int argc, char** argv) {
             for (int r = 0; r < repeats; ++r) {
                 auto t0 = Clock::now();
                 pipeline.render(camera, cpu);
-                cpuTimes.push_back(seconds(t0));
+                cpuTimes.push_back(secondsSince(t0));
                 if (gl) {
                     t0 = Clock::now();
                     pipeline.render(camera, *gl);
                     gl->readImage(image); // waits for the GPU (llvmpipe: the CPU) to finish
-                    glTimes.push_back(seconds(t0));
+                    glTimes.push_back(secondsSince(t0));
                 }
             }
             const double cpuMs = 1e3 * median(cpuTimes), glMs = 1e3 * median(glTimes);

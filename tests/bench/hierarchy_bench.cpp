@@ -2,6 +2,7 @@
 // Hierarchy build (time, peak memory, level sizes) for demo scenes and the real data sets, and the time to
 // the first drawable level when opening a hierarchy from disk and over a loopback HTTP server at 1 MB/s.
 // Run: build/tests/bench/hierarchy_bench [--points 100000,1000000,2500000] [--no-real]
+#include "bench_support.h"
 #include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/hierarchy_file.h"
@@ -26,11 +27,9 @@ using namespace slabcast;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using namespace slabcast::bench;
 
-double since(Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+
 
 // Peak resident memory since the last reset (VmHWM), in bytes; reset by writing 5 to clear_refs.
 std::size_t peakResident() {
@@ -71,7 +70,7 @@ void row(const std::string& name, const Volume& volume) {
     resetPeak();
     const auto t0 = Clock::now();
     const Hierarchy h = buildHierarchy(volume);
-    const double seconds = since(t0);
+    const double seconds = secondsSince(t0);
     const std::size_t peak = peakResident();
     const double extra = double(peak > before ? peak - before : 0);
     std::printf("| %s | %zu | %.2f | %.0f | %.0f | %s | %s |\n", name.c_str(), volume.pointCount(), seconds,
@@ -124,9 +123,9 @@ int main(int argc, char** argv) {
     const auto t0 = Clock::now();
     double first = -1.0;
     readHierarchy(path, [&](std::size_t b, const std::shared_ptr<const Volume>&) {
-        if (b == 0) first = since(t0);
+        if (b == 0) first = secondsSince(t0);
     });
-    const double all = since(t0);
+    const double all = secondsSince(t0);
     std::printf("\n%zu points, %.1f MB file: first level drawable after %.3f s from disk (all levels %.2f s)\n",
                 largest.levelCounts[0], double(bytes.size()) / 1e6, first, all);
 

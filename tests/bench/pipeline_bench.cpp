@@ -6,6 +6,7 @@
 // Run: build/tests/bench/pipeline_bench [--repeats 5] [--points 10000,100000,1000000,3000000] [--threads 2]
 //                                       [--slabs 100]
 // Prints a Markdown table (the README's).
+#include "bench_support.h"
 #include "demo/demo_scenes.h"
 #include "io/volume_reader.h"
 #include "pipeline/frame_pipeline.h"
@@ -25,12 +26,9 @@ using namespace slabcast;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using namespace slabcast::bench;
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v[v.size() / 2];
-}
+
 
 class CountingConsumer : public SlabConsumer {
   public:
@@ -73,7 +71,7 @@ double rawCgalSeconds(const FramePipeline& pipeline, int threads = 1) {
     work(0);
     for (std::thread& t : pool)
         t.join();
-    return std::chrono::duration<double>(Clock::now() - t0).count();
+    return secondsSince(t0);
 }
 
 void row(const std::string& name, const std::shared_ptr<const Volume>& volume, const Options& o) {
@@ -133,14 +131,6 @@ void row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
     std::fflush(stdout);
 }
 
-std::vector<std::size_t> parseList(const char* s) {
-    std::vector<std::size_t> out;
-    std::stringstream in(s);
-    std::string item;
-    while (std::getline(in, item, ','))
-        out.push_back(std::stoul(item));
-    return out;
-}
 
 } // namespace
 
