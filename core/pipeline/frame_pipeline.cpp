@@ -209,16 +209,12 @@ void FramePipeline::readValues(Record& record) const {
     const std::vector<float>& field = m_volume->fields[m_field].values;
     SlabMesh& mesh = record.mesh;
     const std::size_t begin = record.slab.begin;
-    const auto finite = [](float v) {
-        if (std::isinf(v)) return v > 0 ? std::numeric_limits<float>::max() : std::numeric_limits<float>::lowest();
-        return v;
-    };
     for (std::size_t i = 0; i < mesh.dataVertexCount; ++i)
-        mesh.values[i] = finite(field[m_points.index[begin + i]]);
+        mesh.values[i] = pipelineValue(field[m_points.index[begin + i]]);
     for (std::size_t j = 0; j < mesh.polygonNearest.size(); ++j) {
         const std::uint32_t k = mesh.polygonNearest[j];
         mesh.values[mesh.dataVertexCount + j] =
-            k == SlabMesh::kNoPoint ? std::numeric_limits<float>::quiet_NaN() : finite(field[m_points.index[begin + k]]);
+            k == SlabMesh::kNoPoint ? std::numeric_limits<float>::quiet_NaN() : pipelineValue(field[m_points.index[begin + k]]);
     }
 }
 
@@ -571,10 +567,7 @@ void FramePipeline::deliverCached(Frame& frame, SlabConsumer& consumer, FrameSta
     if (newField) {
         const std::vector<float>& field = m_volume->fields[m_field].values;
         for (std::size_t i = 0; i < m_points.size(); ++i)
-            m_points.value[i] = std::isinf(field[m_points.index[i]])
-                                    ? (field[m_points.index[i]] > 0 ? std::numeric_limits<float>::max()
-                                                                    : std::numeric_limits<float>::lowest())
-                                    : field[m_points.index[i]];
+            m_points.value[i] = pipelineValue(field[m_points.index[i]]);
     }
     if (newField || recull) {
         const auto t0 = Clock::now();

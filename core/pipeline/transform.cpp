@@ -16,13 +16,6 @@
 namespace slabcast {
 namespace {
 
-// +-Inf becomes +-FLT_MAX: the transfer function clamps it to its ends like any value beyond the range,
-// while an infinity would turn every interpolated value of its triangles into Inf or NaN (0 * Inf).
-float finiteOrNaN(float v) {
-    if (std::isinf(v)) return v > 0 ? std::numeric_limits<float>::max() : std::numeric_limits<float>::lowest();
-    return v;
-}
-
 // Chunks of this many points, at least: below it a task costs more than it saves.
 constexpr std::size_t kChunkPoints = 1 << 16;
 
@@ -54,7 +47,7 @@ struct TransformContext {
             out.y[at] = static_cast<float>(v.y);
             out.z[at] = static_cast<float>(v.z);
             out.index[at] = static_cast<std::uint32_t>(i);
-            out.value[at] = finiteOrNaN(field.values[i]);
+            out.value[at] = pipelineValue(field.values[i]);
             ++at;
         }
         return at;

@@ -3,12 +3,22 @@
 
 #include <glm/vec3.hpp>
 
+#include <cmath>
 #include <cstddef>
+#include <limits>
 #include <cstdint>
 #include <utility>
 #include <vector>
 
 namespace slabcast {
+
+/// A field value as the pipeline carries it: +-Inf becomes +-FLT_MAX, which the transfer function clamps to
+/// its ends like any value beyond the range, while an infinity would turn every interpolated value of its
+/// triangles into Inf or NaN (0 * Inf). NaN stays NaN (transparent).
+inline float pipelineValue(float v) {
+    if (std::isinf(v)) return v > 0 ? std::numeric_limits<float>::max() : std::numeric_limits<float>::lowest();
+    return v;
+}
 
 /// The points of one frame in view space (eye at the origin, looking along -z), structure-of-arrays.
 /// Point i is at `origin + (x[i], y[i], z[i])`: the float coordinates are relative to a double view-space
