@@ -6,6 +6,7 @@ add_library(slabcast_core STATIC
   data/field_stats.cpp
   data/volume.cpp
   data/volume_summary.cpp
+  data/memory_budget.cpp
   io/file_buffer.cpp
   io/atomic_file.cpp
   io/text_scanner.cpp

@@ -2,6 +2,7 @@
 #include "hierarchy/hierarchy.h"
 
 #include "data/error.h"
+#include "data/memory_budget.h"
 
 #include <algorithm>
 #include <chrono>
@@ -137,6 +138,17 @@ bool Hierarchy::isValid() const {
 
 Hierarchy buildHierarchy(const Volume& volume, const HierarchyOptions& options) {
     options.validate();
+    {
+        // The measured peak above the input is 650-700 bytes a point from 100K points up (README, Hierarchy),
+        // most of it CGAL's 3D triangulation of level 0. Take a little less plus the levels' own copies
+        // (the finest and about a sixth more), so that only a build that cannot fit is refused.
+        constexpr std::uint64_t kBuildBytesPerPoint = 512;
+        const std::uint64_t n = volume.pointCount();
+        const std::uint64_t levelBytes = n * (12 + 4 * std::uint64_t(volume.fields.size())) * 7 / 6;
+        const std::string what = "to build the hierarchy of " + formatCount(n) + " points";
+        if (auto shortfall = memoryShortfall(n * kBuildBytesPerPoint + levelBytes, what))
+            throw Error(volume.sourcePath.empty() ? *shortfall : volume.sourcePath + ": " + *shortfall);
+    }
     using Clock = std::chrono::steady_clock;
     Hierarchy h;
     h.sourcePath = volume.sourcePath;

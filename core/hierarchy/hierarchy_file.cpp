@@ -2,6 +2,7 @@
 #include "hierarchy/hierarchy_file.h"
 
 #include "data/error.h"
+#include "data/memory_budget.h"
 #include "io/atomic_file.h"
 
 #include <zlib.h>
@@ -233,11 +234,29 @@ struct HierarchyStreamReader::Impl {
             fail(24 + 8 * levels, "origin is not finite");
         if (knownSize && h.totalBytes() != *knownSize && h.totalBytes() < *knownSize)
             fail(*knownSize, "the file has " + std::to_string(*knownSize - h.totalBytes()) + " bytes after the last block");
+        requireMemoryFor(h);
         header = std::move(h);
         values.assign(header.fields.size(), {});
         haveHeader = true;
         pending.erase(0, headerBytes);
         return true;
+    }
+
+    // Every level keeps its own Volume (a copy of the prefix; the finest takes the arrays), and the largest
+    // block waits whole in `pending` before it is decoded: refuse a header whose levels cannot all be held,
+    // naming the finest level's count.
+    void requireMemoryFor(const HierarchyHeader& h) const {
+        const std::uint64_t perPoint = 12 + 4 * std::uint64_t(h.fields.size());
+        std::uint64_t needed = 0, largestBlock = 0;
+        for (std::size_t k = 0; k < h.levelCount(); ++k) {
+            needed = saturatingAdd(needed, saturatingMultiply(h.levelPoints[k], perPoint));
+            largestBlock = std::max(largestBlock, h.blockBytes(k));
+        }
+        const std::uint64_t finest = h.levelPoints.back();
+        const std::string what = "for " + std::to_string(h.levelCount()) + " levels of up to " + formatCount(finest) +
+                                 " points with " + std::to_string(h.fields.size()) + " fields";
+        if (auto shortfall = memoryShortfall(saturatingAdd(needed, largestBlock), what))
+            fail(24 + 8 + 8 * (h.levelCount() - 1), *shortfall);
     }
 
     // Decodes the block at the front of `pending` when complete. Returns false while incomplete.

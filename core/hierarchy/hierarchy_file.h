@@ -60,7 +60,8 @@ void writeHierarchy(const std::filesystem::path& path, const Hierarchy& hierarch
 
 /// A push parser for progressive loading: bytes go in as they arrive (file chunks, an HTTP reply), and every
 /// level becomes usable the moment its block is complete. Memory grows with the bytes received, never with
-/// what the header claims; the header's claims are checked against `knownSize` when the size is known.
+/// what the header claims; the header's claims are checked against `knownSize` when the size is known, and
+/// against the available memory (availableMemory()) before the first block.
 class HierarchyStreamReader {
   public:
     /// `source` names the input in errors; `knownSize` is the file size or the HTTP Content-Length.

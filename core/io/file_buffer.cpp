@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/file_buffer.h"
 
+#include "data/memory_budget.h"
+
 #include <cerrno>
 #include <cstdio>
 #include <memory>
@@ -23,7 +25,10 @@ FileBuffer FileBuffer::read(const std::filesystem::path& path) {
     // Read in chunks rather than trusting the size reported up front: the file may change while we read.
     std::vector<std::byte>& bytes = buffer.m_bytes;
     const auto expected = std::filesystem::file_size(path, ec);
-    if (!ec) bytes.reserve(static_cast<std::size_t>(expected));
+    if (!ec) {
+        if (auto shortfall = memoryShortfall(expected, "to read the file")) throw IoError(path, *shortfall);
+        bytes.reserve(static_cast<std::size_t>(expected));
+    }
     std::byte chunk[1 << 16];
     for (;;) {
         const std::size_t n = std::fread(chunk, 1, sizeof(chunk), f.get());

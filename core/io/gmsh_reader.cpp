@@ -6,6 +6,7 @@
 // kept). $Entities is parsed (its binary form has no end marker we could search for safely) but not used;
 // $PartitionedEntities, $PhysicalNames, $Periodic and any other $Foo ... $EndFoo are skipped; $ElementData and
 // $ElementNodeData are skipped with a warning.
+#include "data/memory_budget.h"
 #include "io/text_scanner.h"
 #include "io/volume_reader.h"
 
@@ -294,6 +295,17 @@ private:
     }
     double real(std::string_view what) { return m_binary ? binary<double>(what) : textDouble(what); }
 
+    /// The $Nodes header's node count: refused when no memory holds its points (before the index limit, so that
+    /// an absurd count says what it needs), or when it exceeds what a node index can hold.
+    std::uint64_t nodeCount() {
+        const std::uint64_t total = size("the number of nodes");
+        if (auto shortfall = pointMemoryShortfall(total)) fail(std::to_string(total) + " nodes: " + *shortfall);
+        if (total > NodeIndex::kNone - 1)
+            fail("expected the number of nodes in [0, " + std::to_string(NodeIndex::kNone - 1) + "], found " +
+                     std::to_string(total));
+        return total;
+    }
+
     /// Refuses a count from the file before anything is allocated for it: `count` items of at least `tokens`
     /// ASCII tokens (two bytes each with their separator) or `bytes` binary bytes must fit in what is left.
     void require(std::uint64_t count, std::uint64_t tokens, std::uint64_t bytes, std::string_view what) {
@@ -451,7 +463,7 @@ void MshParser::addNode(std::uint64_t tag, const glm::dvec3& p) {
 
 void MshParser::parseNodes41() {
     const std::uint64_t blocks = size("the number of node entity blocks");
-    const std::uint64_t total = size("the number of nodes", NodeIndex::kNone - 1);
+    const std::uint64_t total = nodeCount();
     (void)size("the minimum node tag");
     const std::uint64_t maxTag = size("the maximum node tag");
     require(total, 4, static_cast<std::uint64_t>(m_sizeT) + 24, "nodes");
@@ -494,7 +506,7 @@ void MshParser::parseNodes41() {
 }
 
 void MshParser::parseNodes2() {
-    const std::uint64_t total = size("the number of nodes", NodeIndex::kNone - 1);
+    const std::uint64_t total = nodeCount();
     require(total, 4, 0, "nodes");
     m_index.reset(2 * total + 1024); // 2.x has no maximum tag; larger tags go to the hash map
     m_points.reserve(static_cast<std::size_t>(total));

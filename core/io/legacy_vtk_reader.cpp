@@ -8,6 +8,8 @@
 // anything is allocated for it.
 #include "io/volume_reader.h"
 
+#include "data/memory_budget.h"
+
 #include "io/text_scanner.h"
 #include "io/vtk_cell_types.h"
 
@@ -547,6 +549,8 @@ void LegacyVtkParser::readPoints() {
     const Where where = tokenWhere();
     if (m_points) failAt(where, "a second POINTS section");
     const std::uint64_t n = static_cast<std::uint64_t>(count("the number of POINTS"));
+    // Memory first: a count no memory can hold is refused by what it needs, whatever else is wrong with it.
+    if (auto shortfall = pointMemoryShortfall(n)) failHere("POINTS " + std::to_string(n) + ": " + *shortfall);
     if (n > std::numeric_limits<std::uint32_t>::max())
         failHere("POINTS " + std::to_string(n) + " is more than the 4294967295 points a volume can index");
     const DataType type = dataType("POINTS");
@@ -989,6 +993,8 @@ Volume LegacyVtkParser::parse() {
                 d[a] = static_cast<std::uint64_t>(integer("DIMENSIONS", 1, std::numeric_limits<std::int32_t>::max()));
                 total = product(total, d[a], "DIMENSIONS");
             }
+            if (auto shortfall = pointMemoryShortfall(total))
+                failAt(where, "DIMENSIONS describe " + std::to_string(total) + " points: " + *shortfall);
             if (total > std::numeric_limits<std::uint32_t>::max())
                 failAt(where, "DIMENSIONS describe " + std::to_string(total) +
                                   " points, more than the 4294967295 points a volume can index");

@@ -15,6 +15,8 @@
 // (i, j, k) being point i + j*ni + k*ni*nj of its grid, grids one after the other.
 #include "io/volume_reader.h"
 
+#include "data/memory_budget.h"
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -470,6 +472,9 @@ Volume readPlot3d(const FileBuffer& file, const ReadOptions& options) {
 
     std::uint64_t totalPoints = 0;
     for (const Dims& d : grid->dims) totalPoints += d.points();
+    if (auto shortfall = pointMemoryShortfall(totalPoints))
+        throw IoError::atByte(path, grid->dimsOffset[0],
+                              "the grids have " + std::to_string(totalPoints) + " points in all: " + *shortfall);
     if (totalPoints > kMaxPoints)
         throw IoError::atByte(path, grid->dimsOffset[0],
                               "the grids have " + std::to_string(totalPoints) + " points in all; at most " +

@@ -10,6 +10,8 @@
 // NaN (counted by Volume::finalize); with semicolons, decimal commas ("1,5") are accepted.
 #include "io/volume_reader.h"
 
+#include "data/memory_budget.h"
+
 #include "io/text_scanner.h"
 
 #include <algorithm>
@@ -269,6 +271,9 @@ Volume readPointList(const FileBuffer& file, const ReadOptions& options) {
     const std::string_view rest = text.substr(text.size() - lines.remainingBytes());
     const std::size_t maxRows = std::min<std::size_t>(std::size_t(std::count(rest.begin(), rest.end(), '\n')) + 1,
                                                       rest.size() / std::max<std::size_t>(1, columns.size()) + 1);
+    // The rows are real (one a line), but a large text file still needs more memory as numbers than as text.
+    if (auto shortfall = pointMemoryShortfall(maxRows, std::int64_t(columns.size()) - 3))
+        throw IoError::atLine(path, headerLine, "up to " + std::to_string(maxRows) + " rows: " + *shortfall);
     for (Column& col : columns) col.values.reserve(maxRows);
 
     const std::size_t expected = columns.size();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/volume_reader.h"
 
+#include "data/memory_budget.h"
 #include "io/text_scanner.h"
 
 #include <algorithm>
@@ -117,7 +118,9 @@ Volume readVolume(const std::filesystem::path& path, const ReadOptions& options)
         // Data-model checks (array lengths, cell indices, NaN coordinates) know no file: name it here.
         throw IoError(path, e.what());
     } catch (const std::bad_alloc&) {
-        throw IoError(path, "not enough memory to read this file");
+        // An allocation the checks before it did not foresee (they are lower bounds).
+        throw IoError(path, "not enough memory to read this file (" + formatBytes(availableMemory().bytes) +
+                                " available)");
     }
     throw IoError(path, "unsupported format");
 }

@@ -4,6 +4,7 @@
 // appended (raw bytes or base64), optionally zlib-compressed in VTK's block layout.
 #include "io/vtk_xml_reader.h"
 
+#include "data/memory_budget.h"
 #include "io/codec.h"
 #include "io/text_scanner.h"
 #include "io/volume_reader.h"
@@ -1013,6 +1014,16 @@ PieceData readPiece(FileContext& ctx, Kind kind, const XmlElement& dataset, cons
     std::array<std::int64_t, 6> extent{};
     std::uint64_t dims[3] = {1, 1, 1};
     const bool structured = kind == Kind::Structured || kind == Kind::Rectilinear || kind == Kind::Image;
+    // Memory before anything is decoded (a compressed array can claim far more than its bytes), and before
+    // the index limit: a count no memory holds is refused by what it needs.
+    const auto requirePointMemory = [&](std::uint64_t points, std::uint64_t offset) {
+        std::int64_t fields = 0;
+        if (request.pointArrays)
+            for (const ArrayElement& a : numericArrays(ctx, ctx.doc.child(piece, "PointData"), nullptr))
+                fields += a.components == 1 ? 1 : a.components + 1;
+        if (auto shortfall = pointMemoryShortfall(points, fields))
+            ctx.fail(offset, "<Piece> of " + std::to_string(points) + " points: " + *shortfall);
+    };
     if (structured) {
         extent = parseExtent(ctx, piece, "Extent");
         pointCount = 1;
@@ -1028,6 +1039,7 @@ PieceData readPiece(FileContext& ctx, Kind kind, const XmlElement& dataset, cons
         const XmlAttribute* np = piece.attribute("NumberOfPoints");
         if (!np) ctx.fail(piece.offset, "<Piece> has no NumberOfPoints attribute");
         pointCount = parseUnsigned(ctx, *np, "Piece");
+        requirePointMemory(pointCount, np->offset);
         if (pointCount > kMaxPoints)
             ctx.fail(np->offset, "NumberOfPoints " + std::to_string(pointCount) + " exceeds 2^32 - 1");
         if (kind == Kind::Unstructured) {
@@ -1040,6 +1052,8 @@ PieceData readPiece(FileContext& ctx, Kind kind, const XmlElement& dataset, cons
                     out.skipped += parseUnsigned(ctx, *a, "Piece");
         }
     }
+
+    if (structured) requirePointMemory(pointCount, piece.offset);
 
     bool backed = false;
     if (request.pointArrays)

@@ -2,6 +2,7 @@
 #include "render/frame_export.h"
 
 #include "data/error.h"
+#include "data/memory_budget.h"
 
 #include <algorithm>
 #include <chrono>
@@ -64,6 +65,20 @@ int tileCount(const std::vector<Band>& bs, int width, int maxSide) {
     return int(bs.size()) * ((width + maxSide - 1) / maxSide);
 }
 
+// What a tiled frame holds at once: the band and the tile read back (RGBA float), the compositor's own tile
+// buffers and the writer's converted band (counted as as much again), and `wholeImage` pixels besides.
+void requireFrameMemory(int width, int height, const std::vector<Band>& bs, int maxSide, std::uint64_t wholeImage,
+                        const std::string& name) {
+    const std::uint64_t rows = bs.empty() ? 0 : std::uint64_t(bs.front().rows);
+    const std::uint64_t pixel = sizeof(glm::vec4);
+    const std::uint64_t band = std::uint64_t(width) * rows * pixel;
+    const std::uint64_t tile = std::uint64_t(std::min(width, maxSide)) * rows * pixel;
+    const std::uint64_t needed = 2 * band + 2 * tile + wholeImage * pixel;
+    const std::string what = "for a " + std::to_string(width) + " x " + std::to_string(height) + " frame" +
+                             (wholeImage ? "" : " in bands of " + std::to_string(rows) + " rows");
+    if (auto shortfall = memoryShortfall(needed, what)) throw Error(name.empty() ? *shortfall : name + ": " + *shortfall);
+}
+
 } // namespace
 
 FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera,
@@ -78,6 +93,7 @@ FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compo
     const int maxSide = tileSide(compositor, tiling);
     const std::vector<Band> bs = bands(width, height, tiling, maxSide);
     const int total = tileCount(bs, width, maxSide);
+    requireFrameMemory(width, height, bs, maxSide, 0, path.string());
 
     FrameExportResult result;
     ExrStreamWriter writer(path, width, height, exr);
@@ -107,6 +123,7 @@ ImageRgba renderFrame(FramePipeline& pipeline, ImageCompositor& compositor, cons
     const int maxSide = tileSide(compositor, tiling);
     const std::vector<Band> bs = bands(width, height, tiling, maxSide);
     const int total = tileCount(bs, width, maxSide);
+    requireFrameMemory(width, height, bs, maxSide, std::uint64_t(width) * std::uint64_t(height), {});
     ImageRgba image(width, height), band, tile;
     FrameExportResult scratch;
     FrameExportResult& result = resultOut ? *resultOut : scratch;

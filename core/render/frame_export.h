@@ -36,8 +36,9 @@ struct FrameExportResult {
 /// streams it band by band to the EXR file `path`, so that a 32768 x 32768 frame needs one band of memory, not
 /// 16 GiB. The pipeline meshes once; every further tile re-uses the meshes. Atomic: the file appears only when
 /// complete. A stop request ends the export between tiles (or inside the pipeline) and writes nothing.
-/// Throws RangeError for a size outside [1, 65536] per side, IoError naming `path` when writing fails, and
-/// whatever the pipeline or compositor throw.
+/// Throws RangeError for a size outside [1, 65536] per side, Error naming `path` and the bytes needed and
+/// available when the band, tile and writer buffers do not fit in availableMemory() (checked before anything
+/// is rendered), IoError naming `path` when writing fails, and whatever the pipeline or compositor throw.
 FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera,
                                  int width, int height, const std::filesystem::path& path,
                                  const ExrWriteOptions& exr = {}, const FrameTiling& tiling = {},
@@ -45,7 +46,7 @@ FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compo
 
 /// The same tiling into one image in memory (PNG, tests). Returns an empty image when stopped; `result`, when
 /// given, receives the tiles, time and first tile's stats. Throws RangeError when width x height is not a
-/// valid ImageRgba size.
+/// valid ImageRgba size, Error when the image and its bands do not fit in availableMemory().
 ImageRgba renderFrame(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera, int width,
                       int height, const FrameTiling& tiling = {}, const FrameProgress& progress = {},
                       std::stop_token stop = {}, FrameExportResult* result = nullptr);

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include "data/memory_budget.h"
 #include "io/volume_reader.h"
 
 #include "test_support.h"
@@ -492,8 +493,11 @@ TEST(GmshReader, HeaderCountsLargerThanTheFileAreRefused) {
         MshSpec spec = testMesh();
         spec.nodeCount = 1000000000000ull; // 10^12 nodes
         expectIoError(writeMsh(spec, e), "1000000000000");
-        spec.nodeCount = 4000000000ull; // fits the index type, not the file
+        spec.nodeCount = 4000000000ull; // fits the index type, not the file (with memory to spare: issue 10)
+        setAvailableMemoryForTesting(std::numeric_limits<std::uint64_t>::max());
         expectIoError(writeMsh(spec, e), "4000000000 nodes, more than the");
+        setAvailableMemoryForTesting(std::nullopt);
+        expectIoError(writeMsh(spec, e), "4000000000 nodes: not enough memory for 4,000,000,000 points");
     }
 }
 

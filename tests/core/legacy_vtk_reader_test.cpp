@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include "data/memory_budget.h"
 #include "io/volume_reader.h"
 
 #include "test_support.h"
@@ -253,8 +254,15 @@ TEST_F(LegacyVtkReaderTest, RealPostVtkCorrupted) {
     expectError("magic.vtk", replaceOnce(good, "# vtk DataFile", "# vtk DataFiel"), "line 1:");
     expectError("no_dataset.vtk", replaceOnce(good, "DATASET UNSTRUCTURED_GRID", "DATASET UNSTRUCTURED_GRIT"),
                 "line 4:");
+    // Issue 10: a count no memory holds says what it needs and what is available; with memory to spare, the
+    // index limit speaks.
+    expectError("huge_points.vtk", replaceOnce(good, "POINTS 2288 float", "POINTS 1000000000000 float"),
+                "at byte " + std::to_string(good.find("POINTS 2288") + 7) +
+                    ": POINTS 1000000000000: not enough memory for 1,000,000,000,000 points: 32.7 TiB needed, ");
+    setAvailableMemoryForTesting(std::numeric_limits<std::uint64_t>::max());
     expectError("huge_points.vtk", replaceOnce(good, "POINTS 2288 float", "POINTS 1000000000000 float"),
                 "at byte " + std::to_string(good.find("POINTS 2288") + 7) + ": POINTS 1000000000000 is more than");
+    setAvailableMemoryForTesting(std::nullopt);
     expectError("big_points.vtk", replaceOnce(good, "POINTS 2288 float", "POINTS 22880000 float"), "bytes remain");
     expectError("big_cells.vtk", replaceOnce(good, "CELLS 8750 43750", "CELLS 8750 4375000000"), "bytes remain");
     expectError("big_types.vtk", replaceOnce(good, "CELL_TYPES 8750", "CELL_TYPES 87500"), "bytes remain");
@@ -689,9 +697,11 @@ TEST_F(LegacyVtkReaderTest, StructuredPoints) {
             EXPECT_EQ(v.cells.size(), 3u * 2u * 1u);
             EXPECT_FLOAT_EQ(field(v, "density").values[23], 230.0f);
         }
-    // A header alone may not make a billion points.
+    // A header alone may not make a billion points (with memory for them: issue 10 refuses first otherwise).
+    setAvailableMemoryForTesting(std::numeric_limits<std::uint64_t>::max());
     expectError("sp_huge.vtk", header("3.0", false, "STRUCTURED_POINTS") + "DIMENSIONS 1000 1000 1000\n",
                 "line 5: DIMENSIONS describe 1000000000 points but the file has no data");
+    setAvailableMemoryForTesting(std::nullopt);
     expectError("sp_dims.vtk", header("3.0", false, "STRUCTURED_POINTS") + "DIMENSIONS 4 0 2\n", "line 5:");
     expectError("sp_data.vtk",
                 header("3.0", false, "STRUCTURED_POINTS") + "DIMENSIONS 100 100 100\nPOINT_DATA 1000000\n" +

@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include "data/memory_budget.h"
+
 #include <gtest/gtest.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <span>
@@ -25,6 +28,16 @@ inline std::filesystem::path sharedData(std::string_view relative) {
     if (!var.empty()) {                                                                               \
     } else                                                                                            \
         GTEST_SKIP() << "real data " << (relative) << " not found under " SLABCAST_SHARED_DATA
+
+/// setAvailableMemoryForTesting() for one scope: a tiny limit to see a refusal, or UINT64_MAX so that a test
+/// of a later check (file size, index range) does not meet the memory check first on a smaller machine.
+struct MemoryLimit {
+    explicit MemoryLimit(std::uint64_t bytes) { ::slabcast::setAvailableMemoryForTesting(bytes); }
+    ~MemoryLimit() { ::slabcast::setAvailableMemoryForTesting(std::nullopt); }
+    MemoryLimit(const MemoryLimit&) = delete;
+    MemoryLimit& operator=(const MemoryLimit&) = delete;
+};
+inline constexpr std::uint64_t kUnlimitedMemory = ~std::uint64_t{0};
 
 /// A fresh scratch folder for the running test.
 inline std::filesystem::path scratchDir() {

@@ -811,7 +811,10 @@ TEST(VtkXmlCorrupt, ZlibBlockClaiming2To40Bytes) {
     const std::uint64_t points = (std::uint64_t(1) << 32) - 1;
     std::string huge = replaceOnce(patched(points * 24, 0), "NumberOfPoints=\"2\"",
                                    "NumberOfPoints=\"" + std::to_string(points) + "\"");
-    m = expectIoError(writeFile(dir / "ratio.vtu", huge));
+    {
+        const test::MemoryLimit plenty(test::kUnlimitedMemory); // past the memory check (issue 10)
+        m = expectIoError(writeFile(dir / "ratio.vtu", huge));
+    }
     EXPECT_TRUE(contains(m, "more than zlib can produce")) << m;
 }
 
@@ -858,6 +861,7 @@ TEST(VtkXmlCorrupt, HandWrittenAsciiErrors) {
          "no <Points>"},
         {"binary_junk_file", std::string("\x89PNG\r\n\x1a\n<garbage", 16), "at byte 0"},
     };
+    const test::MemoryLimit plenty(test::kUnlimitedMemory); // huge_points: the file-size check (issue 10)
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
         const std::string m = expectIoError(writeFile(dir / (std::string(c.name) + ".vtu"), c.text));

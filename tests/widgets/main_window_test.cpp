@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The workbench in-process (GL: xcb under Xvfb): a corrupt file keeps the data shown and reports the
 // error; the --screenshot smoke test draws something other than the background in the centre.
+#include "data/memory_budget.h"
 #include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy_file.h"
 #include "io/vtk_xml_writer.h"
@@ -52,6 +53,37 @@ class MainWindowTest : public QObject {
         QVERIFY(window.levels().size() >= 1);
         QVERIFY(window.viewport()->levels() == window.levels());
         QVERIFY(window.currentVolume()->pointCount() > 0);
+    }
+    void fileLargerThanTheMemoryKeepsThePreviousData() {
+        MainWindow window;
+        window.setInteractive(false);
+        window.show();
+        QSignalSpy spy(&window, &MainWindow::loadFinished);
+        window.openDemo("halos", 3000);
+        QVERIFY(spy.wait(60000));
+        QVERIFY(spy.takeFirst().at(0).toBool());
+        QSignalSpy built(&window, &MainWindow::hierarchyReady);
+        if (built.isEmpty()) QVERIFY(built.wait(60000));
+        const auto before = window.currentVolume();
+
+        QTemporaryDir dir;
+        const QString big = dir.filePath("big.vtu");
+        DemoOptions options;
+        options.points = 5000;
+        writeVtkXml(generateDemoScene(options), big.toStdString());
+        struct Limit { // a valid file, and 4 KiB to read it into
+            Limit() { setAvailableMemoryForTesting(4096); }
+            ~Limit() { setAvailableMemoryForTesting(std::nullopt); }
+        } limit;
+        window.openFile(big);
+        QVERIFY(spy.wait(60000));
+        const QList<QVariant> result = spy.takeFirst();
+        QVERIFY(!result.at(0).toBool());
+        const QString message = result.at(1).toString();
+        QVERIFY2(message.contains("big.vtu") && message.contains("needed") && message.contains("4.0 KiB available"),
+                 qPrintable(message));
+        QCOMPARE(window.currentVolume(), before);
+        QCOMPARE(window.currentVolume()->pointCount(), std::size_t(3000));
     }
     void hierarchyBuildShowsProgressAndCancels() {
         QTemporaryDir dir;
