@@ -11,3 +11,10 @@ add_executable(hierarchy_bench hierarchy_bench.cpp)
 target_link_libraries(hierarchy_bench PRIVATE slabcast_net slabcast_test_support Qt6::Network)
 add_executable(thickness_clamp_bench thickness_clamp_bench.cpp)
 target_link_libraries(thickness_clamp_bench PRIVATE slabcast_core slabcast_test_support)
+# Navigation in the workbench's viewport: a scripted 360-degree drag with Auto levels (needs a display).
+add_executable(navigation_bench navigation_bench.cpp)
+target_link_libraries(navigation_bench PRIVATE slabcast_widgets slabcast_test_support Qt6::Test)
+# Against ParaView (paraview_bench.sh runs it with pvpython's side, paraview_bench.py); it links the widgets
+# library for one function, chooseAutoLevel, so that the Auto level is the workbench's own choice.
+add_executable(paraview_bench paraview_bench.cpp)
+target_link_libraries(paraview_bench PRIVATE slabcast_widgets slabcast_gl slabcast_test_support Qt6::Gui)
