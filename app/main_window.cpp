@@ -158,6 +158,7 @@ void MainWindow::createDocks() {
                                    m_levelDock->refineCap());
         if (!m_applying) markModified();
     });
+    connect(m_levelDock, &LevelDock::reducedResolutionChanged, m_viewport, &Viewport::setReducedResolutionWhileNavigating);
     connect(m_viewport, &Viewport::frameRendered, this, [this](int level, const FrameStats& stats, double seconds) {
         const std::vector<double> times = m_viewport->levelTimes();
         if (std::size_t(level) < times.size() && std::isfinite(times[std::size_t(level)]))

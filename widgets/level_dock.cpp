@@ -72,12 +72,19 @@ LevelDock::LevelDock(QWidget* parent) : QDockWidget(tr("Hierarchy levels"), pare
     m_cap->setToolTip(tr("Auto refines up to this level once you stop, and never draws a finer one "
                          "(0: the finest level)."));
     form->addRow(tr("Refine up to level:"), m_cap);
+    m_reduce = new QCheckBox(tr("Lower resolution while navigating"), body);
+    m_reduce->setChecked(true);
+    m_reduce->setToolTip(tr("While you navigate, draw at a half, a quarter or an eighth of the resolution when "
+                            "compositing at full resolution would not meet the budget; full resolution once you "
+                            "stop."));
+    form->addRow(m_reduce);
     layout->addLayout(form);
     setWidget(body);
 
     connect(m_auto, &QCheckBox::toggled, this, [this] { Q_EMIT levelChoiceChanged(); });
     connect(m_budget, &QSpinBox::valueChanged, this, [this] { Q_EMIT levelChoiceChanged(); });
     connect(m_cap, &QSpinBox::valueChanged, this, [this] { Q_EMIT levelChoiceChanged(); });
+    connect(m_reduce, &QCheckBox::toggled, this, &LevelDock::reducedResolutionChanged);
     connect(m_table, &QTableWidget::cellClicked, this, [this](int row, int) {
         const int level = row - m_loading;
         if (level < 0) return; // still loading
@@ -86,6 +93,10 @@ LevelDock::LevelDock(QWidget* parent) : QDockWidget(tr("Hierarchy levels"), pare
         else Q_EMIT levelChoiceChanged();
     });
 }
+
+bool LevelDock::reducedResolution() const { return m_reduce->isChecked(); }
+
+void LevelDock::setReducedResolution(bool on) { m_reduce->setChecked(on); }
 
 void LevelDock::setLevels(const std::vector<std::size_t>& points, int loadingLevels) {
     setLevels(points, {}, loadingLevels);

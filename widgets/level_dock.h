@@ -48,6 +48,9 @@ class LevelDock : public QDockWidget {
     /// Auto refines up to this level once the user stops, and never draws a finer one (0 = the finest;
     /// the spin box "Refine up to level", [0, 64]).
     int refineCap() const;
+    /// "Lower resolution while navigating" (default on): see Viewport::setReducedResolutionWhileNavigating.
+    bool reducedResolution() const;
+    void setReducedResolution(bool on);
 
     /// For tests and scripts: the same as the user checking Auto, picking a row, typing a budget.
     void setAutoLevel(bool on);
@@ -60,10 +63,12 @@ class LevelDock : public QDockWidget {
     QCheckBox* autoCheckBox() const { return m_auto; }
     QSpinBox* budgetSpinBox() const { return m_budget; }
     QSpinBox* refineCapSpinBox() const { return m_cap; }
+    QCheckBox* reducedResolutionCheckBox() const { return m_reduce; }
 
   Q_SIGNALS:
     /// Auto, the fixed level, the budget or the refinement cap changed.
     void levelChoiceChanged();
+    void reducedResolutionChanged(bool on);
 
   private:
     void rebuild();
@@ -76,6 +81,7 @@ class LevelDock : public QDockWidget {
     QCheckBox* m_auto;
     QSpinBox* m_budget;
     QSpinBox* m_cap;
+    QCheckBox* m_reduce;
 };
 
 } // namespace slabcast

@@ -43,13 +43,15 @@ constexpr const char* kFragmentShader = R"(#version 330 core
 uniform sampler2D frame;
 uniform vec3 background;
 uniform int hasFrame;
+uniform vec2 target; // the viewport's size in pixels
 out vec4 colour;
 float encode(float c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055; }
 void main() {
     vec4 c = vec4(0.0);
     if (hasFrame != 0) {
         ivec2 size = textureSize(frame, 0);
-        c = texelFetch(frame, clamp(ivec2(gl_FragCoord.xy), ivec2(0), size - 1), 0);
+        if (size == ivec2(target)) c = texelFetch(frame, clamp(ivec2(gl_FragCoord.xy), ivec2(0), size - 1), 0);
+        else c = texture(frame, gl_FragCoord.xy / target); // a navigation frame at reduced resolution
     }
     vec3 l = clamp(c.rgb + (1.0 - c.a) * background, 0.0, 1.0);
     colour = vec4(encode(l.r), encode(l.g), encode(l.b), 1.0);
@@ -88,6 +90,7 @@ struct Viewport::BufferedFrame {
     const Volume* volume = nullptr;
     std::uint64_t generation = 0;
     std::chrono::steady_clock::time_point requested{};
+    int divisor = 1; ///< composited at 1/divisor of the viewport's resolution per side (navigation)
 };
 
 namespace {
@@ -109,6 +112,7 @@ struct FrameRequest {
     /// False: the frame in flight runs to its end (it stays useful, e.g. a transfer-function edit only
     /// changes the culling, which the queued frame redoes from the cached meshes at once).
     bool stopInFlight = true;
+    int divisor = 1; ///< see BufferedFrame::divisor
 };
 } // namespace
 
@@ -200,6 +204,7 @@ class Viewport::Worker : private SlabConsumer {
                     m_writing->volume = request.volume.get();
                     m_writing->generation = request.generation;
                     m_writing->requested = request.requested;
+                    m_writing->divisor = request.divisor;
                     delivered = true;
                 }
             } catch (const std::exception& e) {
@@ -332,6 +337,8 @@ void Viewport::setLevels(std::vector<std::shared_ptr<const Volume>> levels, bool
     m_levels = std::move(levels);
     if (newData) {
         m_times.clear();
+        m_compositeCostPerPixel.clear();
+        m_navigationDivisor = 1;
         m_field = 0;
         m_settings.clipBox.reset();
         m_drawLevel = int(m_levels.size()) - 1; // coarsest first, then refine
@@ -379,6 +386,30 @@ void Viewport::setClipBox(const std::optional<Bounds>& box) {
     m_settings.clipBox = box;
     m_times.clear(); // fewer points: the old times do not apply
     requestFrame();
+}
+
+void Viewport::setReducedResolutionWhileNavigating(bool on) {
+    m_reduceWhileNavigating = on;
+    m_navigationDivisor = 1;
+}
+
+int Viewport::navigationDivisorFor(const Volume* level) {
+    if (!m_reduceWhileNavigating) return 1;
+    // The level's cost per pixel, or the highest measured of any level (on the safe side) before its first.
+    double cost = 0.0;
+    if (const auto it = m_compositeCostPerPixel.find(level); it != m_compositeCostPerPixel.end()) cost = it->second;
+    else
+        for (const auto& [volume, c] : m_compositeCostPerPixel) cost = std::max(cost, c);
+    if (!(cost > 0.0)) return m_navigationDivisor;
+    const double pixels = width() * devicePixelRatioF() * height() * devicePixelRatioF();
+    const auto estimate = [&](int d) { return cost * pixels / double(d * d); };
+    // Half the budget for the composite (meshing the next frame overlaps it on the worker). Coarser as soon
+    // as it does not fit; finer only when the finer one fits with room to spare (a third of the budget), so
+    // that the divisor does not flip from frame to frame.
+    int& d = m_navigationDivisor;
+    while (d < kMaxNavigationDivisor && estimate(d) > 0.5 * m_budget) d *= 2;
+    while (d > 1 && estimate(d / 2) <= m_budget / 3.0) d /= 2;
+    return d;
 }
 
 void Viewport::setLevelChoice(bool autoLevel, int fixedLevel, double budgetSeconds) {
@@ -464,6 +495,7 @@ void Viewport::submitFrame() {
     request.table = m_table;
     request.requested = std::chrono::steady_clock::now();
     request.interactive = m_auto && m_interacting;
+    request.divisor = request.interactive ? navigationDivisorFor(request.volume.get()) : 1;
     // Twice what the frame should take: the budget, or the level's last time when that is longer (the
     // coarsest level may not fit the budget).
     const auto known = m_times.find(request.volume.get());
@@ -541,6 +573,10 @@ bool Viewport::compositeChunk() {
         m_compositor->endFrame(true);
         m_compositing = false;
         m_hasImage = true;
+        // A software GL rasterizes asynchronously: wait for it, so that the cost measured is the composite's.
+        context()->extraFunctions()->glFinish();
+        const double pixels = double(m_gl->width) * double(m_gl->height);
+        m_compositeCostPerPixel[f.volume] = (m_compositeSeconds + spent()) / pixels;
     } else {
         // Make sure the draws were issued, so that the time measured is the work and the next chunk does not
         // pile onto this one's.
@@ -557,16 +593,20 @@ void Viewport::paintGL() {
     }
     const int w = std::max(1, int(std::lround(width() * devicePixelRatioF())));
     const int h = std::max(1, int(std::lround(height() * devicePixelRatioF())));
+    // A navigation frame may be composited at a fraction of the resolution (navigationDivisorFor).
+    const int divisor = std::max(1, m_display->divisor);
+    const int cw = (w + divisor - 1) / divisor;
+    const int ch = (h + divisor - 1) / divisor;
     bool fresh = false;
     try {
-        if (w != m_gl->width || h != m_gl->height) {
+        if (cw != m_gl->width || ch != m_gl->height) {
             CompositorSettings cs;
-            cs.width = w;
-            cs.height = h;
+            cs.width = cw;
+            cs.height = ch;
             cs.background = m_background;
             m_compositor->setSettings(cs);
-            m_gl->width = w;
-            m_gl->height = h;
+            m_gl->width = cw;
+            m_gl->height = ch;
             m_compositeDirty = true;
         }
         // Compositing a buffered frame costs an upload and a draw per slab, no meshing: done whenever the
@@ -607,9 +647,13 @@ void Viewport::paintGL() {
     f->glDisable(GL_BLEND);
     f->glActiveTexture(GL_TEXTURE0);
     f->glBindTexture(GL_TEXTURE_2D, m_compositor->texture());
+    const GLint filter = divisor > 1 ? GL_LINEAR : GL_NEAREST;
+    f->glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+    f->glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
     m_gl->program.bind();
     m_gl->program.setUniformValue("frame", 0);
     m_gl->program.setUniformValue("hasFrame", 1);
+    m_gl->program.setUniformValue("target", float(w), float(h));
     m_gl->program.setUniformValue("background", float(m_background.x), float(m_background.y), float(m_background.z));
     m_gl->vao.bind();
     f->glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -621,6 +665,7 @@ void Viewport::paintGL() {
     const BufferedFrame& frame = *m_display;
     m_drawnCamera = frame.info.camera;
     m_drawnVolume = frame.volume;
+    m_lastDivisor = divisor;
     m_lastLevel = -1;
     for (std::size_t i = 0; i < m_levels.size(); ++i)
         if (m_levels[i].get() == frame.volume) m_lastLevel = int(i);

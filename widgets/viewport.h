@@ -69,6 +69,17 @@ class Viewport : public QOpenGLWidget {
     void setLevelChoice(bool autoLevel, int fixedLevel, double budgetSeconds, int refineCap);
     /// Auto's refinement cap (0 = refine to the finest level).
     int refineCap() const { return m_refineCap; }
+    /// While the user navigates with Auto on, composite at 1/2, 1/4 or 1/8 of the resolution per side when
+    /// the full-resolution composite of the level would take more than half the budget (the frame is shown
+    /// scaled up, linearly filtered; the frames after the user stops are at full resolution). On by default:
+    /// a software GL (llvmpipe) fills about 4 Mpixel-slabs per 10 ms, so 25 slabs at 1024x768 cannot keep a
+    /// 33 ms budget at any level.
+    void setReducedResolutionWhileNavigating(bool on);
+    bool reducedResolutionWhileNavigating() const { return m_reduceWhileNavigating; }
+    /// The divisor of the frame drawn last (1 = full resolution).
+    int lastDivisor() const { return m_lastDivisor; }
+    /// The largest divisor navigation uses.
+    static constexpr int kMaxNavigationDivisor = 8;
     /// Whether the data's bounding box is drawn as a wireframe (default on); the clip box always is.
     void setShowBoundingBox(bool on);
     bool showBoundingBox() const { return m_showBoundingBox; }
@@ -146,11 +157,18 @@ class Viewport : public QOpenGLWidget {
     void beginInteraction();
     void endInteraction();
     int levelToDraw();
+    /// The resolution divisor for a navigation frame of `level`, from the composite times measured so far.
+    int navigationDivisorFor(const Volume* level);
     void drawBackgroundOnly();
     Bounds dataBounds() const;
 
     std::vector<std::shared_ptr<const Volume>> m_levels;
     std::map<const Volume*, double> m_times; ///< last re-meshing frame time per level
+    /// Seconds per composited pixel of the last complete composite, per level.
+    std::map<const Volume*, double> m_compositeCostPerPixel;
+    bool m_reduceWhileNavigating = true;
+    int m_navigationDivisor = 1; ///< the divisor navigation frames use now (with hysteresis)
+    int m_lastDivisor = 1;
     PipelineSettings m_settings;
     std::unique_ptr<Worker> m_worker;          ///< owns the pipeline and the thread that meshes
     std::unique_ptr<BufferedFrame> m_display;  ///< the frame the GUI composites (GUI thread only)

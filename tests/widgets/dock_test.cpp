@@ -112,6 +112,15 @@ class DockTest : public QObject {
         QCOMPARE(dock.refineCap(), dock.refineCapSpinBox()->maximum());
         dock.setRefineCap(-3);
         QCOMPARE(dock.refineCap(), 0);
+
+        QVERIFY(dock.reducedResolution()); // on by default
+        QSignalSpy reduce(&dock, &LevelDock::reducedResolutionChanged);
+        dock.reducedResolutionCheckBox()->click(); // as the user does
+        QVERIFY(!dock.reducedResolution());
+        QCOMPARE(reduce.count(), 1);
+        QCOMPARE(reduce.first().first().toBool(), false);
+        dock.setReducedResolution(true);
+        QCOMPARE(reduce.count(), 2);
     }
     void clipBoxDockEmitsTheBox() {
         ClipBoxDock dock;
