@@ -2,10 +2,8 @@
 #include "render/cpu_compositor.h"
 
 #include "data/error.h"
+#include "pipeline/worker_pool.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <glm/geometric.hpp>
 
@@ -15,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace slabcast {
@@ -143,8 +142,10 @@ namespace {
 
 // What a frame and its current slab need, shared by the setup and the tile rasterizer.
 struct FrameState {
-    std::unique_ptr<tbb::task_arena> arena;
-    int arenaThreads = -1;
+    // Our own work-stealing pool rather than TBB's: the same speed here, and ThreadSanitizer sees all of it
+    // (libtbb is not instrumented, so TSan reports its internal hand-offs as races).
+    std::unique_ptr<WorkerPool> pool;
+    int poolThreads = -1;
 
     FrameInfo frame;
     bool perspective = false;
@@ -165,14 +166,19 @@ struct FrameState {
 } // namespace
 
 struct CpuCompositor::Impl : FrameState {
+    /// body(i) for every i in [0, n), in chunks of `grain` on the pool (inline when there is one chunk).
     template <typename F>
     void parallel(std::size_t n, std::size_t grain, F&& body) {
-        arena->execute([&] {
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
-                              [&](const tbb::blocked_range<std::size_t>& r) {
-                                  for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
-                              });
-        });
+        const std::size_t chunks = (n + grain - 1) / grain;
+        const auto chunk = [&](std::size_t c) {
+            const std::size_t end = std::min(n, (c + 1) * grain);
+            for (std::size_t i = c * grain; i < end; ++i) body(i);
+        };
+        if (chunks <= 1 || !pool) {
+            for (std::size_t c = 0; c < chunks; ++c) chunk(c);
+            return;
+        }
+        pool->parallelFor(chunks, chunk);
     }
 };
 
@@ -383,9 +389,10 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
     m_triangleCount = 0;
     d.frame = frame;
     d.perspective = perspective;
-    if (d.arenaThreads != s.threads || !d.arena) {
-        d.arena = std::make_unique<tbb::task_arena>(s.threads == 0 ? int(tbb::task_arena::automatic) : s.threads);
-        d.arenaThreads = s.threads;
+    if (d.poolThreads != s.threads) { // one thread: no pool, everything inline
+        const int threads = s.threads == 0 ? int(std::thread::hardware_concurrency()) : std::min(s.threads, 256);
+        d.pool = threads > 1 ? std::make_unique<WorkerPool>(threads) : nullptr;
+        d.poolThreads = s.threads;
     }
     if (m_image.width() != s.width || m_image.height() != s.height)
         m_image = ImageRgba(s.width, s.height);
