@@ -5,7 +5,7 @@
 // frame times and the levels Auto drew. Needs a display (run under xvfb-run with QT_QPA_PLATFORM=xcb).
 //
 //   navigation_bench [--points N] [--size WxH] [--budget-ms MS] [--hierarchy FILE.slabh] [--turns N]
-//                    [--move-hz HZ]
+//                    [--move-hz HZ] [--fields N]
 // --hierarchy caches the built hierarchy: read when the file exists, written after building otherwise.
 #include "bench_support.h"
 
@@ -21,6 +21,7 @@
 #include <QTest>
 
 #include <cmath>
+#include <malloc.h>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -40,6 +41,7 @@ struct Options {
     std::string hierarchyPath;
     int turns = 1;
     double moveHz = 60.0;
+    std::size_t fields = 0; ///< keep only the first N fields of the scene (0: all)
 };
 
 Options parse(int argc, char** argv) {
@@ -53,6 +55,7 @@ Options parse(int argc, char** argv) {
         else if (key == "--hierarchy") o.hierarchyPath = value;
         else if (key == "--turns") o.turns = std::stoi(value);
         else if (key == "--move-hz") o.moveHz = std::stod(value);
+        else if (key == "--fields") o.fields = std::stoul(value);
         else {
             std::fprintf(stderr, "navigation_bench: unknown option %s\n", key.c_str());
             std::exit(2);
@@ -64,7 +67,9 @@ Options parse(int argc, char** argv) {
 Hierarchy loadOrBuild(const Options& o) {
     if (!o.hierarchyPath.empty() && std::filesystem::exists(o.hierarchyPath)) {
         Hierarchy h = readHierarchy(o.hierarchyPath);
-        if (h.levels.front()->pointCount() == o.points) return h;
+        if (h.levels.front()->pointCount() == o.points &&
+            (o.fields == 0 || h.levels.front()->fields.size() == o.fields))
+            return h;
         std::printf("%s holds %zu points, not %zu: building anew\n", o.hierarchyPath.c_str(),
                     h.levels.front()->pointCount(), o.points);
     }
@@ -72,7 +77,8 @@ Hierarchy loadOrBuild(const Options& o) {
     demo.scene = DemoScene::Halos;
     demo.points = o.points;
     const auto t0 = Clock::now();
-    const Volume volume = generateDemoScene(demo);
+    Volume volume = generateDemoScene(demo);
+    if (o.fields > 0 && o.fields < volume.fields.size()) volume.fields.resize(o.fields);
     HierarchyOptions options;
     options.threads = 0;
     Hierarchy h = buildHierarchy(volume, options);
@@ -151,7 +157,11 @@ int main(int argc, char** argv) {
     const Options o = parse(argc, argv);
     const double rssStart = residentBytes();
     Hierarchy hierarchy = loadOrBuild(o);
+    const double rssLoadedBeforeTrim = residentBytes();
+    malloc_trim(0); // what the heap keeps of the reader's freed buffers is not the data's
     const double rssLoaded = residentBytes();
+    std::printf("memory: %.0f MiB after reading, %.0f MiB after malloc_trim\n", rssLoadedBeforeTrim / 1048576.0,
+                rssLoaded / 1048576.0);
     std::printf("levels:");
     for (const auto& level : hierarchy.levels) std::printf(" %zu", level->pointCount());
     std::printf("\n");

@@ -15,7 +15,9 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -43,6 +45,7 @@ struct Options {
     int threads = 2;
     int slabs = 100;
     std::vector<std::size_t> points{10'000, 100'000, 1'000'000, 3'000'000};
+    std::string plot; ///< --plot FILE.svg: the cost-growth plot of the halos rows
 };
 
 // Raw single-threaded CGAL insertion of every slab's points as the pipeline projected them
@@ -74,7 +77,73 @@ double rawCgalSeconds(const FramePipeline& pipeline, int threads = 1) {
     return secondsSince(t0);
 }
 
-void row(const std::string& name, const std::shared_ptr<const Volume>& volume, const Options& o) {
+/// Per point of one row, for the cost-growth plot (microseconds).
+struct Cost {
+    double points = 0.0;
+    double serial = 0.0;   ///< 1-thread frame
+    double perCore = 0.0;  ///< N-thread frame x N: the core time a point costs
+    double raw = 0.0;      ///< raw single-threaded CGAL insertion
+};
+
+/// A self-contained SVG: time per point (linear y from 0) against points (log x), one polyline per series.
+std::string costGrowthSvg(const std::vector<Cost>& rows, int threads) {
+    const double w = 760, h = 480, left = 70, right = 200, top = 40, bottom = 60;
+    double lo = 1e300, hi = 0.0, ymax = 0.0;
+    for (const Cost& c : rows) {
+        lo = std::min(lo, c.points);
+        hi = std::max(hi, c.points);
+        ymax = std::max({ymax, c.serial, c.perCore, c.raw});
+    }
+    const double d0 = std::floor(std::log10(lo)), d1 = std::ceil(std::log10(hi));
+    ymax = std::ceil(ymax * 5.0) / 5.0 + 0.2;
+    const auto X = [&](double n) { return left + (std::log10(n) - d0) / std::max(1.0, d1 - d0) * (w - left - right); };
+    const auto Y = [&](double us) { return h - bottom - us / ymax * (h - top - bottom); };
+    std::ostringstream svg;
+    svg << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w
+        << "\" height=\"" << h << "\" font-family=\"sans-serif\" font-size=\"13\">\n"
+        << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+        << "<text x=\"" << left << "\" y=\"24\" font-size=\"16\">Cost growth: time per point of a new view "
+           "(halos, pipeline_bench)</text>\n";
+    for (double d = d0; d <= d1; d += 1.0) {
+        svg << "<line x1=\"" << X(std::pow(10.0, d)) << "\" y1=\"" << top << "\" x2=\"" << X(std::pow(10.0, d)) << "\" y2=\""
+            << h - bottom << "\" stroke=\"#ddd\"/>\n<text x=\"" << X(std::pow(10.0, d)) << "\" y=\"" << h - bottom + 18
+            << "\" text-anchor=\"middle\">1e" << int(d) << "</text>\n";
+    }
+    for (double y = 0.0; y <= ymax + 1e-9; y += 0.2) {
+        svg << "<line x1=\"" << left << "\" y1=\"" << Y(y) << "\" x2=\"" << w - right << "\" y2=\"" << Y(y)
+            << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 8 << "\" y=\"" << Y(y) + 4 << "\" text-anchor=\"end\">" << y
+            << "</text>\n";
+    }
+    svg << "<text x=\"" << (left + w - right) / 2 << "\" y=\"" << h - 18 << "\" text-anchor=\"middle\">points (log scale)"
+        << "</text>\n<text transform=\"translate(20," << (top + h - bottom) / 2
+        << ") rotate(-90)\" text-anchor=\"middle\">microseconds per point</text>\n";
+    struct Series {
+        const char* name;
+        const char* colour;
+        double Cost::*value;
+    };
+    const std::string perCoreName = "frame, " + std::to_string(threads) + " threads x " + std::to_string(threads);
+    const Series series[] = {{"frame, 1 thread", "#1f77b4", &Cost::serial},
+                             {perCoreName.c_str(), "#d62728", &Cost::perCore},
+                             {"raw CGAL insertion", "#2ca02c", &Cost::raw}};
+    int k = 0;
+    for (const Series& se : series) {
+        svg << "<polyline class=\"series\" fill=\"none\" stroke=\"" << se.colour << "\" stroke-width=\"2\" points=\"";
+        for (const Cost& c : rows) svg << X(c.points) << "," << Y(c.*se.value) << " ";
+        svg << "\"/>\n";
+        for (const Cost& c : rows)
+            svg << "<circle cx=\"" << X(c.points) << "\" cy=\"" << Y(c.*se.value) << "\" r=\"3.5\" fill=\"" << se.colour
+                << "\"><title>" << c.points << " points: " << c.*se.value << " us</title></circle>\n";
+        const double ly = top + 20 + 22 * k++;
+        svg << "<line x1=\"" << w - right + 12 << "\" y1=\"" << ly << "\" x2=\"" << w - right + 36 << "\" y2=\"" << ly
+            << "\" stroke=\"" << se.colour << "\" stroke-width=\"2\"/><text x=\"" << w - right + 42 << "\" y=\"" << ly + 4
+            << "\">" << se.name << "</text>\n";
+    }
+    svg << "</svg>\n";
+    return svg.str();
+}
+
+Cost row(const std::string& name, const std::shared_ptr<const Volume>& volume, const Options& o) {
     PipelineSettings base;
     base.slicing.targetSlabCount = o.slabs;
     base.boundary = BoundaryMode::Hull;
@@ -129,6 +198,7 @@ void row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
                 1e3 * f2, f1 / f2, rawS / median(rawParallel), rawS / (f2 * o.threads), n / f2 / 1e6,
                 1e3 * median(reused), 1.0 / std::max(1e-9, median(recolour)));
     std::fflush(stdout);
+    return {n, 1e6 * f1 / n, 1e6 * f2 * o.threads / n, 1e6 * rawS / n};
 }
 
 
@@ -142,6 +212,7 @@ int main(int argc, char** argv) {
         else if (a == "--threads") o.threads = std::atoi(argv[i + 1]);
         else if (a == "--slabs") o.slabs = std::atoi(argv[i + 1]);
         else if (a == "--points") o.points = parseList(argv[i + 1]);
+        else if (a == "--plot") o.plot = argv[i + 1];
         else {
             std::fprintf(stderr, "unknown option %s\n", argv[i]);
             return 2;
@@ -154,11 +225,16 @@ int main(int argc, char** argv) {
                 "throughput per core vs raw | Mpoints/s | opacity edit ms | colour edit fps |\n",
                 o.threads);
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::vector<Cost> costs;
     for (std::size_t n : o.points) {
         DemoOptions d;
         d.scene = DemoScene::Halos;
         d.points = n;
-        row("halos " + std::to_string(n / 1000) + "K", std::make_shared<const Volume>(generateDemoScene(d)), o);
+        costs.push_back(row("halos " + std::to_string(n / 1000) + "K", std::make_shared<const Volume>(generateDemoScene(d)), o));
+    }
+    if (!o.plot.empty()) {
+        std::ofstream(o.plot) << costGrowthSvg(costs, o.threads);
+        std::printf("(cost-growth plot written to %s)\n", o.plot.c_str());
     }
     const std::filesystem::path blunt = std::filesystem::path(SLABCAST_SHARED_DATA) / "bluntfin/bluntfinxyz.bin";
     if (std::filesystem::exists(blunt))
