@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // slabcast: the exploration workbench. `slabcast [FILE|SESSION.slabcast]` or
 // `slabcast --demo halos|marschner-lobb [--points N]`; `--lang de` overrides the system locale.
+#include "data/memory_budget.h"
 #include "main_window.h"
 #include "viewport.h"
 
@@ -16,6 +17,7 @@
 #include <exception>
 
 int main(int argc, char** argv) {
+    slabcast::tuneAllocatorForLongSessions(); // before any thread starts
     try {
         QApplication app(argc, argv);
         QApplication::setApplicationName("Slabcast");

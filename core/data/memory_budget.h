@@ -48,6 +48,15 @@ std::uint64_t pointMemoryBytes(std::uint64_t points, std::uint64_t fields);
 /// does not know them yet (then counted as none, and not named).
 std::optional<std::string> pointMemoryShortfall(std::uint64_t points, std::int64_t fields = -1);
 
+/// Sets the C library's allocator up for hours of viewing (glibc; nothing elsewhere). Called once, first thing
+/// in main(), before any thread starts (process-wide). Two settings, both measured by the soak
+/// (tests/bench/soak_bench, README "Reliability"): blocks from 256 KiB up are mapped and unmapped on their
+/// own (glibc otherwise raises that threshold to the largest block freed, so a large level's meshes move into
+/// the heap, where small allocations pin their pages), and at most two malloc arenas (each worker thread would
+/// otherwise get its own, which keeps its freed pages: the resident memory grew 12% over 10,000 frames with
+/// the heap in use flat).
+void tuneAllocatorForLongSessions();
+
 /// a x b, or UINT64_MAX when that overflows (needed sizes from headers may be absurd).
 std::uint64_t saturatingMultiply(std::uint64_t a, std::uint64_t b);
 std::uint64_t saturatingAdd(std::uint64_t a, std::uint64_t b);

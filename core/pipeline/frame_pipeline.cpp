@@ -17,6 +17,10 @@
 #include <mutex>
 #include <string>
 
+#if defined(__GLIBC__)
+#include <malloc.h> // malloc_trim
+#endif
+
 namespace slabcast {
 namespace {
 
@@ -52,6 +56,21 @@ struct MeshScratch {
 MeshScratch& meshScratch() {
     thread_local MeshScratch scratch;
     return scratch;
+}
+
+// A slab record keeps its vectors' capacity for the next frame, but only as much spare room as it uses
+// (and at least this much): otherwise, going back and forth between a coarse and the finest level, every
+// record creeps up to the largest slab it was ever handed (the soak measured +60 MiB over 2,000 frames).
+constexpr std::size_t kRecordSlackBytes = 64 * 1024;
+
+// Freed slab storage beyond which the pages go back to the system at once (glibc).
+constexpr std::size_t kTrimToSystemBytes = 16 * 1024 * 1024;
+
+template <typename T>
+std::size_t trimCapacity(std::vector<T>& v) {
+    const std::size_t spare = (v.capacity() - v.size()) * sizeof(T);
+    if (spare > std::max(kRecordSlackBytes, v.size() * sizeof(T))) v.shrink_to_fit();
+    return v.capacity() * sizeof(T);
 }
 
 } // namespace
@@ -158,6 +177,33 @@ WorkerPool* FramePipeline::pool() {
     if (wanted == 1) return nullptr;
     if (!m_pool || m_pool->threadCount() != wanted) m_pool = std::make_unique<WorkerPool>(wanted);
     return m_pool.get();
+}
+
+std::size_t FramePipeline::trimRecords() {
+    const std::size_t before = retainedMeshBytes();
+    m_records.resize(m_recordsUsed); // records beyond the last build's hold only stale slabs
+    std::size_t bytes = 0;
+    for (const auto& r : m_records) {
+        bytes += trimCapacity(r->mesh.positions) + trimCapacity(r->mesh.values) + trimCapacity(r->mesh.triangles) +
+                 trimCapacity(r->mesh.polygonNearest) + trimCapacity(r->visible);
+    }
+#if defined(__GLIBC__)
+    // glibc keeps the freed meshes of a large level in its heaps, and they fragment as levels alternate: the
+    // soak's resident memory crept up by 11 MiB over 9,000 frames with the heap in use flat. Hand the pages
+    // back when a level change freed a lot (once per such change).
+    if (before > bytes + kTrimToSystemBytes) malloc_trim(0);
+#endif
+    return bytes;
+}
+
+std::size_t FramePipeline::retainedMeshBytes() const {
+    std::size_t bytes = 0;
+    for (const auto& r : m_records) {
+        bytes += r->mesh.positions.capacity() * sizeof(glm::vec2) + r->mesh.values.capacity() * sizeof(float) +
+                 (r->mesh.triangles.capacity() + r->mesh.polygonNearest.capacity() + r->visible.capacity()) *
+                     sizeof(std::uint32_t);
+    }
+    return bytes;
 }
 
 FramePipeline::Record& FramePipeline::newRecord() {
@@ -312,6 +358,7 @@ FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, s
     if (m_pool) m_pool->waitIdle(); // the tasks' last instructions too: nothing of this frame runs on
     stats.complete = !frame.stopped();
     // A cancelled delivery of cached meshes leaves them intact; a cancelled build does not.
+    if (stats.complete && !reuse) trimRecords();
     if (stats.complete || reuse) {
         m_cachedGeometry = key;
         m_cachedField = m_field;

@@ -99,6 +99,10 @@ struct FrameStats {
 /// Transfer-function culling is recomputed only when the opacity (TransferTable::opacityKey) or the field
 /// changes.
 ///
+/// Memory: the slab storage kept for re-use follows the level drawn (retainedMeshBytes()), and with glibc the
+/// first pipeline sets the process's mmap threshold to 256 KiB, so that the large buffers of a fine level go
+/// back to the system when a coarser one replaces them (tests/bench/soak_bench).
+///
 /// Not thread-safe: one render() at a time, and the setters only between frames.
 class FramePipeline {
   public:
@@ -137,6 +141,11 @@ class FramePipeline {
     /// build. With viewPoints() they satisfy isValid(points, slabs, settings().slicing).
     std::vector<Slab> slabs() const;
 
+    /// Bytes the slab storage (meshes and culled triangles, kept for re-use) holds between frames. After a
+    /// frame that meshed, at most about twice what that frame's slabs need, plus 64 KiB per buffer: it follows
+    /// the level drawn, not the largest frame ever drawn.
+    std::size_t retainedMeshBytes() const;
+
     /// Tasks of this pipeline's pool still queued or running; 0 between frames.
     std::size_t busyTasks() const;
 
@@ -161,6 +170,9 @@ class FramePipeline {
     void cullSlab(Record& record) const;
     void readValues(Record& record) const;
     Record& newRecord();
+    /// Drops the records the last build did not use and the spare capacity beyond the rule above; returns
+    /// retainedMeshBytes().
+    std::size_t trimRecords();
     WorkerPool* pool();
 
     std::shared_ptr<const Volume> m_volume;

@@ -14,6 +14,8 @@ target_link_libraries(thickness_clamp_bench PRIVATE slabcast_core slabcast_test_
 # Navigation in the workbench's viewport: a scripted 360-degree drag with Auto levels (needs a display).
 add_executable(navigation_bench navigation_bench.cpp)
 target_link_libraries(navigation_bench PRIVATE slabcast_widgets slabcast_test_support Qt6::Test)
+add_executable(soak_bench soak_bench.cpp)
+target_link_libraries(soak_bench PRIVATE slabcast_core slabcast_test_support)
 # Against ParaView (paraview_bench.sh runs it with pvpython's side, paraview_bench.py); it links the widgets
 # library for one function, chooseAutoLevel, so that the Auto level is the workbench's own choice.
 add_executable(paraview_bench paraview_bench.cpp)

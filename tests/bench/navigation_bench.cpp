@@ -9,6 +9,7 @@
 // --hierarchy caches the built hierarchy: read when the file exists, written after building otherwise.
 #include "bench_support.h"
 
+#include "data/memory_budget.h"
 #include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/hierarchy_file.h"
@@ -153,6 +154,7 @@ std::vector<Frame> drag(Viewport& vp, double turns, double moveHz, double& dragS
 } // namespace
 
 int main(int argc, char** argv) {
+    tuneAllocatorForLongSessions(); // as the workbench does
     QApplication app(argc, argv);
     const Options o = parse(argc, argv);
     const double rssStart = residentBytes();

@@ -612,5 +612,38 @@ TEST(FramePipeline, RejectsBadSetup) {
     EXPECT_EQ(consumer.begins, 0);
 }
 
+// Regression (issue 10, soak): the slab records kept their vectors' capacity for re-use, so after one frame
+// of the finest level every later frame of a coarse level held the finest frame's meshes, and over thousands
+// of frames every record crept up to the largest slab it was ever handed (the soak's heap grew by 60 MiB in
+// 2,000 frames). The storage now follows the level drawn, and the meshes stay the same.
+TEST(FramePipeline, Issue10SoakMeshStorageFollowsTheLevelDrawn) {
+    const auto fine = demo(400000);
+    const auto coarse = demo(5000, 4);
+    PipelineSettings s; // the workbench's slicing: 25 slabs whatever the level's size
+    s.threads = 2;
+    FramePipeline pipeline, coarseOnly;
+    pipeline.setSettings(s);
+    coarseOnly.setSettings(s);
+    coarseOnly.setVolume(coarse);
+    RecordingConsumer consumer, reference;
+    std::size_t firstCoarse = 0;
+    for (int k = 0; k < 3; ++k) {
+        Camera camera = isoCamera(*fine, Projection::Perspective);
+        camera.eye += glm::dvec3(0.05 * k, -0.03 * k, 0.0) * fine->bounds().diagonal(); // a new view each time
+        pipeline.setVolume(fine);
+        ASSERT_TRUE(pipeline.render(camera, consumer).complete);
+        const std::size_t fineBytes = pipeline.retainedMeshBytes();
+        pipeline.setVolume(coarse);
+        ASSERT_TRUE(pipeline.render(camera, consumer).complete);
+        const std::size_t coarseBytes = pipeline.retainedMeshBytes();
+        EXPECT_LT(coarseBytes, fineBytes / 4) << "cycle " << k;
+        if (k == 0) firstCoarse = coarseBytes;
+        EXPECT_LE(coarseBytes, 2 * firstCoarse) << "no creep, cycle " << k;
+        // The kept storage changes nothing: the same frame as a pipeline that never drew the fine level.
+        coarseOnly.render(camera, reference);
+        expectSameFrames(consumer.slabs, reference.slabs);
+    }
+}
+
 } // namespace
 } // namespace slabcast

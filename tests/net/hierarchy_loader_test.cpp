@@ -11,9 +11,14 @@
 #include <QCoreApplication>
 #include <QElapsedTimer>
 #include <QSignalSpy>
+#include <QThreadPool>
 #include <QTimer>
 
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <random>
 
 namespace slabcast {
 namespace {
@@ -191,6 +196,152 @@ TEST(HierarchyLoader, CancelFromInsideLevelReady) {
         EXPECT_EQ(levels, 1) << source.toStdString();
         EXPECT_EQ(message.toStdString(), "cancelled");
     }
+}
+
+/// Threads of this process (Linux: /proc/self/task).
+std::size_t threadCount() {
+    std::size_t n = 0;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator("/proc/self/task"))
+        ++n;
+    return n;
+}
+
+/// Turns the event loop until `done()` or `timeoutMs`.
+template <typename Done>
+void spinUntil(Done&& done, int timeoutMs = 20000) {
+    QElapsedTimer timer;
+    timer.start();
+    while (!done() && timer.elapsed() < timeoutMs)
+        QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
+}
+
+// Issue 10, faults survived: a load cancelled at 100 random moments, 50 from a file and 50 over HTTP, the
+// delays drawn over the whole length of an uncancelled load (and a little past it). Every cancel gives one
+// finished(false, "cancelled"), no level after it (not even one the reader thread had already posted), the
+// levels before it in order and whole; the same loader then loads everything, and no thread is left over.
+TEST(HierarchyLoader, Issue10CancelAtOneHundredRandomMoments) {
+    const Fixture& f = fixture();
+    const std::size_t levels = f.hierarchy.levelCount();
+    const auto path = test::scratchDir() / "h.slabh";
+    test::writeFile(path, f.bytes);
+    const QString file = QString::fromStdString(path.string());
+    constexpr int kBytesPerTick = 65536, kTickMs = 2; // about 30 MB/s: a load of several ticks
+
+    HierarchyLoader loader;
+    struct Load {
+        std::vector<int> levels;
+        int finished = 0;
+        bool complete = false;
+        QString message;
+        int levelsAfterCancel = 0;
+        int othersAfterCancel = 0; // headerReady, progress
+        bool cancelled = false;
+        qint64 nanoseconds = 0;
+    };
+    // One load of `source`, cancelled after `delayNs` (never when negative) unless it ended before.
+    const auto runOnce = [&](const QString& source, qint64 delayNs) {
+        Load r;
+        QElapsedTimer timer;
+        const auto a = QObject::connect(&loader, &HierarchyLoader::levelReady,
+                                        [&](int k, std::shared_ptr<const Volume> v) {
+                                            if (r.cancelled) ++r.levelsAfterCancel;
+                                            EXPECT_EQ(v->pointCount(), f.hierarchy.levelCounts[levels - 1 - std::size_t(k)]);
+                                            r.levels.push_back(k);
+                                        });
+        const auto b = QObject::connect(&loader, &HierarchyLoader::finished, [&](bool complete, const QString& m) {
+            ++r.finished;
+            r.complete = complete;
+            r.message = m;
+            r.nanoseconds = timer.nsecsElapsed();
+        });
+        const auto c = QObject::connect(&loader, &HierarchyLoader::headerReady, [&](int, qint64) {
+            if (r.cancelled) ++r.othersAfterCancel;
+        });
+        const auto d = QObject::connect(&loader, &HierarchyLoader::progress, [&](qint64, qint64) {
+            if (r.cancelled) ++r.othersAfterCancel;
+        });
+        timer.start();
+        loader.load(source);
+        while (r.finished == 0 && (delayNs < 0 || timer.nsecsElapsed() < delayNs) && timer.elapsed() < 20000)
+            QCoreApplication::processEvents(QEventLoop::AllEvents);
+        if (r.finished == 0 && delayNs >= 0) {
+            r.cancelled = true;
+            loader.cancel();
+        }
+        // Whatever the reader thread or the socket still had in flight comes now, or never.
+        spinUntil([] { return QThreadPool::globalInstance()->activeThreadCount() == 0; });
+        QElapsedTimer settle;
+        settle.start();
+        while (settle.elapsed() < 20)
+            QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
+        for (const auto& connection : {a, b, c, d})
+            QObject::disconnect(connection);
+        return r;
+    };
+    const auto fullLoad = [&](const QString& source) {
+        const Load r = runOnce(source, -1);
+        EXPECT_EQ(r.finished, 1);
+        EXPECT_TRUE(r.complete) << r.message.toStdString();
+        EXPECT_EQ(r.levels.size(), levels);
+        return r.nanoseconds;
+    };
+
+    // Uncancelled loads of each kind, the second (warm) one for the length; the threads they leave (Qt's
+    // pool, the network manager's) are the baseline.
+    qint64 fileNs = 0, httpNs = 0;
+    for (int warm = 0; warm < 2; ++warm) {
+        fileNs = fullLoad(file);
+        LoopbackServer server(QByteArray::fromStdString(f.bytes), kBytesPerTick, kTickMs);
+        httpNs = fullLoad(server.url());
+    }
+    const std::size_t threadsBefore = threadCount();
+
+    std::mt19937 rng(10);
+    int midway = 0, beforeAnyLevel = 0, allInNotEnded = 0, ended = 0;
+    for (int i = 0; i < 100; ++i) {
+        const bool http = i % 2 == 1;
+        const qint64 span = (http ? httpNs : fileNs) * 5 / 4;
+        // The first of each kind at once, before the event loop turns: before any level, whatever the timing.
+        const qint64 delay = i < 2 ? 0 : qint64(rng() % std::uint32_t(std::max<qint64>(1, span / 1000))) * 1000;
+        std::unique_ptr<LoopbackServer> server;
+        if (http) server = std::make_unique<LoopbackServer>(QByteArray::fromStdString(f.bytes), kBytesPerTick, kTickMs);
+        const Load r = runOnce(http ? server->url() : file, delay);
+        const std::string what = std::string(http ? "http" : "file") + " run " + std::to_string(i) + ", " +
+                                 std::to_string(delay / 1000) + " us";
+        ASSERT_EQ(r.finished, 1) << what;
+        EXPECT_FALSE(loader.isLoading()) << what;
+        EXPECT_EQ(r.levelsAfterCancel, 0) << what;
+        EXPECT_EQ(r.othersAfterCancel, 0) << what;
+        for (std::size_t k = 0; k < r.levels.size(); ++k)
+            EXPECT_EQ(r.levels[k], int(k)) << what;
+        if (r.cancelled) {
+            EXPECT_FALSE(r.complete) << what;
+            EXPECT_EQ(r.message.toStdString(), "cancelled") << what;
+            // Every level may be in while the load has not ended yet (HTTP: the reply's end is still to come);
+            // the cancel then stands, and the levels stay valid.
+            EXPECT_LE(r.levels.size(), levels) << what;
+            (r.levels.empty() ? beforeAnyLevel : r.levels.size() == levels ? allInNotEnded : midway) += 1;
+        } else {
+            EXPECT_TRUE(r.complete) << what << ": " << r.message.toStdString();
+            EXPECT_EQ(r.levels.size(), levels) << what;
+            ++ended;
+        }
+    }
+    std::printf("  100 cancels (file %.1f ms, http %.1f ms a load): %d before any level, %d midway, %d with every "
+                "level in but not yet ended, %d after the end; %zu threads before\n",
+                double(fileNs) / 1e6, double(httpNs) / 1e6, beforeAnyLevel, midway, allInNotEnded, ended, threadsBefore);
+    EXPECT_GE(beforeAnyLevel, 2);
+    EXPECT_GE(midway, 10); // the random moments do reach into the load (as cancel_test, not a timing bound)
+
+    // The loader still works, and nothing of the cancelled loads runs on.
+    fullLoad(file);
+    {
+        LoopbackServer server(QByteArray::fromStdString(f.bytes), kBytesPerTick, kTickMs);
+        fullLoad(server.url());
+    }
+    // Qt's pool may retire an idle thread meanwhile, never add one.
+    EXPECT_LE(threadCount(), threadsBefore) << "no stray thread";
+    std::printf("  %zu threads after\n", threadCount());
 }
 
 } // namespace
