@@ -147,6 +147,56 @@ class ViewportTest : public QObject {
         QVERIFY(frames.last().at(1).value<FrameStats>().complete);
     }
 
+    // Issue 10, faults survived: 1,000 view changes while the 300K-point level meshes, one per event-loop
+    // turn (each submits its frame and stops the one in flight). Stricter than the burst above: not one
+    // stale frame may be drawn, only the last view, once; a frame is in flight throughout; no thread is
+    // left behind.
+    void thousandRapidViewChangesDrawOnlyTheLast() {
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_fine, 0.5));
+        vp.setLevelChoice(false, 0, 0.033);
+        vp.setLevels({m_fine}, true);
+        QSignalSpy frames(&vp, &Viewport::frameRendered);
+        QVERIFY(frames.wait(120000));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        const int threadsBefore = threadCount();
+        frames.clear();
+        // The camera of every frame drawn from here on, and whether it was the view current at the time.
+        std::vector<Camera> drawn;
+        int staleDrawn = 0;
+        const auto connection = connect(&vp, &Viewport::frameRendered, this, [&] {
+            QVERIFY(vp.lastDrawnCamera().has_value());
+            drawn.push_back(*vp.lastDrawnCamera());
+            if (!sameCamera(drawn.back(), vp.camera())) ++staleDrawn;
+        });
+        const Camera first = vp.camera();
+        int notInFlight = 0;
+        QElapsedTimer burst;
+        burst.start();
+        for (int i = 0; i < 1000; ++i) {
+            vp.rotateBy(i % 2 ? 5.0 : -3.0, i % 3 ? 2.0 : -1.0); // perspective: every view needs new meshes
+            QCoreApplication::processEvents(); // submits it, stopping the one in flight
+            if (!vp.framePending()) ++notInFlight;
+        }
+        const Camera last = vp.camera();
+        qInfo("1,000 view changes in %lld ms, all while a frame was queued or meshing", burst.elapsed());
+        QVERIFY(!sameCamera(first, last));
+        QCOMPARE(notInFlight, 0);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        disconnect(connection);
+        QCOMPARE(staleDrawn, 0);
+        QCOMPARE(frames.size(), qsizetype(1)); // 999 stale frames cancelled, none drawn
+        QCOMPARE(int(drawn.size()), 1);
+        QVERIFY(sameCamera(drawn.back(), last));
+        QVERIFY(sameCamera(*vp.lastDrawnCamera(), last));
+        const auto stats = frames.last().at(1).value<FrameStats>();
+        QVERIFY(stats.complete);
+        QVERIFY(!stats.reusedMeshes);
+        QCOMPARE(frames.last().at(0).toInt(), 0);
+        QCOMPARE(threadCount(), threadsBefore);
+    }
+
     void autoRefinesFromCoarsestToFinest() {
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
@@ -269,6 +319,34 @@ class ViewportTest : public QObject {
         for (qsizetype i = 0; i < duringDrag; ++i) QCOMPARE(frames.at(i).at(0).toInt(), 1);
         QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, 120000);
         QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
+    }
+
+    void navigationLowersTheResolutionOnlyWhileMoving() {
+        // A budget no composite meets: navigation frames drop to the smallest resolution; the frame after the
+        // release is at full resolution again; with the option off, every frame is.
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        QVERIFY(vp.reducedResolutionWhileNavigating()); // the default
+        vp.setTransferFunction(rampFor(*m_coarse, 0.5));
+        vp.setLevelChoice(true, 0, 1e-6);
+        vp.setLevels({m_coarse}, true);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing() && vp.lastLevel() == 0, 60000);
+        QCOMPARE(vp.lastDivisor(), 1); // not a navigation frame
+        std::vector<int> divisors;
+        connect(&vp, &Viewport::frameRendered, this, [&] { divisors.push_back(vp.lastDivisor()); });
+        const qsizetype during = drag(vp, 400, 4);
+        QVERIFY(during >= 2);
+        QCOMPARE(*std::max_element(divisors.begin(), divisors.begin() + during), Viewport::kMaxNavigationDivisor);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), 60000);
+        QCOMPARE(vp.lastDivisor(), 1);
+        QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
+
+        vp.setReducedResolutionWhileNavigating(false);
+        divisors.clear();
+        const qsizetype off = drag(vp, 400, 3);
+        QVERIFY(off >= 1);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), 60000);
+        for (int d : divisors) QCOMPARE(d, 1);
     }
 
     void slowNavigationFramesAreNotStarvedByMoves() {
