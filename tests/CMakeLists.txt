@@ -51,6 +51,7 @@ slabcast_core_test(thickness_clamp_test)
 slabcast_core_test(disk_full_test)
 slabcast_core_test(cancel_test)
 slabcast_core_test(memory_budget_test)
+slabcast_core_test(changing_file_test)
 target_link_libraries(preset_export_test PRIVATE Qt6::Core)
 
 add_subdirectory(widgets)
