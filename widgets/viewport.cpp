@@ -403,12 +403,13 @@ int Viewport::navigationDivisorFor(const Volume* level) {
     if (!(cost > 0.0)) return m_navigationDivisor;
     const double pixels = width() * devicePixelRatioF() * height() * devicePixelRatioF();
     const auto estimate = [&](int d) { return cost * pixels / double(d * d); };
-    // Half the budget for the composite (meshing the next frame overlaps it on the worker). Coarser as soon
-    // as it does not fit; finer only when the finer one fits with room to spare (a third of the budget), so
-    // that the divisor does not flip from frame to frame.
+    // A quarter of the budget for the composite: the rest goes to meshing and to what a frame waits for
+    // besides (the paint, the window's swap: about 15 ms on llvmpipe under Xvfb, measured with
+    // navigation_bench). Coarser as soon as it does not fit; finer only when the finer one fits with room to
+    // spare (a sixth of the budget), so that the divisor does not flip from frame to frame.
     int& d = m_navigationDivisor;
-    while (d < kMaxNavigationDivisor && estimate(d) > 0.5 * m_budget) d *= 2;
-    while (d > 1 && estimate(d / 2) <= m_budget / 3.0) d /= 2;
+    while (d < kMaxNavigationDivisor && estimate(d) > m_budget / 4.0) d *= 2;
+    while (d > 1 && estimate(d / 2) <= m_budget / 6.0) d /= 2;
     return d;
 }
 
@@ -507,7 +508,8 @@ void Viewport::submitFrame() {
 void Viewport::frameArrived() {
     if (!m_worker || !m_worker->take(m_display)) return;
     const BufferedFrame& f = *m_display;
-    if (f.stats.complete && !f.stats.reusedMeshes) m_times[f.volume] = f.stats.totalSeconds;
+    // Until a frame of this level is shown (paintGL records the whole wait then), its meshing time.
+    if (f.stats.complete && !f.stats.reusedMeshes) m_times.try_emplace(f.volume, f.stats.totalSeconds);
     m_displayFresh = true;
     m_compositeDirty = true;
     update();
@@ -671,6 +673,9 @@ void Viewport::paintGL() {
         if (m_levels[i].get() == frame.volume) m_lastLevel = int(i);
     if (m_lastLevel < 0) return; // a frame of data replaced meanwhile: shown, but not reported
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - frame.requested).count();
+    // Auto's yardstick is what the user waits for: from the request to the picture, meshing, compositing and
+    // any wait between them included (measured: about 15 ms of it is neither, on llvmpipe under Xvfb).
+    if (frame.stats.complete && !frame.stats.reusedMeshes) m_times[frame.volume] = seconds;
     FrameStats stats = frame.stats;
     stats.consumeSeconds += m_compositeSeconds; // the copy into the buffer (worker) + the GL composite (here)
     Q_EMIT frameRendered(m_lastLevel, stats, seconds);

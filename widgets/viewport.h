@@ -70,7 +70,7 @@ class Viewport : public QOpenGLWidget {
     /// Auto's refinement cap (0 = refine to the finest level).
     int refineCap() const { return m_refineCap; }
     /// While the user navigates with Auto on, composite at 1/2, 1/4 or 1/8 of the resolution per side when
-    /// the full-resolution composite of the level would take more than half the budget (the frame is shown
+    /// the full-resolution composite of the level would take more than a quarter of the budget (the frame is shown
     /// scaled up, linearly filtered; the frames after the user stops are at full resolution). On by default:
     /// a software GL (llvmpipe) fills about 4 Mpixel-slabs per 10 ms, so 25 slabs at 1024x768 cannot keep a
     /// 33 ms budget at any level.
@@ -99,8 +99,9 @@ class Viewport : public QOpenGLWidget {
 
     /// The level the last frame drew (0 = finest), -1 before the first.
     int lastLevel() const { return m_lastLevel; }
-    /// Last frame times in seconds per level, NaN when not measured (frames that re-used meshes are not
-    /// counted: they say nothing about navigation).
+    /// Last frame times in seconds per level, from the request to the picture on screen (meshing,
+    /// compositing and the waits between them), NaN when not measured (frames that re-used meshes are not
+    /// counted: they say nothing about navigation). Auto chooses by them.
     std::vector<double> levelTimes() const;
     /// The GL compositor's renderer, empty before initializeGL.
     QString renderer() const;

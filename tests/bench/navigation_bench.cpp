@@ -19,7 +19,9 @@
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QMouseEvent>
+#include <QEventLoop>
 #include <QTest>
+#include <QTimer>
 
 #include <cmath>
 #include <malloc.h>
@@ -114,6 +116,8 @@ void send(Viewport& vp, QEvent::Type type, QPoint p, Qt::MouseButton button, Qt:
 struct Frame {
     int level;
     int divisor; // composited at 1/divisor of the resolution per side
+    double pipelineSeconds;  // transform, slice, mesh on the worker
+    double compositeSeconds; // the copy into the frame buffer and the GL composite
     double seconds;
     double at; // since the press
 };
@@ -123,28 +127,40 @@ struct Frame {
 std::vector<Frame> drag(Viewport& vp, double turns, double moveHz, double& dragSeconds) {
     std::vector<Frame> frames;
     QElapsedTimer clock;
-    auto connection = QObject::connect(&vp, &Viewport::frameRendered, [&](int level, const FrameStats&, double s) {
-        frames.push_back({level, vp.lastDivisor(), s, double(clock.nsecsElapsed()) * 1e-9});
+    auto connection = QObject::connect(&vp, &Viewport::frameRendered, [&](int level, const FrameStats& st, double s) {
+        frames.push_back({level, vp.lastDivisor(), st.totalSeconds, st.consumeSeconds, s,
+                          double(clock.nsecsElapsed()) * 1e-9});
     });
     const int stepPixels = 4;
     const int moves = int(std::lround(2.0 * vp.height() * turns / stepPixels));
     QPoint p(vp.width() / 2, vp.height() / 2);
     clock.start();
     send(vp, QEvent::MouseButtonPress, p, Qt::LeftButton, Qt::LeftButton);
-    const double interval = 1.0 / moveHz;
-    for (int i = 0; i < moves; ++i) {
-        // Moves come at the mouse's rate; the event loop runs in between (paints, arriving frames).
-        const double due = (i + 1) * interval;
-        while (double(clock.nsecsElapsed()) * 1e-9 < due)
-            QCoreApplication::processEvents(QEventLoop::AllEvents, 1);
+    // Moves come at the mouse's rate from a timer; in between the event loop sleeps or works (paints,
+    // arriving frames), as it does for a user: no busy waiting to steal a core from the pipeline.
+    QEventLoop loop;
+    QTimer timer;
+    timer.setTimerType(Qt::PreciseTimer);
+    timer.setInterval(std::max(1, int(std::lround(1000.0 / moveHz))));
+    int sent = 0;
+    QObject::connect(&timer, &QTimer::timeout, [&] {
+        if (sent == moves) {
+            timer.stop();
+            loop.quit();
+            return;
+        }
         p.rx() += stepPixels;
         send(vp, QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton);
-    }
+        ++sent;
+    });
+    timer.start();
+    loop.exec();
     // The last move's frame belongs to the drag.
     const auto lastCount = frames.size();
     QElapsedTimer tail;
     tail.start();
-    while (frames.size() == lastCount && tail.elapsed() < 2000) QCoreApplication::processEvents(QEventLoop::AllEvents, 1);
+    while (frames.size() == lastCount && tail.elapsed() < 2000)
+        QCoreApplication::processEvents(QEventLoop::AllEvents | QEventLoop::WaitForMoreEvents, 5);
     dragSeconds = double(clock.nsecsElapsed()) * 1e-9;
     send(vp, QEvent::MouseButtonRelease, p, Qt::LeftButton, Qt::NoButton);
     QObject::disconnect(connection);
@@ -213,8 +229,8 @@ int main(int argc, char** argv) {
                 (rssViewing - rssStart - meshBytes) / n);
 
     std::printf("\n| resolution while navigating | points | size | budget ms | drag s | frames | frames/s | within budget | "
-                "frame ms median | frame ms p95 | gap ms p95 | levels drawn (points: frames) | resolution (1/divisor: "
-                "frames) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "frame ms median | frame ms p95 | pipeline ms median | composite ms median | gap ms p95 | levels drawn "
+                "(points: frames) | resolution (1/divisor: frames) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     // Side by side in one run: the full-resolution drag first, then with the resolution reduced.
     for (const bool reduce : {false, true}) {
         vp.setReducedResolutionWhileNavigating(reduce);
@@ -227,12 +243,14 @@ int main(int argc, char** argv) {
         const std::vector<Frame> frames = drag(vp, o.turns, o.moveHz, dragSeconds);
         waitIdle(120'000);
 
-        std::vector<double> times;
+        std::vector<double> times, pipelineTimes, compositeTimes;
         std::map<int, int> perLevel;
         std::map<int, int> perDivisor;
         int within = 0;
         for (const Frame& f : frames) {
             times.push_back(f.seconds * 1e3);
+            pipelineTimes.push_back(f.pipelineSeconds * 1e3);
+            compositeTimes.push_back(f.compositeSeconds * 1e3);
             perLevel[f.level]++;
             perDivisor[f.divisor]++;
             if (f.seconds * 1e3 <= o.budgetMs) ++within;
@@ -247,10 +265,11 @@ int main(int argc, char** argv) {
         std::string divisors;
         for (const auto& [divisor, count] : perDivisor)
             divisors += (divisors.empty() ? "1/" : ", 1/") + std::to_string(divisor) + ": " + std::to_string(count);
-        std::printf("| %s | %zu | %dx%d | %.0f | %.2f | %zu | %.1f | %.1f%% | %.1f | %.1f | %.1f | %s | %s |\n",
+        std::printf("| %s | %zu | %dx%d | %.0f | %.2f | %zu | %.1f | %.1f%% | %.1f | %.1f | %.1f | %.1f | %.1f | %s | %s |\n",
                     reduce ? "reduced (default)" : "full", o.points, vp.width(), vp.height(), o.budgetMs, dragSeconds,
                     frames.size(), fps, frames.empty() ? 0.0 : 100.0 * within / double(frames.size()),
-                    bench::median(times), percentile(times, 0.95), percentile(gaps, 0.95), levels.c_str(),
+                    bench::median(times), percentile(times, 0.95), bench::median(pipelineTimes),
+                    bench::median(compositeTimes), percentile(gaps, 0.95), levels.c_str(),
                     divisors.c_str());
         std::fflush(stdout);
     }
