@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build run test clean
+.PHONY: all deps configure build run test test-asan test-tsan fuzz-smoke clean
 
 all: build
 
@@ -31,6 +31,39 @@ run: build
 test: build
 	xvfb-run -a -s "-screen 0 1280x1024x24" env QT_QPA_PLATFORM=xcb \
 	  ctest --test-dir $(BUILD) --output-on-failure --no-tests=error --parallel $(JOBS)
+
+# Sanitizer builds (CI runs them after `make test`). Any report fails the run: UBSan and TSan halt on the
+# first, ASan/LSan exit non-zero; .ci/lsan.supp lists the leaks of libraries we do not own (Mesa, fontconfig).
+ASAN_BUILD ?= build-asan
+TSAN_BUILD ?= build-tsan
+SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+SANITIZER_CMAKE = -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSLABCAST_BUILD_BENCHMARKS=OFF $(CMAKE_FLAGS)
+# The threaded units: the work-stealing pool and frame pipeline, the CPU compositor's tiles, the hierarchy,
+# cancelling. CGAL's parallel 3D Delaunay runs on oneTBB, whose library is not instrumented (TSan reports its
+# internal hand-offs as races): that one test is left out.
+TSAN_TESTS = frame_pipeline_test hierarchy_test cancel_test cpu_compositor_test
+TSAN_FILTER = -Hierarchy.ParallelDelaunayGivesTheSameHierarchyOnRandomPoints
+
+# AddressSanitizer + UndefinedBehaviorSanitizer over the core and widget tests.
+test-asan: | deps
+	cmake -S . -B $(ASAN_BUILD) $(SANITIZER_CMAKE) -DSLABCAST_SANITIZE=address,undefined
+	cmake --build $(ASAN_BUILD) --parallel $(JOBS)
+	xvfb-run -a -s "-screen 0 1280x1024x24" env QT_QPA_PLATFORM=xcb $(SANITIZER_ENV) \
+	  ctest --test-dir $(ASAN_BUILD) --output-on-failure --no-tests=error --parallel $(JOBS) -L 'core|widgets'
+
+# ThreadSanitizer over the threaded units.
+test-tsan: | deps
+	cmake -S . -B $(TSAN_BUILD) $(SANITIZER_CMAKE) -DSLABCAST_SANITIZE=thread
+	cmake --build $(TSAN_BUILD) --parallel $(JOBS) --target $(TSAN_TESTS)
+	set -e; for t in $(TSAN_TESTS); do $(SANITIZER_ENV) $(TSAN_BUILD)/tests/$$t --gtest_brief=1 --gtest_filter='$(TSAN_FILTER)'; done
+
+# Every libFuzzer target for FUZZ_SECONDS (CI: 30 s each), clang, ASan + UBSan; see tests/fuzz/run.
+FUZZ_SECONDS ?= 30
+fuzz-smoke: build | deps
+	.ci/install-deps .ci/fuzz-packages
+	tests/fuzz/run $(FUZZ_SECONDS)
 
 clean:
 	rm -rf $(BUILD)
