@@ -13,6 +13,7 @@
 #include <CGAL/spatial_sort.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -227,6 +228,27 @@ std::size_t rawDelaunayFaceCount(std::span<const glm::vec2> points) {
     CGAL::Delaunay_triangulation_2<Kernel> tr;
     tr.insert(cgalPoints.begin(), cgalPoints.end());
     return tr.number_of_faces();
+}
+
+RawDelaunayParts rawDelaunayParts(std::span<const glm::vec2> points) {
+    using Clock = std::chrono::steady_clock;
+    std::vector<Point> cgalPoints;
+    cgalPoints.reserve(points.size());
+    for (const glm::vec2& p : points)
+        cgalPoints.emplace_back(p.x, p.y);
+    RawDelaunayParts parts;
+    const auto t0 = Clock::now();
+    CGAL::spatial_sort(cgalPoints.begin(), cgalPoints.end());
+    const auto t1 = Clock::now();
+    CGAL::Delaunay_triangulation_2<Kernel> tr;
+    CGAL::Delaunay_triangulation_2<Kernel>::Face_handle hint;
+    for (const Point& p : cgalPoints)
+        hint = tr.insert(p, hint)->face();
+    const auto t2 = Clock::now();
+    parts.sortSeconds = std::chrono::duration<double>(t1 - t0).count();
+    parts.insertSeconds = std::chrono::duration<double>(t2 - t1).count();
+    parts.faces = tr.number_of_faces();
+    return parts;
 }
 
 } // namespace slabcast

@@ -85,4 +85,14 @@ bool isDelaunay(const SlabMesh& mesh);
 /// not allowed (undefined behaviour).
 std::size_t rawDelaunayFaceCount(std::span<const glm::vec2> points);
 
+/// For the benchmark of a sorted-input path: the two parts of rawDelaunayFaceCount timed apart, CGAL's
+/// spatial (Hilbert) sort of the points and the insertion of the sorted points one after the other, each
+/// from the face of the previous one (what CGAL's range insertion does after its sort). Seconds.
+struct RawDelaunayParts {
+    double sortSeconds = 0.0;
+    double insertSeconds = 0.0;
+    std::size_t faces = 0;
+};
+RawDelaunayParts rawDelaunayParts(std::span<const glm::vec2> points);
+
 } // namespace slabcast

@@ -10,6 +10,7 @@
 #include "demo/demo_scenes.h"
 #include "io/volume_reader.h"
 #include "pipeline/frame_pipeline.h"
+#include "pipeline/slab_mesher.h"
 
 #include <algorithm>
 #include <chrono>
@@ -76,6 +77,24 @@ double rawCgalSeconds(const FramePipeline& pipeline, int threads = 1) {
         t.join();
     return secondsSince(t0);
 }
+
+/// The idea of a sorted-input path (points arriving in the previous frame's order): how much of raw CGAL
+/// insertion its spatial sort is, i.e. the most that skipping the sort could save. Summed over the slabs.
+RawDelaunayParts sortedInputParts(const FramePipeline& pipeline) {
+    const ViewPoints& p = pipeline.viewPoints();
+    RawDelaunayParts sum;
+    std::vector<glm::vec2> xy;
+    for (const Slab& s : pipeline.slabs()) {
+        xy.resize(s.size());
+        for (std::size_t i = 0; i < s.size(); ++i) xy[i] = {p.x[s.begin + i], p.y[s.begin + i]};
+        const RawDelaunayParts parts = rawDelaunayParts(xy);
+        sum.sortSeconds += parts.sortSeconds;
+        sum.insertSeconds += parts.insertSeconds;
+        sum.faces += parts.faces;
+    }
+    return sum;
+}
+std::vector<std::string> sortedInputRows;
 
 /// Per point of one row, for the cost-growth plot (microseconds).
 struct Cost {
@@ -167,7 +186,7 @@ Cost row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
     parallel.setTransferTable(table);
     const Camera camera = Camera::isometric(volume->bounds(), Projection::Orthographic);
 
-    std::vector<double> transform, slice, mesh, cull, frame1, frame2, raw, rawParallel, reused, recolour;
+    std::vector<double> transform, slice, mesh, cull, frame1, frame2, raw, rawParallel, reused, recolour, sortS, insertS;
     FrameStats last;
     CountingConsumer consumer;
     for (int r = 0; r < o.repeats; ++r) {
@@ -181,6 +200,9 @@ Cost row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
         frame1.push_back(last.totalSeconds);
         raw.push_back(rawCgalSeconds(serial));
         rawParallel.push_back(rawCgalSeconds(serial, o.threads));
+        const RawDelaunayParts parts = sortedInputParts(serial);
+        sortS.push_back(parts.sortSeconds);
+        insertS.push_back(parts.insertSeconds);
         frame2.push_back(parallel.render(camera, consumer).totalSeconds);
         // An opacity edit (re-cull, no re-mesh), then a colour-only edit (nothing but delivery).
         parallel.setTransferTable(r % 2 ? table : table2);
@@ -198,6 +220,10 @@ Cost row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
                 1e3 * f2, f1 / f2, rawS / median(rawParallel), rawS / (f2 * o.threads), n / f2 / 1e6,
                 1e3 * median(reused), 1.0 / std::max(1e-9, median(recolour)));
     std::fflush(stdout);
+    char line[256];
+    std::snprintf(line, sizeof line, "| %s | %.1f | %.1f | %.1f | %.1f%% |", name.c_str(), 1e3 * rawS,
+                  1e3 * median(sortS), 1e3 * median(insertS), 100.0 * median(sortS) / rawS);
+    sortedInputRows.push_back(line);
     return {n, 1e6 * f1 / n, 1e6 * f2 * o.threads / n, 1e6 * rawS / n};
 }
 
@@ -241,5 +267,9 @@ int main(int argc, char** argv) {
         row("bluntfin", std::make_shared<const Volume>(readVolume(blunt)), o);
     else
         std::printf("(bluntfin skipped: %s not found)\n", blunt.c_str());
+    std::printf("\nA sorted-input path (points in the previous frame's order, no sort): the spatial sort's share of "
+                "raw CGAL insertion, the most it could save\n\n| data | raw CGAL ms | spatial sort ms | insertion of "
+                "sorted points ms | sort share |\n|---|---|---|---|---|\n");
+    for (const std::string& line : sortedInputRows) std::printf("%s\n", line.c_str());
     return 0;
 }
