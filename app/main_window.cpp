@@ -102,6 +102,9 @@ MainWindow::~MainWindow() {
     m_loader->waitForFinished();
     m_builder->waitForFinished();
     m_hierarchySaver->waitForFinished(); // a half-written temp file is not left behind
+    // The undo stack, a child, is destroyed after this destructor and emits cleanChanged on its way: that
+    // must not reach updateTitle() of a MainWindow that is gone (UBSan found the call).
+    disconnect(m_undo, nullptr, this, nullptr);
 }
 
 void MainWindow::createViewport() {

@@ -287,6 +287,10 @@ Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent), m_wheelIdle(new QTi
 
 Viewport::~Viewport() {
     m_worker.reset(); // the only wait on the worker: stops the frame in flight and joins
+    // QOpenGLWidget's destructor destroys the context after this one has run: its aboutToBeDestroyed must not
+    // reach contextDestroyed() of a Viewport that is gone (UBSan found the call through a destroyed object).
+    if (QOpenGLContext* c = context())
+        disconnect(c, &QOpenGLContext::aboutToBeDestroyed, this, &Viewport::contextDestroyed);
     makeCurrent();
     releaseGl();
     doneCurrent();
