@@ -272,13 +272,23 @@
         <translation>Verfeinern bis Stufe:</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="111"/>
-        <location filename="../widgets/level_dock.cpp" line="129"/>
+        <location filename="../widgets/level_dock.cpp" line="75"/>
+        <source>Lower resolution while navigating</source>
+        <translation>Geringere Auflösung beim Navigieren</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="77"/>
+        <source>While you navigate, draw at a half, a quarter or an eighth of the resolution when compositing at full resolution would not meet the budget; full resolution once you stop.</source>
+        <translation>Beim Navigieren mit der halben, einem Viertel oder einem Achtel der Auflösung zeichnen, wenn das Zusammensetzen in voller Auflösung das Zeitbudget nicht einhielte; volle Auflösung, sobald Sie anhalten.</translation>
+    </message>
+    <message>
+        <location filename="../widgets/level_dock.cpp" line="122"/>
+        <location filename="../widgets/level_dock.cpp" line="140"/>
         <source>%1 ms</source>
         <translation>%1 ms</translation>
     </message>
     <message>
-        <location filename="../widgets/level_dock.cpp" line="126"/>
+        <location filename="../widgets/level_dock.cpp" line="137"/>
         <source>loading...</source>
         <translation>wird geladen...</translation>
     </message>
@@ -287,443 +297,443 @@
     <name>slabcast::MainWindow</name>
     <message>
         <location filename="../app/main_window.cpp" line="55"/>
-        <location filename="../app/main_window.cpp" line="322"/>
-        <location filename="../app/main_window.cpp" line="358"/>
-        <location filename="../app/main_window.cpp" line="616"/>
-        <location filename="../app/main_window.cpp" line="624"/>
-        <location filename="../app/main_window.cpp" line="752"/>
-        <location filename="../app/main_window.cpp" line="759"/>
-        <location filename="../app/main_window.cpp" line="775"/>
-        <location filename="../app/main_window.cpp" line="782"/>
-        <location filename="../app/main_window.cpp" line="845"/>
-        <location filename="../app/main_window.cpp" line="857"/>
-        <location filename="../app/main_window.cpp" line="889"/>
-        <location filename="../app/main_window.cpp" line="891"/>
+        <location filename="../app/main_window.cpp" line="326"/>
+        <location filename="../app/main_window.cpp" line="362"/>
+        <location filename="../app/main_window.cpp" line="620"/>
+        <location filename="../app/main_window.cpp" line="628"/>
+        <location filename="../app/main_window.cpp" line="756"/>
+        <location filename="../app/main_window.cpp" line="763"/>
+        <location filename="../app/main_window.cpp" line="779"/>
+        <location filename="../app/main_window.cpp" line="786"/>
+        <location filename="../app/main_window.cpp" line="849"/>
+        <location filename="../app/main_window.cpp" line="861"/>
+        <location filename="../app/main_window.cpp" line="893"/>
+        <location filename="../app/main_window.cpp" line="895"/>
         <source>Slabcast</source>
         <translation>Slabcast</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="198"/>
+        <location filename="../app/main_window.cpp" line="202"/>
         <source>&amp;File</source>
         <translation>&amp;Datei</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="199"/>
+        <location filename="../app/main_window.cpp" line="203"/>
         <source>&amp;Open...</source>
         <translation>&amp;Öffnen...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="202"/>
+        <location filename="../app/main_window.cpp" line="206"/>
         <source>Open data</source>
         <translation>Daten öffnen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="207"/>
+        <location filename="../app/main_window.cpp" line="211"/>
         <source>Open &amp;Demo Scene</source>
         <translation>&amp;Demoszene öffnen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="208"/>
+        <location filename="../app/main_window.cpp" line="212"/>
         <source>Halos (cosmology, 200K points)</source>
         <translation>Halos (Kosmologie, 200K Punkte)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="211"/>
+        <location filename="../app/main_window.cpp" line="215"/>
         <source>Marschner-Lobb (200K points)</source>
         <translation>Marschner-Lobb (200K Punkte)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="219"/>
+        <location filename="../app/main_window.cpp" line="223"/>
         <source>&amp;Quit</source>
         <translation>&amp;Beenden</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="321"/>
+        <location filename="../app/main_window.cpp" line="325"/>
         <source>Unknown demo scene %1</source>
         <translation>Unbekannte Demoszene %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="334"/>
+        <location filename="../app/main_window.cpp" line="338"/>
         <source>Demo scene: %1</source>
         <translation>Demoszene: %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="302"/>
-        <location filename="../app/main_window.cpp" line="327"/>
-        <location filename="../app/main_window.cpp" line="339"/>
+        <location filename="../app/main_window.cpp" line="306"/>
+        <location filename="../app/main_window.cpp" line="331"/>
+        <location filename="../app/main_window.cpp" line="343"/>
         <source>Still loading %1</source>
         <translation>%1 wird noch geladen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="310"/>
-        <location filename="../app/main_window.cpp" line="343"/>
+        <location filename="../app/main_window.cpp" line="314"/>
+        <location filename="../app/main_window.cpp" line="347"/>
         <source>Loading %1 ...</source>
         <translation>%1 wird geladen ...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="356"/>
+        <location filename="../app/main_window.cpp" line="360"/>
         <source>Loading failed</source>
         <translation>Laden fehlgeschlagen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="358"/>
+        <location filename="../app/main_window.cpp" line="362"/>
         <source>Cannot open %1:
 %2</source>
         <translation>%1 kann nicht geöffnet werden:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="375"/>
+        <location filename="../app/main_window.cpp" line="379"/>
         <source>%1: %2 points</source>
         <translation>%1: %2 Punkte</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="112"/>
+        <location filename="../app/main_window.cpp" line="115"/>
         <source>Cannot draw: %1</source>
         <translation>Zeichnen nicht möglich: %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="166"/>
+        <location filename="../app/main_window.cpp" line="170"/>
         <source>Level %1 | %2 points | %3 ms</source>
         <translation>Stufe %1 | %2 Punkte | %3 ms</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="184"/>
+        <location filename="../app/main_window.cpp" line="188"/>
         <source>Cancel</source>
         <translation>Abbrechen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="185"/>
+        <location filename="../app/main_window.cpp" line="189"/>
         <source>Stop building the hierarchy (the finest level stays shown)</source>
         <translation>Aufbau der Hierarchie abbrechen (die feinste Stufe bleibt sichtbar)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="189"/>
+        <location filename="../app/main_window.cpp" line="193"/>
         <source>Save hierarchy...</source>
         <translation>Hierarchie speichern...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="190"/>
+        <location filename="../app/main_window.cpp" line="194"/>
         <source>Save the levels built for this file beside it (.slabh): it then opens without building them again.</source>
         <translation>Die für diese Datei erstellten Stufen daneben speichern (.slabh): sie öffnet sich dann, ohne sie neu zu erstellen.</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="203"/>
-        <location filename="../app/main_window.cpp" line="786"/>
+        <location filename="../app/main_window.cpp" line="207"/>
+        <location filename="../app/main_window.cpp" line="790"/>
         <source>Volume data (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;All files (*)</source>
         <translation>Volumendaten (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;Alle Dateien (*)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="214"/>
+        <location filename="../app/main_window.cpp" line="218"/>
         <source>Open &amp;Recent</source>
         <translation>&amp;Zuletzt geöffnet</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="223"/>
+        <location filename="../app/main_window.cpp" line="227"/>
         <source>&amp;Camera</source>
         <translation>&amp;Kamera</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="224"/>
+        <location filename="../app/main_window.cpp" line="228"/>
         <source>Reset	R</source>
         <translation>Zurücksetzen	R</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="225"/>
+        <location filename="../app/main_window.cpp" line="229"/>
         <source>Isometric	I</source>
         <translation>Isometrisch	I</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="226"/>
+        <location filename="../app/main_window.cpp" line="230"/>
         <source>Orthographic / perspective	O</source>
         <translation>Orthographisch / perspektivisch	O</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="232"/>
+        <location filename="../app/main_window.cpp" line="236"/>
         <source>Look along +X	X</source>
         <translation>Blick entlang +X	X</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="232"/>
+        <location filename="../app/main_window.cpp" line="236"/>
         <source>Look along -X	Shift+X</source>
         <translation>Blick entlang -X	Shift+X</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="233"/>
+        <location filename="../app/main_window.cpp" line="237"/>
         <source>Look along +Y	Y</source>
         <translation>Blick entlang +Y	Y</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="233"/>
+        <location filename="../app/main_window.cpp" line="237"/>
         <source>Look along -Y	Shift+Y</source>
         <translation>Blick entlang -Y	Shift+Y</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="234"/>
+        <location filename="../app/main_window.cpp" line="238"/>
         <source>Look along +Z	Z</source>
         <translation>Blick entlang +Z	Z</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="234"/>
+        <location filename="../app/main_window.cpp" line="238"/>
         <source>Look along -Z	Shift+Z</source>
         <translation>Blick entlang -Z	Shift+Z</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="241"/>
+        <location filename="../app/main_window.cpp" line="245"/>
         <source>&amp;Session</source>
         <translation>&amp;Sitzung</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="242"/>
+        <location filename="../app/main_window.cpp" line="246"/>
         <source>&amp;Apply to current data...</source>
         <translation>Auf aktuelle Daten &amp;anwenden...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="243"/>
+        <location filename="../app/main_window.cpp" line="247"/>
         <source>Apply session</source>
         <translation>Sitzung anwenden</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="244"/>
-        <location filename="../app/main_window.cpp" line="638"/>
-        <location filename="../app/main_window.cpp" line="746"/>
+        <location filename="../app/main_window.cpp" line="248"/>
+        <location filename="../app/main_window.cpp" line="642"/>
+        <location filename="../app/main_window.cpp" line="750"/>
         <source>Slabcast sessions (*.slabcast);;All files (*)</source>
         <translation>Slabcast-Sitzungen (*.slabcast);;Alle Dateien (*)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="247"/>
+        <location filename="../app/main_window.cpp" line="251"/>
         <source>Import ParaView &amp;camera (.pvcc)...</source>
         <translation>ParaView-&amp;Kamera importieren (.pvcc)...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="248"/>
-        <location filename="../app/main_window.cpp" line="656"/>
+        <location filename="../app/main_window.cpp" line="252"/>
+        <location filename="../app/main_window.cpp" line="660"/>
         <source>Import ParaView camera</source>
         <translation>ParaView-Kamera importieren</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="249"/>
+        <location filename="../app/main_window.cpp" line="253"/>
         <source>ParaView cameras (*.pvcc);;All files (*)</source>
         <translation>ParaView-Kameras (*.pvcc);;Alle Dateien (*)</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="254"/>
+        <location filename="../app/main_window.cpp" line="258"/>
         <source>&amp;View</source>
         <translation>&amp;Ansicht</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="258"/>
+        <location filename="../app/main_window.cpp" line="262"/>
         <source>&amp;Bounding box</source>
         <translation>&amp;Begrenzungsquader</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="261"/>
+        <location filename="../app/main_window.cpp" line="265"/>
         <source>Draw the data&apos;s bounding box as a wireframe</source>
         <translation>Den Begrenzungsquader der Daten als Drahtgitter zeichnen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="369"/>
+        <location filename="../app/main_window.cpp" line="373"/>
         <source>%1 has no points with a field to draw</source>
         <translation>%1 hat keine Punkte mit einem darstellbaren Feld</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="415"/>
+        <location filename="../app/main_window.cpp" line="419"/>
         <source>Cancelling...</source>
         <translation>Wird abgebrochen...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="427"/>
+        <location filename="../app/main_window.cpp" line="431"/>
         <source>Building levels...</source>
         <translation>Stufen werden aufgebaut...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="436"/>
+        <location filename="../app/main_window.cpp" line="440"/>
         <source>Level %1 built: %2 points</source>
         <translation>Stufe %1 aufgebaut: %2 Punkte</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="454"/>
+        <location filename="../app/main_window.cpp" line="458"/>
         <source>No hierarchy for %1: %2</source>
         <translation>Keine Hierarchie für %1: %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="460"/>
+        <location filename="../app/main_window.cpp" line="464"/>
         <source>%1: %2 levels</source>
         <translation>%1: %2 Stufen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="493"/>
+        <location filename="../app/main_window.cpp" line="497"/>
         <source>Save hierarchy as %1</source>
         <translation>Hierarchie als %1 speichern</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="501"/>
-        <location filename="../app/main_window.cpp" line="537"/>
+        <location filename="../app/main_window.cpp" line="505"/>
+        <location filename="../app/main_window.cpp" line="541"/>
         <source>Save hierarchy</source>
         <translation>Hierarchie speichern</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="501"/>
+        <location filename="../app/main_window.cpp" line="505"/>
         <source>%1 exists. Replace it?</source>
         <translation>%1 existiert bereits. Ersetzen?</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="513"/>
+        <location filename="../app/main_window.cpp" line="517"/>
         <source>Saving %1 ...</source>
         <translation>%1 wird gespeichert ...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="535"/>
+        <location filename="../app/main_window.cpp" line="539"/>
         <source>Hierarchy not saved</source>
         <translation>Hierarchie nicht gespeichert</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="540"/>
+        <location filename="../app/main_window.cpp" line="544"/>
         <source>Cannot save %1: %2</source>
         <translation>%1 kann nicht gespeichert werden: %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="544"/>
+        <location filename="../app/main_window.cpp" line="548"/>
         <source>&amp;Edit</source>
         <translation>&amp;Bearbeiten</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="545"/>
+        <location filename="../app/main_window.cpp" line="549"/>
         <source>&amp;Undo</source>
         <translation>&amp;Rückgängig</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="547"/>
+        <location filename="../app/main_window.cpp" line="551"/>
         <source>&amp;Redo</source>
         <translation>&amp;Wiederherstellen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="616"/>
+        <location filename="../app/main_window.cpp" line="620"/>
         <source>%1[*] - Slabcast</source>
         <translation>%1[*] - Slabcast</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="625"/>
+        <location filename="../app/main_window.cpp" line="629"/>
         <source>The session of %1 has unsaved changes.
 Save them?</source>
         <translation>Die Sitzung von %1 hat ungespeicherte Änderungen.
 Speichern?</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="635"/>
+        <location filename="../app/main_window.cpp" line="639"/>
         <source>Open &amp;Session...</source>
         <translation>&amp;Sitzung öffnen...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="637"/>
+        <location filename="../app/main_window.cpp" line="641"/>
         <source>Open session</source>
         <translation>Sitzung öffnen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="641"/>
+        <location filename="../app/main_window.cpp" line="645"/>
         <source>&amp;Save Session</source>
         <translation>Sitzung &amp;speichern</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="642"/>
+        <location filename="../app/main_window.cpp" line="646"/>
         <source>Save Session &amp;As...</source>
         <translation>Sitzung speichern &amp;unter...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="644"/>
+        <location filename="../app/main_window.cpp" line="648"/>
         <source>Export &amp;Presets...</source>
         <translation>&amp;Presets exportieren...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="645"/>
+        <location filename="../app/main_window.cpp" line="649"/>
         <source>Export &amp;Frame...</source>
         <translation>&amp;Bild exportieren...</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="669"/>
+        <location filename="../app/main_window.cpp" line="673"/>
         <source>%1 in %2 s</source>
         <translation>%1 in %2 s</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="671"/>
-        <location filename="../app/main_window.cpp" line="701"/>
+        <location filename="../app/main_window.cpp" line="675"/>
+        <location filename="../app/main_window.cpp" line="705"/>
         <source>Export Frame</source>
         <translation>Bild exportieren</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="671"/>
-        <location filename="../app/main_window.cpp" line="701"/>
+        <location filename="../app/main_window.cpp" line="675"/>
+        <location filename="../app/main_window.cpp" line="705"/>
         <source>Cannot export the frame:
 %1</source>
         <translation>Das Bild kann nicht exportiert werden:
 %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="725"/>
+        <location filename="../app/main_window.cpp" line="729"/>
         <source>Cannot save %1:
 the data shown has no file (a demo scene); open a data file first</source>
         <translation>%1 kann nicht gespeichert werden:
 die angezeigten Daten haben keine Datei (eine Demoszene); öffnen Sie zuerst eine Datendatei</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="537"/>
-        <location filename="../app/main_window.cpp" line="729"/>
+        <location filename="../app/main_window.cpp" line="541"/>
+        <location filename="../app/main_window.cpp" line="733"/>
         <source>Cannot save %1:
 %2</source>
         <translation>%1 kann nicht gespeichert werden:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="533"/>
-        <location filename="../app/main_window.cpp" line="734"/>
+        <location filename="../app/main_window.cpp" line="537"/>
+        <location filename="../app/main_window.cpp" line="738"/>
         <source>Saved %1</source>
         <translation>%1 gespeichert</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="745"/>
+        <location filename="../app/main_window.cpp" line="749"/>
         <source>Save session</source>
         <translation>Sitzung speichern</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="758"/>
+        <location filename="../app/main_window.cpp" line="762"/>
         <source>Session not opened</source>
         <translation>Sitzung nicht geöffnet</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="762"/>
+        <location filename="../app/main_window.cpp" line="766"/>
         <source>Cannot open %1 while %2 is still loading</source>
         <translation>%1 kann nicht geöffnet werden, solange %2 noch lädt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="768"/>
-        <location filename="../app/main_window.cpp" line="856"/>
+        <location filename="../app/main_window.cpp" line="772"/>
+        <location filename="../app/main_window.cpp" line="860"/>
         <source>Cannot open session %1:
 %2</source>
         <translation>Sitzung %1 kann nicht geöffnet werden:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="773"/>
+        <location filename="../app/main_window.cpp" line="777"/>
         <source>%1: %2 warnings</source>
         <translation>%1: %2 Warnungen</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="775"/>
-        <location filename="../app/main_window.cpp" line="845"/>
+        <location filename="../app/main_window.cpp" line="779"/>
+        <location filename="../app/main_window.cpp" line="849"/>
         <source>Session %1:
 %2</source>
         <translation>Sitzung %1:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="781"/>
+        <location filename="../app/main_window.cpp" line="785"/>
         <source>Cannot open session %1:
 its data file %2 does not exist</source>
         <translation>Sitzung %1 kann nicht geöffnet werden:
 ihre Datendatei %2 existiert nicht</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="783"/>
+        <location filename="../app/main_window.cpp" line="787"/>
         <source>The data file of session %1 is missing:
 %2
 Please locate it.</source>
@@ -732,86 +742,86 @@ Please locate it.</source>
 Bitte suchen Sie sie.</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="785"/>
+        <location filename="../app/main_window.cpp" line="789"/>
         <source>Where is %1?</source>
         <translation>Wo ist %1?</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="788"/>
+        <location filename="../app/main_window.cpp" line="792"/>
         <source>Session %1 not opened: its data file %2 is missing</source>
         <translation>Sitzung %1 nicht geöffnet: ihre Datendatei %2 fehlt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="814"/>
+        <location filename="../app/main_window.cpp" line="818"/>
         <source>the data has no field %1; showing %2</source>
         <translation>die Daten haben kein Feld %1; %2 wird angezeigt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="851"/>
+        <location filename="../app/main_window.cpp" line="855"/>
         <source>No data is shown</source>
         <translation>Es werden keine Daten angezeigt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="860"/>
+        <location filename="../app/main_window.cpp" line="864"/>
         <source>Apply session %1</source>
         <translation>Sitzung %1 anwenden</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="868"/>
+        <location filename="../app/main_window.cpp" line="872"/>
         <source>Applied the camera and transfer function of %1</source>
         <translation>Kamera und Transferfunktion von %1 angewendet</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="873"/>
+        <location filename="../app/main_window.cpp" line="877"/>
         <source>Export presets to</source>
         <translation>Presets exportieren nach</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="876"/>
+        <location filename="../app/main_window.cpp" line="880"/>
         <source>ParaView</source>
         <translation>ParaView</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="876"/>
+        <location filename="../app/main_window.cpp" line="880"/>
         <source>VisIt</source>
         <translation>VisIt</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="876"/>
+        <location filename="../app/main_window.cpp" line="880"/>
         <source>OSPRay</source>
         <translation>OSPRay</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="877"/>
+        <location filename="../app/main_window.cpp" line="881"/>
         <source>Export presets</source>
         <translation>Presets exportieren</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="877"/>
+        <location filename="../app/main_window.cpp" line="881"/>
         <source>Renderer:</source>
         <translation>Renderer:</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="889"/>
+        <location filename="../app/main_window.cpp" line="893"/>
         <source>Wrote:
 %1</source>
         <translation>Geschrieben:
 %1</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="891"/>
+        <location filename="../app/main_window.cpp" line="895"/>
         <source>Cannot export presets to %1:
 %2</source>
         <translation>Presets können nicht nach %1 exportiert werden:
 %2</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="922"/>
+        <location filename="../app/main_window.cpp" line="926"/>
         <source>No recent files</source>
         <translation>Keine zuletzt geöffneten Dateien</translation>
     </message>
     <message>
-        <location filename="../app/main_window.cpp" line="924"/>
+        <location filename="../app/main_window.cpp" line="928"/>
         <source>&amp;Clear list</source>
         <translation>Liste &amp;leeren</translation>
     </message>
@@ -1088,7 +1098,7 @@ Bitte suchen Sie sie.</translation>
 <context>
     <name>slabcast::Viewport</name>
     <message>
-        <location filename="../widgets/viewport.cpp" line="322"/>
+        <location filename="../widgets/viewport.cpp" line="331"/>
         <source>OpenGL 3.3 is not available: %1</source>
         <translation>OpenGL 3.3 ist nicht verfügbar: %1</translation>
     </message>
