@@ -653,9 +653,10 @@ void Viewport::paintGL() {
     f->glDisable(GL_BLEND);
     f->glActiveTexture(GL_TEXTURE0);
     f->glBindTexture(GL_TEXTURE_2D, m_compositor->texture());
-    const GLint filter = divisor > 1 ? GL_LINEAR : GL_NEAREST;
-    f->glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
-    f->glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+    // Linear: a reduced frame (possibly still the one shown while a full-size composite runs) is scaled up
+    // smoothly; a full-size one is read with texelFetch, which ignores the filter.
+    f->glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    f->glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     m_gl->program.bind();
     m_gl->program.setUniformValue("frame", 0);
     m_gl->program.setUniformValue("hasFrame", 1);

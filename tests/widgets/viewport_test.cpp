@@ -285,12 +285,12 @@ class ViewportTest : public QObject {
         vp.setLevels({m_coarse}, true);
         QVERIFY(idle.wait(120000));
         vp.viewIsometric(); // the box's edges are not hidden behind one another
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
-        QTest::qWait(50);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), 120000);
         const QImage with = vp.grabFramebuffer();
         vp.setShowBoundingBox(false);
         QVERIFY(!vp.showBoundingBox());
-        QTest::qWait(50);
+        // The buffered frame is composited again (in chunks; slow under a sanitizer on a busy machine).
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), 60000);
         const QImage without = vp.grabFramebuffer();
         QCOMPARE(with.size(), without.size());
         int different = 0;
@@ -299,7 +299,7 @@ class ViewportTest : public QObject {
                 if (with.pixel(x, y) != without.pixel(x, y)) ++different;
         QVERIFY2(different > 50, qPrintable(QString("%1 pixels differ").arg(different)));
         vp.setShowBoundingBox(true);
-        QTest::qWait(50);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), 60000);
         const QImage again = vp.grabFramebuffer();
         QVERIFY(again == with); // the same frame, with the box again
     }
