@@ -53,6 +53,8 @@ std::string withFullDisk(std::size_t limit, const std::function<void()>& write) 
     return message;
 }
 
+constexpr const char* kCannotDropRoot = "(root cannot become nobody here)";
+
 // Runs `write` in a child process that may not write to `dir` (made read-only; a root child becomes "nobody");
 // returns the IoError's message ("" when it did not throw, "(other exception)" for any other).
 std::string withoutPermission(const std::filesystem::path& dir, const std::function<void()>& write) {
@@ -84,6 +86,7 @@ std::string withoutPermission(const std::filesystem::path& dir, const std::funct
     int status = 0;
     ::waitpid(child, &status, 0);
     fs::permissions(dir, fs::perms::owner_all);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 3) return kCannotDropRoot;
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return "child failed with status " + std::to_string(status);
     return message;
 }
@@ -147,6 +150,7 @@ TEST(PermissionDenied, SavingASessionAHierarchyAFrameOrPresetsKeepsThePreviousFi
     saveSession(session, s);
     const std::string sessionBefore = test::readFileBytes(session);
     std::string message = withoutPermission(dir, [&] { saveSession(session, s); });
+    if (message == kCannotDropRoot) GTEST_SKIP() << "running as root without the right to switch to nobody";
     EXPECT_NE(message.find("ermission denied"), std::string::npos) << message;
     expectKept(dir, session, sessionBefore, message);
     std::filesystem::remove(session);
