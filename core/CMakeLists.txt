@@ -25,6 +25,7 @@ add_library(slabcast_core STATIC
   hierarchy/hierarchy.cpp
   hierarchy/hierarchy_file.cpp
   model/camera.cpp
+  model/level_choice.cpp
   model/transfer_function.cpp
   model/transfer_function_io.cpp
   model/session.cpp

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include "model/level_choice.h"
+
 #include <QDockWidget>
 
 #include <cstddef>
@@ -12,14 +14,7 @@ class QTableWidget;
 
 namespace slabcast {
 
-/// The level Auto draws while the user navigates: the finest level whose frame fits `budgetSeconds`.
-/// `seconds[i]` is the last measured frame time of level i (0 = finest), NaN or negative when unknown;
-/// `points[i]` its point count (same length). An unknown time is estimated from the nearest level with a
-/// known time, scaled by the point ratio (frame time grows about linearly with points). With no time known
-/// at all the coarsest level is chosen; when no level fits, the coarsest. Returns -1 for no levels.
-/// Throws RangeError when the vectors differ in length.
-int chooseAutoLevel(const std::vector<double>& seconds, const std::vector<std::size_t>& points,
-                    double budgetSeconds);
+
 
 /// The "Hierarchy levels" dock: each level with its points, last frame time and memory (levels still
 /// loading shown as such), a fixed level or Auto (the default), the frame-time budget Auto keeps to while

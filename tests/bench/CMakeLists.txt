@@ -16,7 +16,6 @@ add_executable(navigation_bench navigation_bench.cpp)
 target_link_libraries(navigation_bench PRIVATE slabcast_widgets slabcast_test_support Qt6::Test)
 add_executable(soak_bench soak_bench.cpp)
 target_link_libraries(soak_bench PRIVATE slabcast_core slabcast_test_support)
-# Against ParaView (paraview_bench.sh runs it with pvpython's side, paraview_bench.py); it links the widgets
-# library for one function, chooseAutoLevel, so that the Auto level is the workbench's own choice.
+# Against ParaView (paraview_bench.sh runs it with pvpython's side, paraview_bench.py).
 add_executable(paraview_bench paraview_bench.cpp)
-target_link_libraries(paraview_bench PRIVATE slabcast_widgets slabcast_gl slabcast_test_support Qt6::Gui)
+target_link_libraries(paraview_bench PRIVATE slabcast_gl slabcast_test_support Qt6::Gui)

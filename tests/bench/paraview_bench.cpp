@@ -11,7 +11,7 @@
 // side's camera.Azimuth), so every frame transforms, slices, meshes and composites again; time until the
 // image is in memory (pipeline.render + readImage: for GL that waits for llvmpipe to finish), median of N.
 // "first" is the first frame of a fresh pipeline and compositor with that level. The Auto level is chosen by
-// the workbench's own function, chooseAutoLevel (widgets/level_dock.h), from per-level frame times measured
+// the workbench's own function, chooseAutoLevel (core/model/level_choice.h), from per-level frame times measured
 // as the workbench measures them — the slab pipeline into a consumer that copies the meshes, as the viewport's
 // worker does (compositing excluded) — here the median of three new views per level instead of the last one.
 // Error: the RMSE over r, g, b in 1/255 of the picture (ours quantized to 8 bits, like a PNG), both flattened
@@ -22,7 +22,7 @@
 #include "data/volume_summary.h"
 #include "hierarchy/hierarchy_file.h"
 #include "io/exr_writer.h"
-#include "level_dock.h"
+#include "model/level_choice.h"
 #include "model/session.h"
 #include "pipeline/frame_pipeline.h"
 #include "render/cpu_compositor.h"

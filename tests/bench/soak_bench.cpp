@@ -5,8 +5,8 @@
 // the memory growth after the warm-up and the frame-time stability. Exits 1 when the resident memory grew
 // by more than --max-growth percent after the warm-up.
 //
-// The frames are what the workbench draws while the user navigates: its Auto rule (chooseAutoLevel in
-// widgets/level_dock.h, replicated below since core code cannot depend on widgets) picks the finest level of
+// The frames are what the workbench draws while the user navigates: its Auto rule (chooseAutoLevel,
+// core/model/level_choice.h) picks the finest level of
 // the hierarchy whose last measured meshing time fits the 33 ms budget; after every --stop-every moving
 // frames the user stops and, as in the workbench, the view refines one level per frame down to the finest.
 // On a shared machine Auto's pick flips with the load, and the memory with the mix of levels, which would
@@ -24,6 +24,7 @@
 #include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/hierarchy_file.h"
+#include "model/level_choice.h"
 #include "pipeline/frame_pipeline.h"
 #include "render/cpu_compositor.h"
 
@@ -99,23 +100,6 @@ double percentile(std::vector<double> v, double p) {
     std::sort(v.begin(), v.end());
     std::size_t k = std::size_t(std::ceil(p * double(v.size())));
     return v[std::min(v.size() - 1, k > 0 ? k - 1 : 0)];
-}
-
-// The workbench's Auto rule (widgets/level_dock.cpp chooseAutoLevel): the finest level whose last frame time
-// (or, when unknown, the nearest known level's time scaled by the point ratio, a coarser one first) fits the
-// budget; the coarsest when none does or nothing is known.
-int autoLevel(const std::vector<double>& seconds, const std::vector<std::size_t>& points, double budget) {
-    const int n = int(seconds.size());
-    auto known = [&](int i) { return std::isfinite(seconds[std::size_t(i)]) && seconds[std::size_t(i)] >= 0.0; };
-    for (int i = 0; i < n; ++i) {
-        double t = known(i) ? seconds[std::size_t(i)] : std::nan("");
-        for (int d = 1; d < n && !std::isfinite(t); ++d)
-            for (int j : {i + d, i - d})
-                if (!std::isfinite(t) && j >= 0 && j < n && known(j) && points[std::size_t(j)] > 0)
-                    t = seconds[std::size_t(j)] * double(points[std::size_t(i)]) / double(points[std::size_t(j)]);
-        if (std::isfinite(t) && t <= budget) return i;
-    }
-    return n - 1;
 }
 
 Hierarchy loadOrBuild(const Options& o) {
@@ -354,7 +338,7 @@ int main(int argc, char** argv) {
             if (r.stopped) r.level = refine;
             else if (o.movingLevel >= 0) r.level = std::min(o.movingLevel, int(levels.size()) - 1);
             else if (frozen >= 0) r.level = frozen;
-            else r.level = autoLevel(times, points, o.budgetSeconds);
+            else r.level = chooseAutoLevel(times, points, o.budgetSeconds);
             if (!r.stopped && moving >= o.stopEvery && frozen < 0) ++calibration[std::size_t(r.level)];
             const Camera camera = pathCamera(base, finest.bounds(), r.stopped ? moving - 1 : moving);
             const auto t0 = Clock::now();
