@@ -144,10 +144,9 @@ struct Timing {
     ImageRgba image; ///< of the session's camera
 };
 
-// A fresh pipeline on `level`: the first frame, `frames` new views, then the session's view for the error.
-Timing timeLevel(const std::shared_ptr<const Volume>& level, std::size_t field, const Session& s,
-                 const std::shared_ptr<const TransferTable>& table, ImageCompositor& compositor, int frames) {
-    FramePipeline pipeline;
+// `pipeline` set up for `level` as the session draws it (slicing, boundary, clip box, field, table).
+void configure(FramePipeline& pipeline, const std::shared_ptr<const Volume>& level, std::size_t field,
+               const Session& s, const std::shared_ptr<const TransferTable>& table) {
     PipelineSettings ps;
     ps.slicing = s.slicing;
     ps.boundary = s.boundary;
@@ -155,6 +154,13 @@ Timing timeLevel(const std::shared_ptr<const Volume>& level, std::size_t field, 
     pipeline.setSettings(ps);
     pipeline.setVolume(level, field);
     pipeline.setTransferTable(table);
+}
+
+// A fresh pipeline on `level`: the first frame, `frames` new views, then the session's view for the error.
+Timing timeLevel(const std::shared_ptr<const Volume>& level, std::size_t field, const Session& s,
+                 const std::shared_ptr<const TransferTable>& table, ImageCompositor& compositor, int frames) {
+    FramePipeline pipeline;
+    configure(pipeline, level, field, s, table);
     Timing t;
     ImageRgba image;
     auto frame = [&](const Camera& camera) {
@@ -232,13 +238,7 @@ int main(int argc, char** argv) {
         std::vector<std::size_t> levelPoints;
         for (const auto& level : h.levels) {
             FramePipeline pipeline;
-            PipelineSettings ps;
-            ps.slicing = s.slicing;
-            ps.boundary = s.boundary;
-            ps.clipBox = s.clipBox;
-            pipeline.setSettings(ps);
-            pipeline.setVolume(level, field);
-            pipeline.setTransferTable(table);
+            configure(pipeline, level, field, s, table);
             BufferingConsumer buffer;
             std::vector<double> times;
             for (int i = 0; i < 4; ++i) {
