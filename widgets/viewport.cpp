@@ -67,24 +67,12 @@ struct Viewport::GlState {
 
 // ---- the worker: meshes frames off the GUI thread into a buffer ----
 
-/// One complete frame as the pipeline delivered it: copies of every MeshedSlab (the spans only live during
-/// consumeSlab). The vectors are kept frame to frame (`count` of `slabs` are in use), so a steady view
-/// allocates nothing.
+/// One complete frame as the pipeline delivered it: every MeshedSlab with its owner, which keeps the
+/// pipeline's buffers alive and unchanged (the pipeline copies on write), so the frame costs no copy of the
+/// meshes: at rest the viewport and the pipeline share one.
 struct Viewport::BufferedFrame {
-    struct Slab {
-        std::size_t order = 0;
-        double zFar = 0.0;
-        double zNear = 0.0;
-        double planeZ = 0.0;
-        double thickness = 0.0;
-        std::size_t culledTriangles = 0;
-        std::vector<glm::vec2> positions;
-        std::vector<float> values;
-        std::vector<std::uint32_t> triangles;
-    };
     FrameInfo info;
-    std::vector<Slab> slabs;
-    std::size_t count = 0;
+    std::vector<MeshedSlab> slabs;
     FrameStats stats;
     int level = 0;
     const Volume* volume = nullptr;
@@ -166,11 +154,13 @@ class Viewport::Worker : private SlabConsumer {
     /// Swaps the latest complete frame into `display` (which hands its buffers back for re-use); false
     /// when no new frame arrived since the last call.
     bool take(std::unique_ptr<BufferedFrame>& display) {
+        std::vector<MeshedSlab> previous; // the frame `display` showed: released after the lock
         std::lock_guard lock(m_mutex);
         if (!m_readyFresh) return false;
         if (!display) display = std::make_unique<BufferedFrame>();
         std::swap(display, m_ready);
         m_readyFresh = false;
+        previous.swap(m_ready->slabs);
         return true;
     }
 
@@ -217,7 +207,11 @@ class Viewport::Worker : private SlabConsumer {
                 std::swap(m_writing, m_ready);
                 m_readyFresh = true;
             }
+            const bool idle = !m_pending.has_value();
             lock.unlock();
+            // A frame the GUI did not take, or a cancelled one: let the pipeline have its buffers back.
+            m_writing->slabs.clear();
+            if (idle) m_pipeline.releaseWorkingMemory();
             if (delivered) m_onFrame();
             if (!error.empty()) m_onError(error);
             lock.lock();
@@ -226,22 +220,9 @@ class Viewport::Worker : private SlabConsumer {
 
     void beginFrame(const FrameInfo& frame) override {
         m_writing->info = frame;
-        m_writing->count = 0;
+        m_writing->slabs.clear();
     }
-    void consumeSlab(const MeshedSlab& slab) override {
-        BufferedFrame& f = *m_writing;
-        if (f.count == f.slabs.size()) f.slabs.emplace_back();
-        BufferedFrame::Slab& s = f.slabs[f.count++];
-        s.order = slab.order;
-        s.zFar = slab.zFar;
-        s.zNear = slab.zNear;
-        s.planeZ = slab.planeZ;
-        s.thickness = slab.thickness;
-        s.culledTriangles = slab.culledTriangles;
-        s.positions.assign(slab.positions.begin(), slab.positions.end());
-        s.values.assign(slab.values.begin(), slab.values.end());
-        s.triangles.assign(slab.triangles.begin(), slab.triangles.end());
-    }
+    void consumeSlab(const MeshedSlab& slab) override { m_writing->slabs.push_back(slab); }
     void endFrame(bool) override {}
 
     std::function<void()> m_onFrame;
@@ -558,23 +539,12 @@ bool Viewport::compositeChunk() {
         m_compositor->resumeFrame(); // QOpenGLWidget bound its own framebuffer since the last chunk
     }
     ++m_compositePaints;
-    MeshedSlab slab;
     const auto spent = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-    while (m_compositeNext < f.count) {
-        const BufferedFrame::Slab& s = f.slabs[m_compositeNext++];
-        slab.order = s.order;
-        slab.zFar = s.zFar;
-        slab.zNear = s.zNear;
-        slab.planeZ = s.planeZ;
-        slab.thickness = s.thickness;
-        slab.culledTriangles = s.culledTriangles;
-        slab.positions = s.positions;
-        slab.values = s.values;
-        slab.triangles = s.triangles;
-        m_compositor->consumeSlab(slab);
+    while (m_compositeNext < f.slabs.size()) {
+        m_compositor->consumeSlab(f.slabs[m_compositeNext++]);
         if (spent() >= kCompositeChunkSeconds) break;
     }
-    const bool done = m_compositeNext >= f.count;
+    const bool done = m_compositeNext >= f.slabs.size();
     if (done) {
         m_compositor->endFrame(true);
         m_compositing = false;

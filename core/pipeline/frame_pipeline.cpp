@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -73,6 +74,11 @@ std::size_t trimCapacity(std::vector<T>& v) {
     return v.capacity() * sizeof(T);
 }
 
+std::size_t meshCapacityBytes(const SlabMesh& mesh) {
+    return mesh.positions.capacity() * sizeof(glm::vec2) + mesh.values.capacity() * sizeof(float) +
+           (mesh.triangles.capacity() + mesh.polygonNearest.capacity()) * sizeof(std::uint32_t);
+}
+
 } // namespace
 
 void PipelineSettings::validate() const {
@@ -83,13 +89,40 @@ void PipelineSettings::validate() const {
         throw RangeError("clip box is inverted: every minimum must be at most its maximum");
 }
 
-// One slab's storage, kept from frame to frame so that its vectors keep their capacity.
+// A slab's mesh as the pipeline keeps it between frames. Culling partitions `mesh.triangles` in place: the
+// first `visibleIndices` are the visible triangles (in the mesher's order), the culled ones follow, so a
+// re-cull needs no second list. Consumers may keep a lease on it (MeshedSlab::owner); while one is held the
+// pipeline never writes into it again but works on a fresh copy (copy on write), so the viewport composites
+// the very buffers the pipeline meshed instead of copies.
+struct SlabStorage {
+    SlabMesh mesh;
+    std::size_t visibleIndices = 0;
+    mutable std::atomic<int> leases{0}; ///< MeshedSlab::owner handles alive; released by any thread
+
+    bool leased() const { return leases.load(std::memory_order_acquire) != 0; }
+};
+
+// One slab's record, kept from frame to frame so that its storage keeps its capacity.
 struct FramePipeline::Record {
     Slab slab;
     double planeZ = 0.0;
-    SlabMesh mesh;
-    std::vector<std::uint32_t> visible; ///< the triangles that survive culling
+    std::shared_ptr<SlabStorage> storage = std::make_shared<SlabStorage>();
     std::size_t culled = 0;
+
+    const SlabMesh& mesh() const { return storage->mesh; }
+    /// The storage to write into: the current one, or a fresh one while a consumer holds a lease on it
+    /// (with the current contents when `keep`).
+    SlabStorage& writable(bool keep) {
+        if (storage->leased()) {
+            auto fresh = std::make_shared<SlabStorage>();
+            if (keep) {
+                fresh->mesh = storage->mesh;
+                fresh->visibleIndices = storage->visibleIndices;
+            }
+            storage = std::move(fresh);
+        }
+        return *storage;
+    }
 };
 
 // A node of this frame's halving tree. `state` and the links are guarded by Frame::mutex.
@@ -167,6 +200,13 @@ std::vector<Slab> FramePipeline::slabs() const {
     return out;
 }
 
+void FramePipeline::releaseWorkingMemory() {
+    std::vector<float>().swap(m_points.x);
+    std::vector<float>().swap(m_points.y);
+    std::vector<float>().swap(m_points.z);
+    std::vector<float>().swap(m_points.value);
+}
+
 std::size_t FramePipeline::busyTasks() const {
     return m_pool ? m_pool->busy() : 0;
 }
@@ -184,8 +224,13 @@ std::size_t FramePipeline::trimRecords() {
     m_records.resize(m_recordsUsed); // records beyond the last build's hold only stale slabs
     std::size_t bytes = 0;
     for (const auto& r : m_records) {
-        bytes += trimCapacity(r->mesh.positions) + trimCapacity(r->mesh.values) + trimCapacity(r->mesh.triangles) +
-                 trimCapacity(r->mesh.polygonNearest) + trimCapacity(r->visible);
+        SlabMesh& mesh = r->storage->mesh;
+        if (r->storage->leased()) { // a consumer reads it: leave it alone (it was filled to size, see meshSlab)
+            bytes += meshCapacityBytes(mesh);
+            continue;
+        }
+        bytes += trimCapacity(mesh.positions) + trimCapacity(mesh.values) + trimCapacity(mesh.triangles) +
+                 trimCapacity(mesh.polygonNearest);
     }
 #if defined(__GLIBC__)
     // glibc keeps the freed meshes of a large level in its heaps, and they fragment as levels alternate: the
@@ -198,11 +243,8 @@ std::size_t FramePipeline::trimRecords() {
 
 std::size_t FramePipeline::retainedMeshBytes() const {
     std::size_t bytes = 0;
-    for (const auto& r : m_records) {
-        bytes += r->mesh.positions.capacity() * sizeof(glm::vec2) + r->mesh.values.capacity() * sizeof(float) +
-                 (r->mesh.triangles.capacity() + r->mesh.polygonNearest.capacity() + r->visible.capacity()) *
-                     sizeof(std::uint32_t);
-    }
+    for (const auto& r : m_records)
+        bytes += meshCapacityBytes(r->storage->mesh);
     return bytes;
 }
 
@@ -227,33 +269,42 @@ bool FramePipeline::sameGeometry(const GeometryKey& a, const GeometryKey& b) con
 }
 
 void FramePipeline::cullSlab(Record& record) const {
-    const std::vector<std::uint32_t>& tris = record.mesh.triangles;
-    record.visible.clear();
     record.culled = 0;
     if (!m_settings.transferFunctionCulling || !m_table) {
-        record.visible.assign(tris.begin(), tris.end());
+        // Every triangle is visible, in whatever order an earlier cull left them.
+        if (record.storage->visibleIndices != record.mesh().triangles.size())
+            record.writable(true).visibleIndices = record.mesh().triangles.size();
         return;
     }
+    SlabStorage& storage = record.writable(true);
+    std::vector<std::uint32_t>& tris = storage.mesh.triangles;
     // The zero-opacity run of every vertex once, then three compares per triangle: the same answer as
     // TransferTable::invisible() over the triangle's value range, at a fraction of the cost.
     thread_local std::vector<std::int32_t> runs;
-    const std::vector<float>& v = record.mesh.values;
+    const std::vector<float>& v = storage.mesh.values;
     runs.resize(v.size());
     for (std::size_t i = 0; i < v.size(); ++i)
         runs[i] = m_table->zeroRun(v[i]);
+    // Partition in place, visible triangles first and in their order.
+    std::size_t kept = 0;
     for (std::size_t t = 0; t < tris.size(); t += 3) {
         if (TransferTable::sameZeroRun(runs[tris[t]], runs[tris[t + 1]], runs[tris[t + 2]])) {
             ++record.culled;
         } else {
-            record.visible.insert(record.visible.end(), tris.begin() + std::ptrdiff_t(t),
-                                  tris.begin() + std::ptrdiff_t(t + 3));
+            if (kept != t) {
+                std::swap(tris[kept], tris[t]);
+                std::swap(tris[kept + 1], tris[t + 1]);
+                std::swap(tris[kept + 2], tris[t + 2]);
+            }
+            kept += 3;
         }
     }
+    storage.visibleIndices = kept;
 }
 
 void FramePipeline::readValues(Record& record) const {
     const std::vector<float>& field = m_volume->fields[m_field].values;
-    SlabMesh& mesh = record.mesh;
+    SlabMesh& mesh = record.writable(true).mesh;
     const std::size_t begin = record.slab.begin;
     for (std::size_t i = 0; i < mesh.dataVertexCount; ++i)
         mesh.values[i] = pipelineValue(field[m_points.index[begin + i]]);
@@ -267,11 +318,12 @@ void FramePipeline::readValues(Record& record) const {
 void FramePipeline::meshSlab(Frame& frame, Record& record) {
     const Slab& slab = record.slab;
     record.planeZ = 0.5 * (slab.zFar + slab.zNear);
-    record.visible.clear();
     record.culled = 0;
+    SlabStorage& storage = record.writable(false);
+    storage.visibleIndices = 0;
     if (slab.empty()) {
         // Nothing in any boundary mode: the polygon alone carries no value (NaN, transparent).
-        triangulateSlab({}, {}, {}, BoundaryMode::Hull, record.mesh);
+        triangulateSlab({}, {}, {}, BoundaryMode::Hull, storage.mesh);
         return;
     }
     const auto t0 = Clock::now();
@@ -300,7 +352,7 @@ void FramePipeline::meshSlab(Frame& frame, Record& record) {
             scratch.polygon.emplace_back(p);
     }
     const std::span<const float> values(m_points.value.data() + slab.begin, n);
-    const bool done = triangulateSlab(scratch.points, values, scratch.polygon, m_settings.boundary, record.mesh,
+    const bool done = triangulateSlab(scratch.points, values, scratch.polygon, m_settings.boundary, storage.mesh,
                                       frame.stopSource.get_token());
     const double meshed = secondsSince(t0);
     if (!done) return;
@@ -392,7 +444,7 @@ class Deliverer {
 
     void add(const Record& r) {
         ++m_stats.slabs;
-        m_stats.duplicatePoints += r.mesh.duplicatePoints;
+        m_stats.duplicatePoints += r.mesh().duplicatePoints;
         m_stats.culledTriangles += r.culled;
         if (r.slab.empty()) {
             ++m_stats.emptySlabs;
@@ -413,7 +465,8 @@ class Deliverer {
 
   private:
     void emit(const Record& r, double zFar, double zNear) {
-        if (r.visible.empty()) {
+        const SlabStorage& storage = *r.storage;
+        if (storage.visibleIndices == 0) {
             if (r.culled > 0) ++m_stats.culledSlabs;
             return;
         }
@@ -423,15 +476,20 @@ class Deliverer {
         m.zNear = zNear;
         m.planeZ = r.planeZ;
         m.thickness = zNear - zFar;
-        m.positions = r.mesh.positions;
-        m.values = r.mesh.values;
-        m.triangles = r.visible;
+        m.positions = storage.mesh.positions;
+        m.values = storage.mesh.values;
+        m.triangles = std::span(storage.mesh.triangles).first(storage.visibleIndices);
         m.culledTriangles = r.culled;
+        // A lease: the storage stays alive, and unchanged by later frames, while the consumer holds it.
+        storage.leases.fetch_add(1, std::memory_order_relaxed);
+        m.owner = std::shared_ptr<const void>(&storage.mesh, [keep = r.storage](const void*) {
+            keep->leases.fetch_sub(1, std::memory_order_release);
+        });
         const auto t0 = Clock::now();
         m_consumer.consumeSlab(m);
         m_stats.consumeSeconds += secondsSince(t0);
         ++m_stats.deliveredSlabs;
-        m_stats.triangles += r.visible.size() / 3;
+        m_stats.triangles += storage.visibleIndices / 3;
     }
 
     SlabConsumer& m_consumer;
@@ -605,15 +663,16 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
 }
 
 void FramePipeline::deliverCached(Frame& frame, SlabConsumer& consumer, FrameStats& stats) {
-    stats.points = m_points.size();
-    stats.clippedPoints = m_volume->pointCount() - m_points.size();
+    const std::size_t points = m_points.index.size(); // the coordinates may have been released
+    stats.points = points;
+    stats.clippedPoints = m_volume->pointCount() - points;
     const bool newField = m_field != m_cachedField;
     const bool culling = m_settings.transferFunctionCulling && m_table;
     const bool recull = newField || culling != m_cachedCulling ||
                         (culling && m_table->opacityKey() != m_cachedOpacityKey);
-    if (newField) {
+    if (newField && m_points.value.size() == points) { // keeps viewPoints() consistent
         const std::vector<float>& field = m_volume->fields[m_field].values;
-        for (std::size_t i = 0; i < m_points.size(); ++i)
+        for (std::size_t i = 0; i < points; ++i)
             m_points.value[i] = pipelineValue(field[m_points.index[i]]);
     }
     if (newField || recull) {

@@ -135,7 +135,8 @@ class FramePipeline {
     /// Drops the cached slabs and meshes (the next frame re-meshes), e.g. after editing the volume.
     void invalidate();
 
-    /// The view-space points of the last built frame, as the slicer left them (for tests and diagnostics).
+    /// The view-space points of the last built frame, as the slicer left them (for tests and diagnostics;
+    /// see releaseWorkingMemory()).
     const ViewPoints& viewPoints() const { return m_points; }
     /// The slabs of the last complete frame, back to front, empty ones included; empty after a cancelled
     /// build. With viewPoints() they satisfy isValid(points, slabs, settings().slicing).
@@ -145,6 +146,12 @@ class FramePipeline {
     /// frame that meshed, at most about twice what that frame's slabs need, plus 64 KiB per buffer: it follows
     /// the level drawn, not the largest frame ever drawn.
     std::size_t retainedMeshBytes() const;
+
+    /// Frees what re-using the last frame's meshes does not need: the view-space coordinates and values of
+    /// its points (16 bytes per point; the source indices stay, a new field reads its values through them).
+    /// The next frame that re-meshes allocates them again. For a caller about to be idle (the viewport, once
+    /// it has drawn what was asked). viewPoints() holds only `index` afterwards.
+    void releaseWorkingMemory();
 
     /// Tasks of this pipeline's pool still queued or running; 0 between frames.
     std::size_t busyTasks() const;

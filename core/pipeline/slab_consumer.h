@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 
@@ -27,7 +28,11 @@ struct FrameInfo {
 };
 
 /// One slab's mesh as delivered to a consumer, strictly back to front. The spans point into the pipeline's
-/// buffers and are valid only during the consumeSlab() call that receives them.
+/// buffers. They are valid during the consumeSlab() call that receives them, and for as long as the consumer
+/// keeps a copy of `owner`: the pipeline then never writes into those buffers again (a later frame that
+/// re-meshes, re-culls or re-reads values works on fresh ones), so a consumer that must keep a frame (the
+/// viewport composites it over several paints, and again after a colour edit) holds the owner instead of
+/// copying the mesh.
 struct MeshedSlab {
     std::size_t order = 0;  ///< index back to front among this frame's delivered slabs (0 = farthest)
     double zFar = 0.0;      ///< slab range, view-space z relative to FrameInfo::origin.z (zFar < zNear)
@@ -39,6 +44,9 @@ struct MeshedSlab {
     std::span<const float> values;        ///< one per position; NaN = zero opacity at that vertex
     std::span<const std::uint32_t> triangles; ///< visible triangles, 3 indices each, counter-clockwise
     std::size_t culledTriangles = 0;      ///< triangles of the mesh dropped by transfer-function culling
+    /// Keeps positions, values and triangles alive and unchanged; FramePipeline always sets it. Release it
+    /// from any thread.
+    std::shared_ptr<const void> owner;
 };
 
 /// Receives a frame's slabs, back to front, on the thread that called FramePipeline::render(); a

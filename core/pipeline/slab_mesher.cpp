@@ -127,6 +127,8 @@ bool triangulateSlab(std::span<const glm::vec2> points, std::span<const float> v
         throw RangeError("triangulateSlab: " + std::to_string(total) + " vertices outside [0, 2^32 - 1]");
 
     out.dataVertexCount = points.size();
+    out.positions.reserve(total); // fresh storage is filled to size (the pipeline hands it to the viewport)
+    out.values.reserve(total);
     out.positions.insert(out.positions.end(), points.begin(), points.end());
     out.positions.insert(out.positions.end(), polygon.begin(), polygon.end());
     out.values.insert(out.values.end(), values.begin(), values.end());

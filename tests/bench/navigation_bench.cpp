@@ -5,7 +5,9 @@
 // frame times and the levels Auto drew. Needs a display (run under xvfb-run with QT_QPA_PLATFORM=xcb).
 //
 //   navigation_bench [--points N] [--size WxH] [--budget-ms MS] [--hierarchy FILE.slabh] [--turns N]
-//                    [--move-hz HZ] [--fields N]
+//                    [--move-hz HZ] [--fields N] [--memory-only 1]
+// --memory-only 1 prints the memory lines and ends the process at once, everything still allocated (under a heap
+// profiler such as heaptrack, what viewing holds then shows as "leaked", by call site).
 // --hierarchy caches the built hierarchy: read when the file exists, written after building otherwise.
 #include "bench_support.h"
 
@@ -45,6 +47,7 @@ struct Options {
     int turns = 1;
     double moveHz = 60.0;
     std::size_t fields = 0; ///< keep only the first N fields of the scene (0: all)
+    bool memoryOnly = false;
 };
 
 Options parse(int argc, char** argv) {
@@ -59,6 +62,7 @@ Options parse(int argc, char** argv) {
         else if (key == "--turns") o.turns = std::stoi(value);
         else if (key == "--move-hz") o.moveHz = std::stod(value);
         else if (key == "--fields") o.fields = std::stoul(value);
+        else if (key == "--memory-only") o.memoryOnly = std::stoi(value) != 0;
         else {
             std::fprintf(stderr, "navigation_bench: unknown option %s\n", key.c_str());
             std::exit(2);
@@ -100,6 +104,12 @@ double residentBytes() {
         if (std::strncmp(line, "VmRSS:", 6) == 0) kib = std::atof(line + 6);
     std::fclose(f);
     return kib * 1024.0;
+}
+
+/// Bytes the allocator hands out now (heap chunks in use plus blocks mapped alone).
+double heapInUseBytes() {
+    const struct mallinfo2 m = mallinfo2();
+    return double(m.uordblks) + double(m.hblkhd);
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -178,6 +188,7 @@ int main(int argc, char** argv) {
     const double rssLoadedBeforeTrim = residentBytes();
     malloc_trim(0); // what the heap keeps of the reader's freed buffers is not the data's
     const double rssLoaded = residentBytes();
+    const double heapLoaded = heapInUseBytes();
     std::printf("memory: %.0f MiB after reading, %.0f MiB after malloc_trim\n", rssLoadedBeforeTrim / 1048576.0,
                 rssLoaded / 1048576.0);
     std::printf("levels:");
@@ -211,6 +222,7 @@ int main(int argc, char** argv) {
     waitIdle(120'000);
     QObject::disconnect(statsConnection);
     const double rssViewing = residentBytes();
+    const double heapViewing = heapInUseBytes();
     std::printf("first full refinement (finest level drawn): %.2f s\n", bench::secondsSince(t0));
     // Memory: what the levels hold, and what viewing the finest level adds beyond them. One copy of the
     // frame's meshes: per vertex a 2D position and a value (12 bytes), per visible triangle 3 indices (12).
@@ -227,6 +239,13 @@ int main(int argc, char** argv) {
                 "(%zu triangles); resident minus start minus one mesh copy: %.1f bytes per point\n",
                 (rssViewing - rssLoaded) / n, meshBytes / n, finestStats.triangles,
                 (rssViewing - rssStart - meshBytes) / n);
+    std::printf("memory: of what viewing adds, %.1f bytes per point are allocated (malloc) and %.1f are not (the GL "
+                "driver's buffers and textures, pages the heap keeps)\n",
+                (heapViewing - heapLoaded) / n, ((rssViewing - rssLoaded) - (heapViewing - heapLoaded)) / n);
+    if (o.memoryOnly) {
+        std::fflush(stdout);
+        std::_Exit(0);
+    }
 
     std::printf("\n| resolution while navigating | points | size | budget ms | drag s | frames | frames/s | within budget | "
                 "frame ms median | frame ms p95 | pipeline ms median | composite ms median | gap ms p95 | levels drawn "

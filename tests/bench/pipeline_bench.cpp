@@ -41,6 +41,16 @@ class CountingConsumer : public SlabConsumer {
     std::size_t triangles = 0;
 };
 
+/// Keeps each frame until the next one is done, as the viewport does (it composites frame N while N+1 is
+/// meshed): the pipeline then meshes into fresh storage (copy on write) instead of re-using its own.
+class HoldingConsumer : public SlabConsumer {
+  public:
+    void beginFrame(const FrameInfo&) override { building.clear(); }
+    void consumeSlab(const MeshedSlab& s) override { building.push_back(s); }
+    void endFrame(bool) override { shown.swap(building); }
+    std::vector<MeshedSlab> shown, building;
+};
+
 struct Options {
     int repeats = 5;
     int threads = 2;
@@ -95,6 +105,7 @@ RawDelaunayParts sortedInputParts(const FramePipeline& pipeline) {
     return sum;
 }
 std::vector<std::string> sortedInputRows;
+std::vector<std::string> heldRows;
 
 /// Per point of one row, for the cost-growth plot (microseconds).
 struct Cost {
@@ -174,19 +185,24 @@ Cost row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
     tf2.opacities = {{0.0, 0.0}, {0.2, 0.0}, {0.6, 0.8}, {1.0, 0.8}};
     const auto table2 = std::make_shared<const TransferTable>(tf2);
 
-    FramePipeline serial, parallel;
+    FramePipeline serial, parallel, holding;
     PipelineSettings s1 = base, s2 = base;
     s1.threads = 1;
     s2.threads = o.threads;
     serial.setSettings(s1);
     parallel.setSettings(s2);
+    holding.setSettings(s2);
     serial.setVolume(volume);
     parallel.setVolume(volume);
+    holding.setVolume(volume);
     serial.setTransferTable(table);
     parallel.setTransferTable(table);
+    holding.setTransferTable(table);
+    HoldingConsumer holder;
     const Camera camera = Camera::isometric(volume->bounds(), Projection::Orthographic);
 
-    std::vector<double> transform, slice, mesh, cull, frame1, frame2, raw, rawParallel, reused, recolour, sortS, insertS;
+    std::vector<double> transform, slice, mesh, cull, frame1, frame2, raw, rawParallel, reused, recolour, sortS, insertS,
+        held;
     FrameStats last;
     CountingConsumer consumer;
     for (int r = 0; r < o.repeats; ++r) {
@@ -204,6 +220,8 @@ Cost row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
         sortS.push_back(parts.sortSeconds);
         insertS.push_back(parts.insertSeconds);
         frame2.push_back(parallel.render(camera, consumer).totalSeconds);
+        holding.invalidate();
+        held.push_back(holding.render(camera, holder).totalSeconds);
         // An opacity edit (re-cull, no re-mesh), then a colour-only edit (nothing but delivery).
         parallel.setTransferTable(r % 2 ? table : table2);
         const FrameStats edited = parallel.render(camera, consumer);
@@ -224,6 +242,9 @@ Cost row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
     std::snprintf(line, sizeof line, "| %s | %.1f | %.1f | %.1f | %.1f%% |", name.c_str(), 1e3 * rawS,
                   1e3 * median(sortS), 1e3 * median(insertS), 100.0 * median(sortS) / rawS);
     sortedInputRows.push_back(line);
+    std::snprintf(line, sizeof line, "| %s | %.1f | %.1f | %.3f |", name.c_str(), 1e3 * f2, 1e3 * median(held),
+                  median(held) / f2);
+    heldRows.push_back(line);
     return {n, 1e6 * f1 / n, 1e6 * f2 * o.threads / n, 1e6 * rawS / n};
 }
 
@@ -271,5 +292,9 @@ int main(int argc, char** argv) {
                 "raw CGAL insertion, the most it could save\n\n| data | raw CGAL ms | spatial sort ms | insertion of "
                 "sorted points ms | sort share |\n|---|---|---|---|---|\n");
     for (const std::string& line : sortedInputRows) std::printf("%s\n", line.c_str());
+    std::printf("\nA consumer that keeps each frame until the next is done (the viewport): the pipeline meshes into "
+                "fresh storage instead of its own (copy on write)\n\n| data | frame ms, 2 threads | frame ms, frame "
+                "held | held / plain |\n|---|---|---|---|\n");
+    for (const std::string& line : heldRows) std::printf("%s\n", line.c_str());
     return 0;
 }

@@ -7,11 +7,13 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <memory>
 #include <random>
 #include <set>
+#include <span>
 #include <thread>
 
 namespace slabcast {
@@ -38,6 +40,7 @@ class RecordingConsumer : public SlabConsumer {
         r.info.positions = {};
         r.info.values = {};
         r.info.triangles = {};
+        r.info.owner.reset(); // a copying consumer: the pipeline may re-use its buffers
         slabs.push_back(std::move(r));
         if (onSlab) onSlab(slabs.size());
     }
@@ -643,6 +646,147 @@ TEST(FramePipeline, Issue10SoakMeshStorageFollowsTheLevelDrawn) {
         coarseOnly.render(camera, reference);
         expectSameFrames(consumer.slabs, reference.slabs);
     }
+}
+
+/// Keeps the frame as the viewport does: the MeshedSlabs with their owners, no copy.
+class HoldingConsumer : public SlabConsumer {
+  public:
+    void beginFrame(const FrameInfo&) override { slabs.clear(); }
+    void consumeSlab(const MeshedSlab& s) override { slabs.push_back(s); }
+    void endFrame(bool) override {}
+    std::vector<MeshedSlab> slabs;
+};
+
+std::vector<RecordedSlab> copyOf(const std::vector<MeshedSlab>& held) {
+    std::vector<RecordedSlab> out;
+    for (const MeshedSlab& s : held) {
+        RecordedSlab r{s, {s.positions.begin(), s.positions.end()}, {s.values.begin(), s.values.end()},
+                       {s.triangles.begin(), s.triangles.end()}};
+        r.info.owner.reset();
+        out.push_back(std::move(r));
+    }
+    return out;
+}
+
+using TriangleSet = std::set<std::array<std::uint32_t, 3>>;
+TriangleSet triangleSet(std::span<const std::uint32_t> t) {
+    TriangleSet out;
+    for (std::size_t i = 0; i < t.size(); i += 3) out.insert({t[i], t[i + 1], t[i + 2]});
+    return out;
+}
+
+/// Issue 9, memory: a consumer that keeps a frame shares the pipeline's buffers (one copy of the meshes), and
+/// what it keeps never changes under it, whatever the pipeline does next (copy on write).
+TEST(FramePipeline, Issue9HeldFramesShareTheMeshesAndNeverChange) {
+    const auto volume = demo(20000);
+    FramePipeline pipeline;
+    pipeline.setVolume(volume, 0);
+    PipelineSettings s = settings(2);
+    s.transferFunctionCulling = true;
+    pipeline.setSettings(s);
+    TransferFunction tf = bandTf(*volume);
+    tf.opacities = {{0.0, 0.0}, {0.02, 0.0}, {0.05, 1.0}, {1.0, 1.0}}; // culls the background only
+    pipeline.setTransferTable(std::make_shared<const TransferTable>(tf));
+    const Camera camera = isoCamera(*volume);
+    HoldingConsumer held;
+    const FrameStats first = pipeline.render(camera, held);
+    ASSERT_TRUE(first.complete);
+    ASSERT_GT(held.slabs.size(), 5u);
+    ASSERT_GT(first.culledTriangles, 0u);
+    for (const MeshedSlab& m : held.slabs) ASSERT_TRUE(m.owner);
+    const std::vector<RecordedSlab> original = copyOf(held.slabs);
+
+    // A colour-only edit re-delivers the very buffers the holder has: no copy.
+    HoldingConsumer again;
+    ASSERT_TRUE(pipeline.render(camera, again).reusedMeshes);
+    ASSERT_EQ(again.slabs.size(), held.slabs.size());
+    for (std::size_t k = 0; k < held.slabs.size(); ++k) {
+        EXPECT_EQ(again.slabs[k].positions.data(), held.slabs[k].positions.data());
+        EXPECT_EQ(again.slabs[k].triangles.data(), held.slabs[k].triangles.data());
+    }
+    again.slabs.clear();
+
+    // An opacity edit re-culls into fresh buffers: the held frame is untouched, the new one is right.
+    tf.opacities = {{0.0, 0.0}, {0.1, 0.0}, {0.2, 1.0}, {1.0, 1.0}};
+    const auto wide = std::make_shared<const TransferTable>(tf);
+    pipeline.setTransferTable(wide);
+    RecordingConsumer recull, fresh;
+    const FrameStats reculled = pipeline.render(camera, recull);
+    ASSERT_TRUE(reculled.reusedMeshes);
+    EXPECT_NE(reculled.culledTriangles, first.culledTriangles);
+    expectSameFrames(copyOf(held.slabs), original);
+    FramePipeline reference;
+    reference.setVolume(volume, 0);
+    reference.setSettings(s);
+    reference.setTransferTable(wide);
+    reference.render(camera, fresh);
+    ASSERT_EQ(recull.slabs.size(), fresh.slabs.size());
+    for (std::size_t k = 0; k < fresh.slabs.size(); ++k) {
+        EXPECT_EQ(recull.slabs[k].positions, fresh.slabs[k].positions);
+        EXPECT_EQ(triangleSet(recull.slabs[k].triangles), triangleSet(fresh.slabs[k].triangles)) << "slab " << k;
+    }
+
+    // A new field and a new view, while still held: untouched.
+    pipeline.setField(1);
+    RecordingConsumer other;
+    ASSERT_TRUE(pipeline.render(camera, other).reusedMeshes);
+    Camera turned = camera;
+    turned.eye += 0.3 * camera.up;
+    ASSERT_FALSE(pipeline.render(turned, other).reusedMeshes);
+    expectSameFrames(copyOf(held.slabs), original);
+
+    // Released on another thread while the pipeline meshes (TSan checks the hand-back), the storage is
+    // re-used again: the retained bytes stay those of one frame.
+    Camera back = camera;
+    std::size_t bytes = 0;
+    for (int k = 0; k < 4; ++k) {
+        back.eye += 0.05 * camera.up;
+        std::thread release([slabs = std::move(held.slabs)]() mutable { slabs.clear(); });
+        held.slabs.clear();
+        ASSERT_TRUE(pipeline.render(back, held).complete);
+        release.join();
+        if (k == 1) bytes = pipeline.retainedMeshBytes();
+        if (k > 1) {
+            EXPECT_LE(pipeline.retainedMeshBytes(), bytes * 11 / 10) << "frame " << k;
+        }
+    }
+}
+
+/// releaseWorkingMemory() frees the points' view-space coordinates; re-use, a new field and a new view still
+/// give the frames of a pipeline that never released anything.
+TEST(FramePipeline, Issue9ReleasedWorkingMemoryChangesNoFrame) {
+    const auto volume = demo(20000);
+    const PipelineSettings s = settings(2);
+    FramePipeline pipeline, reference;
+    for (FramePipeline* p : {&pipeline, &reference}) {
+        p->setVolume(volume, 0);
+        p->setSettings(s);
+    }
+    const Camera camera = isoCamera(*volume);
+    RecordingConsumer a, b;
+    pipeline.render(camera, a);
+    pipeline.releaseWorkingMemory();
+    EXPECT_TRUE(pipeline.viewPoints().x.empty());
+    EXPECT_EQ(pipeline.viewPoints().index.size(), volume->pointCount());
+    reference.render(camera, b);
+    RecordingConsumer c;
+    const FrameStats reused = pipeline.render(camera, c);
+    EXPECT_TRUE(reused.reusedMeshes);
+    EXPECT_EQ(reused.points, volume->pointCount());
+    expectSameFrames(c.slabs, b.slabs);
+    pipeline.setField(1);
+    reference.setField(1);
+    pipeline.releaseWorkingMemory();
+    RecordingConsumer d, e;
+    EXPECT_TRUE(pipeline.render(camera, d).reusedMeshes);
+    reference.render(camera, e);
+    expectSameFrames(d.slabs, e.slabs);
+    Camera turned = camera;
+    turned.eye += 0.3 * camera.up;
+    RecordingConsumer f, g;
+    EXPECT_FALSE(pipeline.render(turned, f).reusedMeshes);
+    reference.render(turned, g);
+    expectSameFrames(f.slabs, g.slabs);
 }
 
 } // namespace

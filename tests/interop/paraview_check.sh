@@ -15,5 +15,11 @@ name=$(basename "${data%.*}")
 "$cli" reference "$work/$name.slabcast" --float -o "$work/${name}_reference.exr"
 run=(pvpython --dr --force-offscreen-rendering "$work/$name.py")
 if [[ -z "${DISPLAY:-}" ]]; then run=(xvfb-run -a -s "-screen 0 1280x1024x24" "${run[@]}"); fi
-"${run[@]}"
+# pvpython aborts at start-up ("bad X server connection") when another Xvfb races it for the display (a stale
+# one, or xvfb-run -a of a parallel test picking the same number): one retry. A real failure fails twice.
+if ! "${run[@]}"; then
+    echo "pvpython failed; retrying once" >&2
+    sleep 2
+    "${run[@]}"
+fi
 "$compare" "$work/${name}_paraview.png" "$work/${name}_reference.exr" 0.1 "$tolerance"
