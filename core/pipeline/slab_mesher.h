@@ -73,6 +73,71 @@ bool triangulateSlab(std::span<const glm::vec2> points, std::span<const float> v
                      std::span<const glm::vec2> polygon, BoundaryMode mode, SlabMesh& out,
                      std::stop_token stop = {});
 
+// Temporal coherence (issue 9, "ideas beyond the paper"): re-meshing a slab whose points moved a little
+// since its last mesh, keeping the slab's point assignment and order.
+
+/// How repairSlabMesh produced its mesh.
+enum class SlabRepair {
+    /// The previous triangles were kept and repaired (edge flips, hull pockets filled, vertices around
+    /// inverted triangles taken out and inserted again).
+    Flipped,
+    /// Fell back to triangulateSlab: too many previous triangles are no longer counter-clockwise with
+    /// positive area (points crossed edges), or the local repair around them failed (see repairSlabMesh).
+    FallbackInverted,
+    /// Fell back: the previous boundary could not be made convex by gluing triangles onto it.
+    FallbackHull,
+    /// Fell back: nothing to repair -- a boundary mode other than Hull, a point count other than the previous
+    /// mesh's, a previous mesh with skipped points or without triangles, a non-finite point, or a previous
+    /// duplicate point that no longer coincides with the point it duplicated.
+    FallbackUnsupported,
+    /// A stop was requested: `mesh` is cleared (as triangulateSlab does).
+    Stopped,
+};
+
+/// What repairSlabMesh did, for benchmarks and tests.
+struct SlabRepairStats {
+    SlabRepair outcome = SlabRepair::Flipped;
+    std::size_t flips = 0;          ///< Lawson edge flips
+    std::size_t inCircleTests = 0;  ///< exact in-circle tests
+    std::size_t hullTriangles = 0;  ///< triangles glued onto boundary vertices that became reflex
+    std::size_t invertedTriangles = 0; ///< previous triangles no longer counter-clockwise
+    std::size_t reinserted = 0;     ///< vertices taken out around inverted triangles and inserted again
+};
+
+/// Re-meshes a slab whose points moved: `mesh` is the slab's previous mesh (BoundaryMode::Hull, from
+/// triangulateSlab, triangulateSlabInOrder or this function) and `points` the same points, in the same
+/// order, at their new positions (the slab's point assignment is kept across frames). The previous
+/// triangles are kept and repaired, all with exact predicates: a vertex of each triangle that is no
+/// longer counter-clockwise with positive area is taken out (its star re-triangulated at the previous
+/// positions) until none is left, boundary vertices that became reflex get triangles glued onto them
+/// until the boundary is convex, Lawson edge flips restore the Delaunay property, and the vertices taken
+/// out go back in by Delaunay insertion. Anything the repair does not handle (see SlabRepair; more than
+/// max(32, n / 16) vertices to take out, an inverted triangle with all corners on the boundary, a
+/// re-inserted point outside the hull or exactly on an edge) falls back to triangulateSlab(points,
+/// values, polygon, mode, mesh, stop). Either way `mesh` ends as the Delaunay triangulation of the new
+/// points (isDelaunay holds; with cocircular points it may pick other diagonals than triangulateSlab).
+/// No state beyond the mesh itself: the adjacency is rebuilt in per-thread scratch of about 90 bytes per
+/// point of the largest slab repaired on that thread. Returns false, with `mesh` cleared, when a stop
+/// was requested. Throws as triangulateSlab.
+bool repairSlabMesh(std::span<const glm::vec2> points, std::span<const float> values,
+                    std::span<const glm::vec2> polygon, BoundaryMode mode, SlabMesh& mesh,
+                    SlabRepairStats* stats = nullptr, std::stop_token stop = {});
+
+/// CGAL's spatial (multiscale Hilbert) order of `points`: the indices of the finite points, sorted as
+/// triangulateSlab sorts them before inserting (non-finite points are left out). For a later
+/// triangulateSlabInOrder of the same points after a small motion.
+std::vector<std::uint32_t> spatialOrder(std::span<const glm::vec2> points);
+
+/// As triangulateSlab, but inserting the data points in the given `order` (indices into points, each at
+/// most once; typically spatialOrder() of the slab in an earlier frame) from the previous point's face,
+/// without CGAL's spatial sort. Points missing from `order` are inserted after it, in index order (so
+/// the result is the Delaunay triangulation of all points, whatever the order). Same result as
+/// triangulateSlab up to cocircular ties. Throws RangeError as triangulateSlab and for an index >=
+/// points.size() or repeated in `order`.
+bool triangulateSlabInOrder(std::span<const glm::vec2> points, std::span<const float> values,
+                            std::span<const glm::vec2> polygon, BoundaryMode mode,
+                            std::span<const std::uint32_t> order, SlabMesh& out, std::stop_token stop = {});
+
 /// True when `mesh` is valid (SlabMesh::isValid), every triangle is counter-clockwise with positive area
 /// and every edge shared by two triangles is locally Delaunay (the opposite vertex is not strictly inside
 /// the circumcircle), decided with exact predicates; locally Delaunay everywhere implies the empty

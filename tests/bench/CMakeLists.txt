@@ -19,3 +19,6 @@ target_link_libraries(soak_bench PRIVATE slabcast_core slabcast_test_support)
 # Against ParaView (paraview_bench.sh runs it with pvpython's side, paraview_bench.py).
 add_executable(paraview_bench paraview_bench.cpp)
 target_link_libraries(paraview_bench PRIVATE slabcast_gl slabcast_test_support Qt6::Gui)
+# Temporal coherence of the slab meshes: edge-flip repair and sorted-input insertion during a drag.
+add_executable(coherence_bench coherence_bench.cpp)
+target_link_libraries(coherence_bench PRIVATE slabcast_core slabcast_test_support)
