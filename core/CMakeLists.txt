@@ -57,6 +57,9 @@ target_compile_definitions(slabcast_core PRIVATE ${HDF5_C_DEFINITIONS})
 # CGAL's translation units are the heavy ones; keep them optimised but do not let them slow the others.
 set_source_files_properties(hierarchy/delaunay_3d.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic"
   COMPILE_DEFINITIONS CGAL_LINKED_WITH_TBB)
+# The per-fragment alpha loop (fastExpm1 over a batch) vectorizes only when its float compares and selects
+# may be if-converted, which GCC refuses while it must keep FP exception flags exact: nothing here reads them.
+set_source_files_properties(render/cpu_compositor.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
 
 # slabcast_gl: the Qt OpenGL compositor (issue 4); for now the GL context probe it will grow from.
 add_library(slabcast_gl STATIC

@@ -3,7 +3,7 @@
 
 #include "data/error.h"
 #include "pipeline/worker_pool.h"
-
+#include "render/fast_exp.h"
 
 #include <glm/geometric.hpp>
 
@@ -204,8 +204,158 @@ inline float insideFraction(const RasterContext& ctx, std::size_t pixel) {
     return hi > lo ? (hi - lo) / ctx.thickness : 0.0f;
 }
 
-template <bool kPerVertex, bool kPerspective>
-void rasterizeTile(const RasterContext& ctx, std::size_t tile, ImageRgba& image) {
+// Per-fragment classification in two passes over a batch of fragments: the rasterizer looks each covered
+// pixel up in the table (a gather, scalar), then one loop turns the batch's optical depths into alphas (branch-
+// free fastExpm1 and sqrt, which the compiler vectorizes) and blends them in rasterization order, so that
+// overlapping triangles of one slab still composite one after the other. libm's expm1f, called per pixel,
+// was a fifth of the compositor's time; the lookup was a call too.
+struct FragmentBatch {
+    static constexpr std::size_t kCapacity = 512;
+    std::size_t count = 0;
+    std::uint32_t pixel[kCapacity];
+    glm::vec4 sample[kCapacity]; // rgb and opacity per unit distance, interpolated from the table
+    float depth[kCapacity];      // optical depth: opacity per unit distance x path length / unit distance
+    float weight[kCapacity];     // finite vertices' barycentric weight (1 without NaN vertices)
+    float alpha[kCapacity];
+
+    void flush(glm::vec4* image) {
+        const std::size_t n = count;
+        for (std::size_t k = 0; k < n; ++k) alpha[k] = opacityOfDepth(depth[k]) * weight[k]; // vectorized
+        for (std::size_t k = 0; k < n; ++k) {
+            const float a = alpha[k];
+            glm::vec4& dst = image[pixel[k]];
+            dst = glm::vec4(glm::vec3(sample[k]) * a, a) + (1.0f - a) * dst;
+        }
+        count = 0;
+    }
+};
+
+// The table coordinate c in [0, size - 1] to its interpolated sample, exactly as TransferTable::lookup.
+inline glm::vec4 sampleAt(const glm::vec4* samples, std::size_t size, double c) {
+    const auto i = static_cast<std::size_t>(c);
+    if (i + 1 >= size) return samples[size - 1];
+    const auto f = float(c - double(i));
+    return samples[i] + (samples[i + 1] - samples[i]) * f;
+}
+
+template <bool kPerspective>
+void rasterizeTilePerFragment(const RasterContext& ctx, std::size_t tile, ImageRgba& image, FragmentBatch& batch) {
+    const FrameState& d = ctx.d;
+    const std::vector<std::uint32_t>& bin = d.bins[tile];
+    if (bin.empty()) return;
+    constexpr int kTile = CpuCompositor::kTileSize;
+    const int tileCol0 = int(tile % std::size_t(d.tilesX)) * kTile;
+    const int tileRow0 = int(tile / std::size_t(d.tilesX)) * kTile;
+    const int tileCol1 = std::min(tileCol0 + kTile, d.width) - 1;
+    const int tileRow1 = std::min(tileRow0 + kTile, d.height) - 1;
+    const TransferTable& table = ctx.table;
+    const glm::vec4* samples = table.samples().data();
+    const std::size_t tableSize = table.size();
+    const double cMax = double(tableSize - 1);
+    const bool linearTable = !table.logScale();
+    const double tOffset = table.coordinateOffset(), tFactor = table.coordinateFactor();
+    glm::vec4* pixels = &image.at(0, 0);
+    batch.count = 0;
+    for (std::uint32_t index : bin) {
+        const RasterTriangle& rt = d.triangles[index];
+        const int c0 = std::max(rt.col0, tileCol0), c1 = std::min(rt.col1, tileCol1);
+        const int r0 = std::max(rt.row0, tileRow0), r1 = std::min(rt.row1, tileRow1);
+        if (c0 > c1 || r0 > r1) continue;
+        // Edge functions as rasterizeTilePerVertex's (the same fill rule).
+        std::int64_t ex[3], ey[3], e0[3];
+        const std::int64_t px0 = std::int64_t(c0) * kSubpixels + kSubpixels / 2;
+        const std::int64_t py0 = std::int64_t(r0) * kSubpixels + kSubpixels / 2;
+        for (int k = 0; k < 3; ++k) {
+            const int n = (k + 1) % 3;
+            const std::int64_t dx = rt.x[n] - rt.x[k], dy = rt.y[n] - rt.y[k];
+            const bool owns = dy < 0 || (dy == 0 && dx > 0);
+            ex[k] = -dy * kSubpixels;
+            ey[k] = dx * kSubpixels;
+            e0[k] = dx * (py0 - rt.y[k]) - dy * (px0 - rt.x[k]) - (owns ? 0 : 1);
+        }
+        const float v0 = ctx.slab.values[rt.v[0]], v1 = ctx.slab.values[rt.v[1]], v2 = ctx.slab.values[rt.v[2]];
+        // A linear table maps values affinely to coordinates, so the coordinate itself is interpolated: one
+        // multiply-add per pixel instead of three barycentrics and the mapping. It is clamped to the range of
+        // the corners' coordinates, as the clamped barycentrics of the general path keep the value in range.
+        const bool direct = linearTable && !rt.anyNan;
+        double q0 = 0.0, dqdx = 0.0, dqdy = 0.0, qLo = 0.0, qHi = 0.0;
+        if (direct) {
+            const double k0 = (double(v0) - tOffset) * tFactor, k1 = (double(v1) - tOffset) * tFactor,
+                         k2 = (double(v2) - tOffset) * tFactor;
+            q0 = k0;
+            dqdx = rt.a1 * (k1 - k0) + rt.a2 * (k2 - k0);
+            dqdy = rt.c1 * (k1 - k0) + rt.c2 * (k2 - k0);
+            qLo = std::clamp(std::min({k0, k1, k2}), 0.0, cMax);
+            qHi = std::clamp(std::max({k0, k1, k2}), 0.0, cMax);
+        }
+        for (int row = r0; row <= r1; ++row) {
+            std::int64_t e[3];
+            for (int k = 0; k < 3; ++k) e[k] = e0[k] + std::int64_t(row - r0) * ey[k];
+            std::int64_t kMin = 0, kMax = c1 - c0;
+            for (int k = 0; k < 3; ++k) {
+                if (ex[k] > 0)
+                    kMin = std::max(kMin, ceilDiv(-e[k], ex[k]));
+                else if (ex[k] < 0)
+                    kMax = std::min(kMax, floorDiv(e[k], -ex[k]));
+                else if (e[k] < 0)
+                    kMax = -1;
+            }
+            if (kMin > kMax) continue;
+            const double fy = row + 0.5 - rt.oy, fx0 = c0 + 0.5 - rt.ox;
+            const double qRow = q0 + dqdx * fx0 + dqdy * fy;
+            const double b1Row = rt.a1 * fx0 + rt.c1 * fy, b2Row = rt.a2 * fx0 + rt.c2 * fy;
+            [[maybe_unused]] const float tanY2 = kPerspective ? d.tanY2[std::size_t(row)] : 0.0f;
+            const std::size_t rowStart = std::size_t(row) * std::size_t(d.width);
+            for (int col = c0 + int(kMin); col <= c0 + int(kMax); ++col) {
+                const double step = double(col - c0);
+                const std::size_t pixel = rowStart + std::size_t(col);
+                double c;
+                float weight = 1.0f;
+                if (direct) {
+                    c = std::clamp(qRow + dqdx * step, qLo, qHi);
+                } else {
+                    const double b1 = std::clamp(b1Row + rt.a1 * step, 0.0, 1.0);
+                    const double b2 = std::clamp(b2Row + rt.a2 * step, 0.0, 1.0);
+                    const double b0 = std::max(0.0, 1.0 - b1 - b2);
+                    double value;
+                    if (!rt.anyNan) {
+                        value = b0 * v0 + b1 * v1 + b2 * v2;
+                    } else {
+                        // Zero opacity at NaN vertices: interpolate over the finite ones, fade by their weight.
+                        double sum = 0.0, w = 0.0;
+                        if (!std::isnan(v0)) sum += b0 * v0, w += b0;
+                        if (!std::isnan(v1)) sum += b1 * v1, w += b1;
+                        if (!std::isnan(v2)) sum += b2 * v2, w += b2;
+                        if (!(w > 0.0)) continue;
+                        value = sum / w;
+                        weight = float(std::min(w, 1.0));
+                    }
+                    c = table.coordinate(value);
+                }
+                const glm::vec4 s = sampleAt(samples, tableSize, c);
+                if (!(s.w > 0.0f)) continue;
+                float fraction = 1.0f;
+                if (ctx.extent) {
+                    fraction = insideFraction(ctx, pixel);
+                    if (fraction <= 0.0f) continue;
+                }
+                if (d.lines && d.lineDepth[pixel] > ctx.planeViewZ) continue; // behind an opaque wireframe line
+                const std::size_t k = batch.count++;
+                batch.pixel[k] = std::uint32_t(pixel);
+                batch.sample[k] = s;
+                float length = ctx.depthScale * fraction;
+                if constexpr (kPerspective) length *= std::sqrt(1.0f + d.tanX2[std::size_t(col)] + tanY2);
+                batch.depth[k] = s.w * length;
+                batch.weight[k] = weight;
+                if (batch.count == FragmentBatch::kCapacity) batch.flush(pixels);
+            }
+        }
+    }
+    batch.flush(pixels);
+}
+
+// Per-vertex classification: the premultiplied vertex colours interpolated (Gouraud).
+void rasterizeTilePerVertex(const RasterContext& ctx, std::size_t tile, ImageRgba& image) {
     const FrameState& d = ctx.d;
     const std::vector<std::uint32_t>& bin = d.bins[tile];
     if (bin.empty()) return;
@@ -233,7 +383,6 @@ void rasterizeTile(const RasterContext& ctx, std::size_t tile, ImageRgba& image)
             ey[k] = dx * kSubpixels;  // step per row
             e0[k] = dx * (py0 - rt.y[k]) - dy * (px0 - rt.x[k]) - (owns ? 0 : 1);
         }
-        const float v0 = ctx.slab.values[rt.v[0]], v1 = ctx.slab.values[rt.v[1]], v2 = ctx.slab.values[rt.v[2]];
         const glm::vec4 pv0 = d.vertices[rt.v[0]].premultiplied, pv1 = d.vertices[rt.v[1]].premultiplied,
                         pv2 = d.vertices[rt.v[2]].premultiplied;
         for (int row = r0; row <= r1; ++row) {
@@ -242,7 +391,6 @@ void rasterizeTile(const RasterContext& ctx, std::size_t tile, ImageRgba& image)
             glm::vec4* out = &image.at(0, row);
             const double fy = row + 0.5 - rt.oy, fx0 = c0 + 0.5 - rt.ox;
             const double b1Row = rt.a1 * fx0 + rt.c1 * fy, b2Row = rt.a2 * fx0 + rt.c2 * fy;
-            [[maybe_unused]] const float tanY2 = kPerspective ? d.tanY2[std::size_t(row)] : 0.0f;
             // The columns where all three e + k ex >= 0, from exact integer divisions: no per-pixel test.
             std::int64_t kMin = 0, kMax = c1 - c0;
             for (int k = 0; k < 3; ++k) {
@@ -264,33 +412,11 @@ void rasterizeTile(const RasterContext& ctx, std::size_t tile, ImageRgba& image)
                     fraction = insideFraction(ctx, std::size_t(row) * std::size_t(d.width) + std::size_t(col));
                     if (fraction <= 0.0f) continue;
                 }
-                if constexpr (kPerVertex) {
-                    src = pv0 * float(b0) + pv1 * float(b1) + pv2 * float(b2);
-                    if (fraction < 1.0f && src.w > 0.0f) {
-                        // The same extinction over the shorter path: alpha' = 1 - (1 - alpha)^fraction.
-                        const float a = -std::expm1(fraction * std::log1p(-std::min(src.w, 0.999999f)));
-                        src *= a / src.w;
-                    }
-                } else {
-                    double value, weight = 1.0;
-                    if (!rt.anyNan) {
-                        value = b0 * v0 + b1 * v1 + b2 * v2;
-                    } else {
-                        // Zero opacity at NaN vertices: interpolate over the finite ones, fade by their weight.
-                        double sum = 0.0, w = 0.0;
-                        if (!std::isnan(v0)) sum += b0 * v0, w += b0;
-                        if (!std::isnan(v1)) sum += b1 * v1, w += b1;
-                        if (!std::isnan(v2)) sum += b2 * v2, w += b2;
-                        if (!(w > 0.0)) continue;
-                        value = sum / w;
-                        weight = std::min(w, 1.0);
-                    }
-                    const glm::vec4 c = ctx.table.lookup(value);
-                    if (!(c.w > 0.0f)) continue;
-                    float length = ctx.depthScale * fraction;
-                    if constexpr (kPerspective) length *= std::sqrt(1.0f + d.tanX2[std::size_t(col)] + tanY2);
-                    const float alpha = -std::expm1(-c.w * length) * float(weight);
-                    src = glm::vec4(glm::vec3(c) * alpha, alpha);
+                src = pv0 * float(b0) + pv1 * float(b1) + pv2 * float(b2);
+                if (fraction < 1.0f && src.w > 0.0f) {
+                    // The same extinction over the shorter path: alpha' = 1 - (1 - alpha)^fraction.
+                    const float a = -std::expm1(fraction * std::log1p(-std::min(src.w, 0.999999f)));
+                    src *= a / src.w;
                 }
                 if (d.lines && d.lineDepth[std::size_t(row) * std::size_t(d.width) + std::size_t(col)] >
                                    ctx.planeViewZ)
@@ -563,12 +689,16 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
         ctx.thickness = float(slab.thickness);
     }
     d.parallel(d.bins.size(), 1, [&](std::size_t tile) {
-        if (perVertex)
-            rasterizeTile<true, false>(ctx, tile, m_image);
-        else if (d.perspective)
-            rasterizeTile<false, true>(ctx, tile, m_image);
+        if (perVertex) {
+            rasterizeTilePerVertex(ctx, tile, m_image);
+            return;
+        }
+        thread_local std::unique_ptr<FragmentBatch> batch; // 18 KiB per thread, not on the stack
+        if (!batch) batch = std::make_unique<FragmentBatch>();
+        if (d.perspective)
+            rasterizeTilePerFragment<true>(ctx, tile, m_image, *batch);
         else
-            rasterizeTile<false, false>(ctx, tile, m_image);
+            rasterizeTilePerFragment<false>(ctx, tile, m_image, *batch);
     });
 }
 

@@ -519,6 +519,62 @@ TEST(CpuCompositor, SlabsBehindTheEyeOrWithoutThicknessDrawNothing) {
     for (const glm::vec4& p : flat.pixels()) ASSERT_EQ(p, glm::vec4(0.0f));
 }
 
+// Issue 9 (the batched per-fragment path): several overlapping triangles in one slab composite in their
+// order, over more fragments per tile than one batch holds, and every pixel matches a double-precision
+// evaluation with std::expm1 and TransferTable::lookup, for a linear and a log-scale table. The corners lie on
+// whole pixels, so snapping moves nothing and the reference's barycentrics are the compositor's.
+TEST(CpuCompositor, OverlappingTrianglesOfOneSlabMatchAnExactPerPixelReference) {
+    for (const bool logScale : {false, true}) {
+        SCOPED_TRACE(logScale ? "log scale" : "linear");
+        Scene scene(80, 72, Projection::Perspective, 60.0);
+        TransferFunction tf;
+        tf.rangeMin = 0.5;
+        tf.rangeMax = 8.0;
+        tf.scale = logScale ? ScalarScale::Log : ScalarScale::Linear;
+        tf.unitDistance = 0.15;
+        tf.colors = {{0.0, {0.1, 0.2, 0.9}}, {0.4, {0.9, 0.9, 0.2}}, {0.45, {1.0, 0.1, 0.1}}, {1.0, {0.2, 1.0, 0.3}}};
+        tf.opacities = {{0.0, 0.0}, {0.3, 0.0}, {0.32, 0.5}, {0.7, 0.1}, {1.0, 1.0}};
+        const auto table = std::make_shared<const TransferTable>(tf);
+        // Corners in whole pixels, far enough out that the triangle covers the image.
+        const double cx[3] = {-20.0, 3.0 * scene.width + 20.0, -20.0};
+        const double cy[3] = {-20.0, -20.0, 3.0 * scene.height + 20.0};
+        // Three layers with their own values (beyond the table's range at both ends), drawn 0, 1, 2, 0.
+        const float layer[3][3] = {{-1.0f, 12.0f, 3.0f}, {9.0f, 0.7f, 2.0f}, {4.0f, 4.5f, -3.0f}};
+        const int order[4] = {0, 1, 2, 0};
+        Mesh m;
+        std::uint32_t ids[3][3];
+        for (int l = 0; l < 3; ++l)
+            for (int k = 0; k < 3; ++k) ids[l][k] = m.add(scene.slabPoint(cx[k], cy[k]), layer[l][k]);
+        for (int l : order) m.triangle(ids[l][0], ids[l][1], ids[l][2]);
+        const double thickness = 0.4;
+        const ImageRgba image = render(scene, table, {m.slab(0.0, thickness)});
+
+        const double area = (cx[1] - cx[0]) * (cy[2] - cy[0]) - (cy[1] - cy[0]) * (cx[2] - cx[0]);
+        double worst = 0.0;
+        for (int row = 0; row < scene.height; ++row)
+            for (int col = 0; col < scene.width; ++col) {
+                const double px = col + 0.5 - cx[0], py = row + 0.5 - cy[0];
+                const double b1 = (px * (cy[2] - cy[0]) - py * (cx[2] - cx[0])) / area;
+                const double b2 = (py * (cx[1] - cx[0]) - px * (cy[1] - cy[0])) / area;
+                const double b0 = 1.0 - b1 - b2;
+                glm::dvec4 expected(0.0);
+                for (int l : order) {
+                    const double value = b0 * layer[l][0] + b1 * layer[l][1] + b2 * layer[l][2];
+                    const glm::vec4 c = table->lookup(value);
+                    const double alpha =
+                        -std::expm1(-double(c.w) / tf.unitDistance * thickness * scene.lengthFactor(col, row));
+                    expected = glm::dvec4(glm::dvec3(c) * alpha, alpha) + (1.0 - alpha) * expected;
+                }
+                const glm::vec4 got = image.at(col, row);
+                for (int k = 0; k < 4; ++k) worst = std::max(worst, std::abs(double(got[k]) - expected[k]));
+            }
+        EXPECT_LE(worst, 2e-6);
+        // The first draw shows through the three over it: the comparison above sees every fragment.
+        const Mesh withoutFirst{m.positions, m.values, {m.triangles.begin() + 3, m.triangles.end()}};
+        EXPECT_GT(maxDifference(image, render(scene, table, {withoutFirst.slab(0.0, thickness)})), 0.01);
+    }
+}
+
 TEST(CpuCompositor, ThreadCountDoesNotChangeABit) {
     // 200 x 150 pixels = 4 x 3 tiles, with partial tiles at the right and bottom.
     Scene scene(200, 150, Projection::Perspective);
