@@ -32,8 +32,10 @@ class GlCompositor;
 /// (chooseAutoLevel) fits the budget; once the user stops, the view refines one level per frame down to the
 /// finest (each refinement a worker frame; new input cancels it).
 ///
-/// Threads: slicing and meshing run on a worker thread the viewport owns (FramePipeline::render into a
-/// buffer of the delivered slabs); the GUI thread only composites the last complete buffered frame with the
+/// Threads: slicing and meshing run on a worker thread the viewport owns (FramePipeline::render; the viewport
+/// keeps the delivered slabs with their owners, sharing the pipeline's meshes instead of copying them, and the
+/// worker releases the pipeline's working points when it goes idle); the GUI thread only composites the last
+/// complete buffered frame with the
 /// GL compositor (an upload and a draw: fast on a GPU; with a software GL such as llvmpipe about 1 ms per
 /// 1,000 points), whenever the frame, the table or the size changed; in chunks of at most about 15 ms per
 /// paint (then update() continues it after the event loop turned), showing the last complete image until
