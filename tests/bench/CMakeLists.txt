@@ -22,3 +22,6 @@ target_link_libraries(paraview_bench PRIVATE slabcast_gl slabcast_test_support Q
 # Temporal coherence of the slab meshes: edge-flip repair and sorted-input insertion during a drag.
 add_executable(coherence_bench coherence_bench.cpp)
 target_link_libraries(coherence_bench PRIVATE slabcast_core slabcast_test_support)
+# Issue 9: slabs sized by the transfer function (weighted stop rule) against the count rule, RMSE and time.
+add_executable(tf_slabs_bench tf_slabs_bench.cpp)
+target_link_libraries(tf_slabs_bench PRIVATE slabcast_core slabcast_test_support)

@@ -6,6 +6,7 @@
 #include "data/error.h"
 #include "demo/demo_scenes.h"
 #include "model/camera.h"
+#include "model/transfer_function.h"
 #include "pipeline/slab_slicer.h"
 #include "pipeline/transform.h"
 
@@ -463,6 +464,199 @@ TEST(SlabSlicer, ParametersOutOfRangeThrow) {
     EXPECT_NO_THROW(sliceSlabs(p, {10'000'000, 30, 1'000'000}));
     ViewPoints empty;
     EXPECT_THROW(sliceSlabs(empty, {15, 20, std::nullopt}), RangeError); // validated even without points
+}
+
+// --- weighted stop rule (issue 9: slabs sized by the transfer function) -----------------------------------
+
+TEST(WeightedSlabSlicer, UnitWeightsReproduceTheCountRule) {
+    for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+        for (bool clustered : {false, true}) {
+            for (const SlicingParameters& params :
+                 {SlicingParameters{16, 12, std::nullopt}, SlicingParameters{700, 20, std::nullopt},
+                  SlicingParameters{16, 20, 25}, SlicingParameters{16, 30, 7}, SlicingParameters{16, 20, 1000}}) {
+                SCOPED_TRACE(::testing::Message() << "seed " << seed << " clustered " << clustered << " max "
+                                                  << params.maxPointsPerSlab << " target "
+                                                  << params.targetSlabCount.value_or(0));
+                ViewPoints a = randomCloud(15000 + 777 * seed, seed, clustered);
+                ViewPoints b = a;
+                const std::vector<float> ones(a.size(), 1.0f);
+                const std::vector<Slab> plain = sliceSlabs(a, params);
+                const std::vector<Slab> weighted = sliceSlabs(b, params, ones);
+                ASSERT_EQ(plain.size(), weighted.size());
+                for (std::size_t k = 0; k < plain.size(); ++k) {
+                    EXPECT_EQ(plain[k].begin, weighted[k].begin);
+                    EXPECT_EQ(plain[k].end, weighted[k].end);
+                    EXPECT_EQ(plain[k].zFar, weighted[k].zFar);
+                    EXPECT_EQ(plain[k].zNear, weighted[k].zNear);
+                    EXPECT_EQ(plain[k].depth, weighted[k].depth);
+                }
+                EXPECT_EQ(a.index, b.index); // the same partitions, so the same permutation
+                EXPECT_TRUE(isValid(b, weighted, params, ones));
+                EXPECT_TRUE(isValid(b, weighted, params));
+                EXPECT_EQ(effectiveMaxWeightPerSlab(params, double(a.size())),
+                          double(effectiveMaxPointsPerSlab(params, a.size())));
+            }
+        }
+    }
+}
+
+TEST(WeightedSlabSlicer, RandomWeightsKeepTheInvariants) {
+    for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+        for (bool clustered : {false, true}) {
+            SCOPED_TRACE(::testing::Message() << "seed " << seed << " clustered " << clustered);
+            ViewPoints p = randomCloud(20000, seed, clustered);
+            std::mt19937 rng(seed + 100);
+            std::vector<float> weights(p.size());
+            for (float& w : weights)
+                w = rng() % 4 == 0 ? 0.0f : 3.0f * unit(rng); // a quarter weightless, the rest in [0, 3)
+            const std::vector<PointTuple> before = tuples(p);
+            const SlicingParameters params{16, 20, 25};
+            const std::vector<Slab> slabs = sliceSlabs(p, params, weights);
+            EXPECT_TRUE(isValid(p, slabs, params, weights));
+            EXPECT_TRUE(isValid(p, slabs));
+            EXPECT_EQ(tuples(p), before);
+            double total = 0.0;
+            const double limit = effectiveMaxWeightPerSlab(params, slabWeight(p, rootSlab(p), weights));
+            for (const Slab& s : slabs) {
+                const double w = slabWeight(p, s, weights);
+                EXPECT_FALSE(needsSplit(s, w, limit, params.maxDepth));
+                total += w;
+            }
+            EXPECT_EQ(total, slabWeight(p, rootSlab(p), weights)); // fixed point: exact in any order
+            EXPECT_GE(slabs.size(), 25u);
+            // The count rule's slicing breaks the weighted rule (different limits), and vice versa.
+            ViewPoints q = randomCloud(20000, seed, clustered);
+            const std::vector<Slab> plain = sliceSlabs(q, params);
+            if (plain.size() != slabs.size()) {
+                EXPECT_FALSE(isValid(q, plain, params, weights));
+            }
+        }
+    }
+}
+
+TEST(WeightedSlabSlicer, WeightlessRegionsAreNotSplit) {
+    // Points uniform in z in [0, 1); only those with z >= 0.75 weigh anything.
+    ViewPoints p = randomCloud(40000, 3, false);
+    std::vector<float> weights(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i)
+        weights[p.index[i]] = p.z[i] >= 0.75f ? 1.0f : 0.0f;
+    const SlicingParameters params{16, 20, 25};
+    const std::vector<Slab> slabs = sliceSlabs(p, params, 0.0, 1.0, weights);
+    ASSERT_TRUE(isValid(p, slabs, params, weights));
+    // The back three quarters are two slabs ([0, 0.5) and [0.5, 0.75)), all others lie in the weighted part.
+    ASSERT_GE(slabs.size(), 3u);
+    EXPECT_EQ(slabs[0].zNear, 0.5);
+    EXPECT_EQ(slabs[1].zFar, 0.5);
+    EXPECT_EQ(slabs[1].zNear, 0.75);
+    for (std::size_t k = 2; k < slabs.size(); ++k)
+        EXPECT_GE(slabs[k].zFar, 0.75);
+    // About the target in the weighted quarter: thin slabs there.
+    EXPECT_GE(slabs.size() - 2, 25u);
+    EXPECT_LE(slabs.size() - 2, 50u);
+    // All weights zero: one slab, whatever the point count.
+    ViewPoints q = randomCloud(40000, 4, true);
+    const std::vector<float> zeros(q.size(), 0.0f);
+    const std::vector<Slab> one = sliceSlabs(q, params, zeros);
+    ASSERT_EQ(one.size(), 1u);
+    EXPECT_TRUE(isValid(q, one, params, zeros));
+}
+
+TEST(WeightedSlabSlicer, DegenerateInputs) {
+    const SlicingParameters params{16, 20, 25};
+    ViewPoints empty;
+    EXPECT_TRUE(sliceSlabs(empty, params, std::span<const float>{}).empty());
+    ViewPoints single = fromZ({0.5f});
+    const std::vector<float> heavy{1000.0f};
+    const std::vector<Slab> s = sliceSlabs(single, params, heavy);
+    ASSERT_EQ(s.size(), 1u);
+    EXPECT_TRUE(isValid(single, s, params, heavy));
+    // Heavy duplicates in z cannot be halved.
+    ViewPoints dup = fromZ(std::vector<float>(100, 2.0f));
+    const std::vector<float> w(100, 50.0f);
+    EXPECT_EQ(sliceSlabs(dup, params, w).size(), 1u);
+}
+
+TEST(WeightedSlabSlicer, BadWeightsThrow) {
+    ViewPoints p = randomCloud(100, 1, false);
+    const SlicingParameters params{16, 20, 25};
+    std::vector<float> shortWeights(99, 1.0f);
+    EXPECT_THROW(sliceSlabs(p, params, shortWeights), RangeError);
+    std::vector<float> w(100, 1.0f);
+    w[7] = -1.0f;
+    EXPECT_THROW(sliceSlabs(p, params, w), RangeError);
+    w[7] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_THROW(sliceSlabs(p, params, w), RangeError);
+    w[7] = 2e6f;
+    EXPECT_THROW(sliceSlabs(p, params, w), RangeError);
+    w[7] = 1.0f;
+    EXPECT_THROW(sliceSlabs(p, {15, 20, std::nullopt}, w), RangeError);
+    EXPECT_THROW(sliceSlabs(p, params, 1.0, 0.0, w), RangeError);
+    EXPECT_FALSE(isValid(p, sliceSlabs(p, params, w), params, shortWeights));
+}
+
+TEST(OpacityWeights, FollowTheOpacityWithMeanOne) {
+    // Opaque only in a narrow band around t = 0.5 of [0, 100].
+    TransferFunction tf = TransferFunction::ramp(0.0, 100.0, 1.0);
+    tf.opacities = {{0.0, 0.0}, {0.45, 0.0}, {0.5, 1.0}, {0.55, 0.0}, {1.0, 0.0}};
+    const TransferTable table(tf);
+    std::vector<float> values;
+    for (int i = 0; i <= 100; ++i)
+        values.push_back(float(i));
+    values.push_back(std::numeric_limits<float>::quiet_NaN());
+    OpacityWeighting none;
+    none.window = 0.0;
+    const std::vector<float> w = opacityWeights(values, table, none);
+    ASSERT_EQ(w.size(), values.size());
+    double sum = 0.0;
+    for (float x : w)
+        sum += x;
+    EXPECT_NEAR(sum / double(w.size()), 1.0, 1e-3);
+    EXPECT_EQ(w[10], 0.0f);  // transparent
+    EXPECT_EQ(w[90], 0.0f);
+    EXPECT_EQ(w.back(), 0.0f); // NaN
+    EXPECT_GT(w[50], w[48]);   // the peak weighs most
+    EXPECT_GT(w[48], 0.0f);
+    // A window: the points just outside the band weigh as much as the band's peak.
+    OpacityWeighting wide;
+    wide.window = 0.1;
+    const std::vector<float> ww = opacityWeights(values, table, wide);
+    EXPECT_EQ(ww[41], ww[50]);
+    EXPECT_EQ(ww[10], 0.0f);
+    // A floor: transparent points weigh floor / (peak weight) of the peak.
+    OpacityWeighting floored;
+    floored.window = 0.0;
+    floored.floor = 0.25;
+    const std::vector<float> wf = opacityWeights(values, table, floored);
+    EXPECT_NEAR(wf[10] / wf[50], 0.25, 1e-3);
+    // Floor 1: every point weighs 1 (the count rule).
+    floored.floor = 1.0;
+    for (float x : opacityWeights(values, table, floored))
+        EXPECT_EQ(x, 1.0f);
+    // Nothing visible: weights of 1.
+    tf.opacities = {{0.0, 0.0}, {1.0, 0.0}};
+    for (float x : opacityWeights(values, TransferTable(tf)))
+        EXPECT_EQ(x, 1.0f);
+    floored.floor = 1.5;
+    EXPECT_THROW(opacityWeights(values, table, floored), RangeError);
+    none.window = 0.6;
+    EXPECT_THROW(opacityWeights(values, table, none), RangeError);
+}
+
+TEST(OpacityWeights, HalosSlabsMoveToTheOpaqueValues) {
+    DemoOptions options;
+    options.points = 50000;
+    const Volume halos = generateDemoScene(options);
+    const Field& density = halos.fields[0];
+    TransferFunction tf = TransferFunction::ramp(density.stats.min, density.stats.max, 1.0);
+    const TransferTable table(tf);
+    const std::vector<float> weights = opacityWeights(density.values, table);
+    ViewPoints p;
+    transformToView(halos, density, Camera::isometric(halos.bounds()), p);
+    const SlicingParameters params{16, 20, 25};
+    const std::vector<Slab> slabs = sliceSlabs(p, params, weights);
+    EXPECT_TRUE(isValid(p, slabs, params, weights));
+    EXPECT_GE(slabs.size(), 10u);
+    EXPECT_LE(slabs.size(), 200u);
 }
 
 } // namespace
