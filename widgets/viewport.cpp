@@ -478,6 +478,9 @@ void Viewport::submitFrame() {
     request.volume = m_levels[std::size_t(request.level)];
     request.field = std::min(m_field, request.volume->fields.empty() ? 0 : request.volume->fields.size() - 1);
     request.settings = m_settings;
+    // Coherent frames (kept slabs, re-meshed cheaply) while the user drags; the frames after the user lets
+    // go are re-sliced (FramePipeline re-slices a re-used coherent frame when they are off).
+    request.settings.coherentFrames = m_interacting;
     request.table = m_table;
     request.requested = std::chrono::steady_clock::now();
     request.interactive = m_auto && m_interacting;

@@ -87,6 +87,12 @@ void PipelineSettings::validate() const {
         throw RangeError("pipeline thread count " + std::to_string(threads) + " outside [0, 256]");
     if (clipBox && clipBox->isEmpty())
         throw RangeError("clip box is inverted: every minimum must be at most its maximum");
+    if (!(coherentMaxDegrees >= 0.0 && coherentMaxDegrees <= 90.0))
+        throw RangeError("coherent frames' rotation bound " + std::to_string(coherentMaxDegrees) +
+                         " degrees outside [0, 90]");
+    if (!(repairMaxStepDegrees >= 0.0 && repairMaxStepDegrees <= 90.0))
+        throw RangeError("edge-flip repair step bound " + std::to_string(repairMaxStepDegrees) +
+                         " degrees outside [0, 90]");
 }
 
 // A slab's mesh as the pipeline keeps it between frames. Culling partitions `mesh.triangles` in place: the
@@ -106,6 +112,9 @@ struct SlabStorage {
 struct FramePipeline::Record {
     Slab slab;
     double planeZ = 0.0;
+    // The re-sliced frame's cell, plane and mean point depth: a coherent frame moves all three by the
+    // points' new mean depth minus anchorMean.
+    double anchorFar = 0.0, anchorNear = 0.0, anchorPlane = 0.0, anchorMean = 0.0;
     std::shared_ptr<SlabStorage> storage = std::make_shared<SlabStorage>();
     std::size_t culled = 0;
 
@@ -142,6 +151,9 @@ struct FramePipeline::Frame {
     bool hasBox = false;
     std::size_t maxPoints = 0;
     int maxDepth = 0;
+    bool spatial = false;     ///< re-slicing for coherent frames: put each slab's points in spatial order
+    bool nearDropped = false; ///< the perspective near plane dropped points (no coherent frames then)
+    std::size_t repaired = 0, ordered = 0, fallback = 0; ///< coherent frame, guarded by mutex
 
     std::stop_source stopSource; ///< requested by the caller's token, a failure, or the consumer
     std::mutex mutex;
@@ -190,6 +202,8 @@ void FramePipeline::setTransferTable(std::shared_ptr<const TransferTable> table)
 void FramePipeline::invalidate() {
     m_cachedGeometry.reset();
     m_order.clear();
+    m_anchor.valid = false;
+    m_cachedCoherent = false;
 }
 
 std::vector<Slab> FramePipeline::slabs() const {
@@ -315,9 +329,71 @@ void FramePipeline::readValues(Record& record) const {
     }
 }
 
+void FramePipeline::projectSlab(const Frame& frame, const Record& record, std::vector<glm::vec2>& out) const {
+    const Slab& slab = record.slab;
+    const std::size_t n = slab.size();
+    out.resize(n);
+    const float* x = m_points.x.data() + slab.begin;
+    const float* y = m_points.y.data() + slab.begin;
+    const float* z = m_points.z.data() + slab.begin;
+    if (frame.info.camera.projection == Projection::Orthographic) {
+        for (std::size_t i = 0; i < n; ++i)
+            out[i] = {x[i], y[i]};
+    } else {
+        // Along the ray through the eye to the plane: absolute p * planeZ / p.z, in double, then back to
+        // coordinates relative to the frame origin.
+        const glm::dvec3 o = frame.info.origin;
+        const double plane = o.z + record.planeZ;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double s = plane / (o.z + double(z[i]));
+            out[i] = {float((o.x + double(x[i])) * s - o.x), float((o.y + double(y[i])) * s - o.y)};
+        }
+    }
+}
+
+namespace {
+
+// Permutes the slab [begin, begin + order.size()) of `p` and `projected` so that the point at order[k] moves
+// to position k.
+void permuteSlab(ViewPoints& p, std::size_t begin, std::span<const std::uint32_t> order,
+                 std::vector<glm::vec2>& projected) {
+    thread_local std::vector<float> tmp;
+    thread_local std::vector<std::uint32_t> tmpIndex;
+    thread_local std::vector<glm::vec2> tmpProjected;
+    const std::size_t n = order.size();
+    const auto apply = [&](auto& array, auto& buffer) {
+        buffer.resize(n);
+        for (std::size_t k = 0; k < n; ++k)
+            buffer[k] = array[begin + order[k]];
+        std::copy(buffer.begin(), buffer.end(), array.begin() + std::ptrdiff_t(begin));
+    };
+    apply(p.x, tmp);
+    apply(p.y, tmp);
+    apply(p.z, tmp);
+    apply(p.value, tmp);
+    apply(p.index, tmpIndex);
+    tmpProjected.resize(n);
+    for (std::size_t k = 0; k < n; ++k)
+        tmpProjected[k] = projected[order[k]];
+    projected.swap(tmpProjected);
+}
+
+double meanZ(const ViewPoints& p, const Slab& slab) {
+    double sum = 0.0;
+    for (std::size_t i = slab.begin; i < slab.end; ++i)
+        sum += p.z[i];
+    return slab.empty() ? 0.0 : sum / double(slab.size());
+}
+
+} // namespace
+
 void FramePipeline::meshSlab(Frame& frame, Record& record) {
     const Slab& slab = record.slab;
     record.planeZ = 0.5 * (slab.zFar + slab.zNear);
+    record.anchorFar = slab.zFar;
+    record.anchorNear = slab.zNear;
+    record.anchorPlane = record.planeZ;
+    record.anchorMean = meanZ(m_points, slab);
     record.culled = 0;
     SlabStorage& storage = record.writable(false);
     storage.visibleIndices = 0;
@@ -329,31 +405,31 @@ void FramePipeline::meshSlab(Frame& frame, Record& record) {
     const auto t0 = Clock::now();
     MeshScratch& scratch = meshScratch();
     const std::size_t n = slab.size();
-    scratch.points.resize(n);
-    const float* x = m_points.x.data() + slab.begin;
-    const float* y = m_points.y.data() + slab.begin;
-    const float* z = m_points.z.data() + slab.begin;
-    if (frame.info.camera.projection == Projection::Orthographic) {
-        for (std::size_t i = 0; i < n; ++i)
-            scratch.points[i] = {x[i], y[i]};
-    } else {
-        // Along the ray through the eye to the plane: absolute p * planeZ / p.z, in double, then back to
-        // coordinates relative to the frame origin.
-        const glm::dvec3 o = frame.info.origin;
-        const double plane = o.z + record.planeZ;
-        for (std::size_t i = 0; i < n; ++i) {
-            const double s = plane / (o.z + double(z[i]));
-            scratch.points[i] = {float((o.x + double(x[i])) * s - o.x), float((o.y + double(y[i])) * s - o.y)};
-        }
-    }
+    projectSlab(frame, record, scratch.points);
     scratch.polygon.clear();
     if (m_settings.boundary != BoundaryMode::Hull && frame.hasBox) {
         for (const glm::dvec2& p : planeBoxPolygon(frame.corners, record.planeZ))
             scratch.polygon.emplace_back(p);
     }
     const std::span<const float> values(m_points.value.data() + slab.begin, n);
-    const bool done = triangulateSlab(scratch.points, values, scratch.polygon, m_settings.boundary, storage.mesh,
-                                      frame.stopSource.get_token());
+    bool done = false;
+    if (frame.spatial) {
+        // For the coherent frames to come: the slab's points in CGAL's spatial order, once, in place, so
+        // that they can be inserted in index order (from the previous point's face) without a sort and a
+        // kept mesh refers to them by position. The sort is the one triangulateSlab would do anyway.
+        std::vector<std::uint32_t> order = spatialOrder(scratch.points);
+        if (order.size() == n) { // every projected point finite (always, but cheap to honour)
+            permuteSlab(m_points, slab.begin, order, scratch.points);
+            done = triangulateSlabInOrder(scratch.points, values, scratch.polygon, m_settings.boundary, {},
+                                          storage.mesh, frame.stopSource.get_token());
+        } else {
+            done = triangulateSlab(scratch.points, values, scratch.polygon, m_settings.boundary, storage.mesh,
+                                   frame.stopSource.get_token());
+        }
+    } else {
+        done = triangulateSlab(scratch.points, values, scratch.polygon, m_settings.boundary, storage.mesh,
+                               frame.stopSource.get_token());
+    }
     const double meshed = secondsSince(t0);
     if (!done) return;
     const auto t1 = Clock::now();
@@ -362,6 +438,49 @@ void FramePipeline::meshSlab(Frame& frame, Record& record) {
     std::lock_guard lock(frame.mutex);
     frame.meshSeconds += meshed;
     frame.cullSeconds += culled;
+}
+
+void FramePipeline::remeshSlab(Frame& frame, Record& record, bool repair) {
+    record.culled = 0;
+    if (record.slab.empty()) return; // empty since the re-slice: its (empty) mesh stays
+    const auto t0 = Clock::now();
+    MeshScratch& scratch = meshScratch();
+    const Slab& slab = record.slab;
+    projectSlab(frame, record, scratch.points);
+    scratch.polygon.clear();
+    if (m_settings.boundary != BoundaryMode::Hull && frame.hasBox) {
+        for (const glm::dvec2& p : planeBoxPolygon(frame.corners, record.planeZ))
+            scratch.polygon.emplace_back(p);
+    }
+    const std::span<const float> values(m_points.value.data() + slab.begin, slab.size());
+    const std::span<const std::uint32_t> inIndexOrder; // the points are in spatial order (meshSlab)
+    bool done = false;
+    bool repaired = false;
+    if (repair) {
+        // The repair edits the previous mesh: a copy of it while a consumer holds it.
+        SlabStorage& storage = record.writable(true);
+        storage.visibleIndices = 0;
+        SlabRepairStats st;
+        done = repairSlabMesh(scratch.points, values, {}, BoundaryMode::Hull, storage.mesh, &st,
+                              frame.stopSource.get_token(), &inIndexOrder);
+        repaired = st.outcome == SlabRepair::Flipped;
+    } else {
+        SlabStorage& storage = record.writable(false);
+        storage.visibleIndices = 0;
+        done = triangulateSlabInOrder(scratch.points, values, scratch.polygon, m_settings.boundary, inIndexOrder,
+                                      storage.mesh, frame.stopSource.get_token());
+    }
+    const double meshed = secondsSince(t0);
+    if (!done) return;
+    const auto t1 = Clock::now();
+    cullSlab(record);
+    const double culled = secondsSince(t1);
+    std::lock_guard lock(frame.mutex);
+    frame.meshSeconds += meshed;
+    frame.cullSeconds += culled;
+    if (!repair) ++frame.ordered;
+    else if (repaired) ++frame.repaired;
+    else ++frame.fallback;
 }
 
 FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, std::stop_token stop) {
@@ -390,14 +509,29 @@ FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, s
     key.slicing = m_settings.slicing;
     key.boundary = m_settings.boundary;
     key.clipBox = m_settings.clipBox;
-    const bool reuse = m_cachedGeometry && sameGeometry(*m_cachedGeometry, key);
+    // A coherent frame's meshes are for navigation: with coherent frames off (the user stopped), re-slice.
+    const bool reuse = m_cachedGeometry && sameGeometry(*m_cachedGeometry, key) &&
+                       (!m_cachedCoherent || m_settings.coherentFrames);
+    double accumulated = 0.0, step = 0.0;
+    const bool cohere = !reuse && canCohere(key, camera, accumulated, step);
+    bool coherent = false;
 
     consumer.beginFrame(frame.info);
     try {
-        if (reuse)
+        if (reuse) {
             deliverCached(frame, consumer, stats);
-        else
-            buildMeshes(frame, consumer, stats);
+        } else {
+            if (cohere) {
+                // (A step of exactly the bound, as a scripted drag makes it, comes out a few ulps above.)
+                const bool repair = m_settings.boundary == BoundaryMode::Hull &&
+                                    step <= m_settings.repairMaxStepDegrees + 1e-9 && !m_anchor.preferOrdered;
+                coherent = coherentFrame(frame, consumer, stats, repair);
+            }
+            if (!coherent) {
+                frame.spatial = m_settings.coherentFrames;
+                buildMeshes(frame, consumer, stats);
+            }
+        }
     } catch (...) {
         frame.stopSource.request_stop();
         std::unique_lock lock(frame.mutex);
@@ -416,11 +550,30 @@ FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, s
         m_cachedField = m_field;
         m_cachedOpacityKey = m_table ? m_table->opacityKey() : 0;
         m_cachedCulling = m_settings.transferFunctionCulling && m_table;
+        m_lastRotation = key.rotation;
+        if (!reuse) m_cachedCoherent = coherent;
+        if (!reuse && !coherent) {
+            // The slab assignment coherent frames may keep: spatially ordered slabs, no near-plane drops.
+            m_anchor = Anchor{};
+            m_anchor.valid = frame.spatial && !frame.nearDropped;
+            m_anchor.rotation = key.rotation;
+            m_anchor.centre = camera.centre;
+            m_anchor.distance = camera.distance();
+        }
+        if (coherent) {
+            const std::size_t repairs = frame.repaired + frame.fallback;
+            if (repairs > 0 && 4 * frame.fallback > repairs) m_anchor.preferOrdered = true;
+        }
     } else {
         invalidate();
     }
     consumer.endFrame(stats.complete);
     stats.reusedMeshes = reuse;
+    stats.coherent = coherent;
+    stats.coherentDegrees = coherent ? accumulated : 0.0;
+    stats.repairedSlabs = frame.repaired;
+    stats.orderedSlabs = frame.ordered;
+    stats.fallbackSlabs = frame.fallback;
     stats.sliceSeconds = frame.sliceSeconds;
     stats.meshSeconds = frame.meshSeconds;
     stats.cullSeconds = frame.cullSeconds;
@@ -451,7 +604,8 @@ class Deliverer {
             return;
         }
         if (m_held) {
-            const double boundary = 0.5 * (m_held->slab.zNear + r.slab.zFar);
+            // Monotone even where a coherent frame's moved slabs overlap (no-op for a fresh slicing).
+            const double boundary = std::max(m_heldFar, 0.5 * (m_held->slab.zNear + r.slab.zFar));
             emit(*m_held, m_heldFar, boundary);
             m_heldFar = boundary;
         }
@@ -459,7 +613,7 @@ class Deliverer {
     }
 
     void finish() {
-        if (m_held) emit(*m_held, m_heldFar, m_rootNear);
+        if (m_held) emit(*m_held, m_heldFar, std::max(m_heldFar, m_rootNear));
         m_held = nullptr;
     }
 
@@ -540,6 +694,7 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
             ++kept;
         }
         stats.clippedPoints += m_points.size() - kept;
+        frame.nearDropped = kept < m_points.size();
         m_points.resize(kept);
     }
     for (float z : m_points.z) {
@@ -548,6 +703,8 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
     }
     stats.points = m_points.size();
     stats.transformSeconds = secondsSince(t0);
+    m_rootFar = zLo;
+    m_rootNear = zHi;
     if (m_points.empty()) return;
 
     frame.maxPoints = effectiveMaxPointsPerSlab(m_settings.slicing, m_points.size());
@@ -705,12 +862,165 @@ void FramePipeline::deliverCached(Frame& frame, SlabConsumer& consumer, FrameSta
         frame.cullSeconds += secondsSince(t0);
     }
     if (m_order.empty()) return;
-    Deliverer<Record> deliverer(consumer, stats, m_order.front()->slab.zFar, m_order.back()->slab.zNear);
+    Deliverer<Record> deliverer(consumer, stats, m_rootFar, m_rootNear);
     for (const Record* r : m_order) {
         if (frame.stopped()) return;
         deliverer.add(*r);
     }
     deliverer.finish();
+}
+
+} // namespace slabcast
+
+namespace slabcast {
+namespace {
+
+// The angle of the rotation taking `a` to `b`, degrees.
+double rotationDegrees(const glm::dmat3& a, const glm::dmat3& b) {
+    const glm::dmat3 r = b * glm::transpose(a);
+    const double c = std::clamp(0.5 * (r[0][0] + r[1][1] + r[2][2] - 1.0), -1.0, 1.0);
+    return std::acos(c) * 180.0 / 3.14159265358979323846;
+}
+
+} // namespace
+
+bool FramePipeline::canCohere(const GeometryKey& key, const Camera& camera, double& accumulated,
+                              double& step) const {
+    if (!m_settings.coherentFrames || !m_anchor.valid || !m_cachedGeometry || m_order.empty()) return false;
+    const GeometryKey& c = *m_cachedGeometry;
+    if (c.volume != key.volume || c.projection != key.projection || c.boundary != key.boundary ||
+        !sameSlicing(c.slicing, key.slicing) || !sameBounds(c.clipBox, key.clipBox))
+        return false;
+    if (key.projection == Projection::Perspective) {
+        // An orbit about the same centre at the same distance: the eye moves with the rotation only.
+        const double scale = std::max(1.0, m_volume->bounds().diagonal());
+        if (glm::length(camera.centre - m_anchor.centre) > 1e-9 * scale) return false;
+        if (std::abs(camera.distance() - m_anchor.distance) > 1e-9 * std::max(1.0, m_anchor.distance))
+            return false;
+    }
+    accumulated = rotationDegrees(m_anchor.rotation, key.rotation);
+    step = rotationDegrees(m_lastRotation, key.rotation);
+    return accumulated <= m_settings.coherentMaxDegrees + 1e-9;
+}
+
+bool FramePipeline::coherentFrame(Frame& frame, SlabConsumer& consumer, FrameStats& stats, bool repair) {
+    const auto t0 = Clock::now();
+    WorkerPool* workers = frame.serial ? nullptr : m_pool.get();
+    transformToViewInOrder(*m_volume, m_volume->fields[m_field], frame.info.camera, m_points, workers);
+
+    const Bounds box =
+        m_settings.clipBox ? intersect(m_volume->bounds(), *m_settings.clipBox) : m_volume->bounds();
+    frame.hasBox = !box.isEmpty();
+    double zLo = std::numeric_limits<double>::infinity(), zHi = -zLo;
+    if (frame.hasBox) {
+        const glm::dmat3 rotation(frame.info.view);
+        const std::array<glm::dvec3, 8> corners = boxCorners(box.min, box.max);
+        for (std::size_t i = 0; i < 8; ++i) {
+            frame.corners[i] = rotation * (corners[i] - m_volume->origin);
+            zLo = std::min(zLo, frame.corners[i].z);
+            zHi = std::max(zHi, frame.corners[i].z);
+        }
+    }
+    // Each kept slab moves with its points' mean depth: its cell, its plane. Then back to front by plane.
+    for (Record* r : m_order) {
+        if (r->slab.empty()) continue;
+        double sum = 0.0;
+        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+        for (std::size_t i = r->slab.begin; i < r->slab.end; ++i) {
+            const float z = m_points.z[i];
+            sum += z;
+            lo = std::min(lo, z);
+            hi = std::max(hi, z);
+        }
+        const double shift = sum / double(r->slab.size()) - r->anchorMean;
+        r->slab.zFar = r->anchorFar + shift;
+        r->slab.zNear = r->anchorNear + shift;
+        r->planeZ = r->anchorPlane + shift;
+        zLo = std::min(zLo, double(lo));
+        zHi = std::max(zHi, double(hi));
+    }
+    if (frame.info.camera.projection == Projection::Perspective) {
+        // A kept point in front of the near plane (the eye came close to the data): re-slice.
+        const double limit = -frame.info.depth.nearDistance - frame.info.origin.z;
+        if (zHi > limit) {
+            for (float z : m_points.z)
+                if (!(double(z) <= limit)) return false;
+        }
+        zHi = std::min(zHi, limit);
+    }
+    // Empty slabs draw nothing; they keep their place behind the next slab with points.
+    double lastPlane = -std::numeric_limits<double>::infinity();
+    for (Record* r : m_order) {
+        if (r->slab.empty()) {
+            r->planeZ = r->slab.zFar = r->slab.zNear = lastPlane;
+            r->slab.thickness = 0.0;
+        } else {
+            lastPlane = r->planeZ;
+            r->slab.thickness = r->slab.zNear - r->slab.zFar;
+        }
+    }
+    std::stable_sort(m_order.begin(), m_order.end(),
+                     [](const Record* a, const Record* b) { return a->planeZ < b->planeZ; });
+    m_rootFar = zLo;
+    m_rootNear = zHi;
+    stats.points = m_points.size();
+    stats.clippedPoints = m_volume->pointCount() - m_points.size();
+    stats.transformSeconds = secondsSince(t0);
+
+    Deliverer<Record> deliverer(consumer, stats, zLo, zHi);
+    if (!workers) {
+        for (Record* r : m_order) {
+            if (frame.stopped()) return true;
+            remeshSlab(frame, *r, repair);
+            if (frame.stopped()) return true;
+            deliverer.add(*r);
+        }
+        deliverer.finish();
+        return true;
+    }
+
+    // One task per slab, back to front; the consumer takes them in order as they are done.
+    std::vector<char> done(m_order.size(), 0);
+    for (std::size_t k = 0; k < m_order.size(); ++k) {
+        {
+            std::lock_guard lock(frame.mutex);
+            ++frame.outstanding;
+        }
+        workers->submit([this, &frame, &done, k, repair] {
+            try {
+                if (!frame.stopped()) remeshSlab(frame, *m_order[k], repair);
+            } catch (...) {
+                std::lock_guard lock(frame.mutex);
+                if (!frame.error) frame.error = std::current_exception();
+                frame.stopSource.request_stop();
+            }
+            std::lock_guard lock(frame.mutex);
+            done[k] = 1;
+            --frame.outstanding;
+            frame.changed.notify_all();
+        });
+    }
+    const std::stop_token token = frame.stopSource.get_token();
+    try {
+        for (std::size_t k = 0; k < m_order.size() && !frame.stopped(); ++k) {
+            {
+                std::unique_lock lock(frame.mutex);
+                if (!frame.changed.wait(lock, token, [&] { return done[k] != 0; })) break;
+            }
+            if (frame.stopped()) break;
+            deliverer.add(*m_order[k]);
+        }
+        if (!frame.stopped()) deliverer.finish();
+    } catch (...) {
+        frame.stopSource.request_stop();
+        std::unique_lock lock(frame.mutex);
+        frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+        throw;
+    }
+    std::unique_lock lock(frame.mutex);
+    frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+    if (frame.error) std::rethrow_exception(frame.error);
+    return true;
 }
 
 } // namespace slabcast

@@ -50,8 +50,34 @@ struct PipelineSettings {
     /// Drop triangles (and slabs) that the transfer function makes invisible. The image does not change.
     bool transferFunctionCulling = true;
 
-    /// Throws RangeError for slicing parameters or a thread count outside their ranges, or an inverted clip
-    /// box.
+    /// Temporal coherence for navigation (issue 9): a frame whose view differs from the last frame's only
+    /// by a rotation (perspective: an orbit of the eye about the same centre at the same distance), with the
+    /// same volume, clip box, slicing and boundary mode, keeps the slab assignment of the last re-sliced
+    /// frame. The points are re-transformed in their kept order, each slab follows its points' mean depth,
+    /// and its mesh is repaired by edge flips (repairSlabMesh, hull mode, small steps) or rebuilt by
+    /// Delaunay insertion in the kept spatial order (triangulateSlabInOrder) -- the same triangulation of
+    /// the slab's points, cheaper. The slabs then tilt against the view, which costs accuracy as the
+    /// rotation accumulates: past `coherentMaxDegrees` since the last re-slice the frame is re-sliced.
+    /// With this on, a re-sliced frame also puts each slab's points into spatial order (an in-place
+    /// permutation of viewPoints(); same triangulation up to cocircular ties).
+    ///
+    /// Off by default: a coherent frame is a navigation frame, never a final picture. The viewport turns
+    /// it on while the user drags, and off for the frames after the user lets go, so the picture the user
+    /// stops on is a normal re-sliced one (a re-used coherent frame is re-sliced when this is off).
+    bool coherentFrames = false;
+    /// Accumulated rotation since the last re-sliced frame, in degrees, beyond which a frame re-slices. In
+    /// [0, 90]. 4 degrees keeps the image error within 8% of a freshly sliced frame's on bluntfin and halos,
+    /// isometric and axis views, both drag axes; 5 degrees reached +16% on bluntfin seen along +z
+    /// (`coherence_bench --pipeline 1 --frames 0 --accuracy 2,3,4,5,7,10,20`: RMSE against the exact reference).
+    double coherentMaxDegrees = 4.0;
+    /// Edge-flip repair only while the rotation since the last frame is at most this (degrees, [0, 90]);
+    /// larger steps invert too many triangles and the repair costs more than it saves, so ordered insertion
+    /// is used. Also ordered from the frame after one in which the repair fell back on more than a quarter
+    /// of the slabs, until the next re-slice (grid data, where the repair does not pay).
+    double repairMaxStepDegrees = 1.0;
+
+    /// Throws RangeError for slicing parameters, a thread count or a coherence bound outside their ranges,
+    /// or an inverted clip box.
     void validate() const;
 };
 
@@ -74,6 +100,13 @@ struct FrameStats {
     std::size_t culledTriangles = 0;
     std::size_t culledSlabs = 0; ///< non-empty slabs left with nothing visible
     std::size_t duplicatePoints = 0; ///< points equal to another of their slab after projection
+    /// Temporal coherence (PipelineSettings::coherentFrames): the slab assignment of the last re-sliced
+    /// frame was kept, the points re-transformed in its order and the slabs re-meshed.
+    bool coherent = false;
+    double coherentDegrees = 0.0;  ///< a coherent frame's accumulated rotation since the last re-slice
+    std::size_t repairedSlabs = 0; ///< coherent frame: meshes repaired by edge flips
+    std::size_t orderedSlabs = 0;  ///< coherent frame: meshes rebuilt by insertion in the kept order
+    std::size_t fallbackSlabs = 0; ///< coherent frame: repairs that fell back to insertion
     double transformSeconds = 0.0;
     double sliceSeconds = 0.0;
     double meshSeconds = 0.0;
@@ -139,7 +172,9 @@ class FramePipeline {
     /// see releaseWorkingMemory()).
     const ViewPoints& viewPoints() const { return m_points; }
     /// The slabs of the last complete frame, back to front, empty ones included; empty after a cancelled
-    /// build. With viewPoints() they satisfy isValid(points, slabs, settings().slicing).
+    /// build. After a re-sliced frame, with viewPoints() they satisfy isValid(points, slabs,
+    /// settings().slicing). After a coherent frame they are the kept slabs, in delivery order, with their
+    /// ranges moved by their points' mean depth: the ranges may overlap and the points stray outside them.
     std::vector<Slab> slabs() const;
 
     /// Bytes the slab storage (meshes and culled triangles, kept for re-use) holds between frames. After a
@@ -170,7 +205,24 @@ class FramePipeline {
         std::optional<Bounds> clipBox;
     };
 
+    /// The last re-sliced frame whose slab assignment coherent frames keep.
+    struct Anchor {
+        bool valid = false;
+        glm::dmat3 rotation{1.0};
+        glm::dvec3 centre{0.0}; ///< perspective: the orbit's centre and radius
+        double distance = 0.0;
+        bool preferOrdered = false; ///< a repair fell back on too many slabs since
+    };
+
     bool sameGeometry(const GeometryKey& a, const GeometryKey& b) const;
+    /// Whether a frame with `key` and `camera` may keep the anchor's slabs; sets the accumulated rotation
+    /// and the step since the last frame (degrees).
+    bool canCohere(const GeometryKey& key, const Camera& camera, double& accumulated, double& step) const;
+    /// Returns false, having delivered nothing, when the points no longer fit the kept slabs (a perspective
+    /// near plane); the caller then re-slices.
+    bool coherentFrame(Frame& frame, SlabConsumer& consumer, FrameStats& stats, bool repair);
+    void remeshSlab(Frame& frame, Record& record, bool repair);
+    void projectSlab(const Frame& frame, const Record& record, std::vector<glm::vec2>& out) const;
     void buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats& stats);
     void deliverCached(Frame& frame, SlabConsumer& consumer, FrameStats& stats);
     void meshSlab(Frame& frame, Record& record);
@@ -195,6 +247,10 @@ class FramePipeline {
     std::size_t m_cachedField = 0;
     std::uint64_t m_cachedOpacityKey = 0;
     bool m_cachedCulling = false;
+    bool m_cachedCoherent = false; ///< the cached meshes are a coherent frame's
+    double m_rootFar = 0.0, m_rootNear = 0.0; ///< the cached frame's depth range, for re-delivery
+    Anchor m_anchor;
+    glm::dmat3 m_lastRotation{1.0}; ///< the last complete frame's
     std::unique_ptr<WorkerPool> m_pool;
 };
 

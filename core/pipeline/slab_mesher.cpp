@@ -761,7 +761,7 @@ SlabRepair repairInPlace(SlabMesh& mesh, SlabRepairStats& st, const std::stop_to
 
 bool repairSlabMesh(std::span<const glm::vec2> points, std::span<const float> values,
                     std::span<const glm::vec2> polygon, BoundaryMode mode, SlabMesh& mesh, SlabRepairStats* stats,
-                    std::stop_token stop) {
+                    std::stop_token stop, const std::span<const std::uint32_t>* fallbackOrder) {
     SlabRepairStats local;
     SlabRepairStats& st = stats ? *stats : local;
     st = {};
@@ -783,7 +783,9 @@ bool repairSlabMesh(std::span<const glm::vec2> points, std::span<const float> va
         }
     }
     st.flips = st.inCircleTests = st.hullTriangles = st.reinserted = 0; // of the repair; invertedTriangles kept
-    if (!triangulateSlab(points, values, polygon, mode, mesh, stop)) {
+    const bool done = fallbackOrder ? triangulateSlabInOrder(points, values, polygon, mode, *fallbackOrder, mesh, stop)
+                                    : triangulateSlab(points, values, polygon, mode, mesh, stop);
+    if (!done) {
         st.outcome = SlabRepair::Stopped;
         return false;
     }

@@ -118,10 +118,13 @@ struct SlabRepairStats {
 /// points (isDelaunay holds; with cocircular points it may pick other diagonals than triangulateSlab).
 /// No state beyond the mesh itself: the adjacency is rebuilt in per-thread scratch of about 90 bytes per
 /// point of the largest slab repaired on that thread. Returns false, with `mesh` cleared, when a stop
-/// was requested. Throws as triangulateSlab.
+/// was requested. Throws as triangulateSlab. With `fallbackOrder` set, a fallback is
+/// triangulateSlabInOrder(points, values, polygon, mode, *fallbackOrder, mesh, stop) instead (an empty
+/// order inserts in index order: for points already in spatial order, as FramePipeline keeps them).
 bool repairSlabMesh(std::span<const glm::vec2> points, std::span<const float> values,
                     std::span<const glm::vec2> polygon, BoundaryMode mode, SlabMesh& mesh,
-                    SlabRepairStats* stats = nullptr, std::stop_token stop = {});
+                    SlabRepairStats* stats = nullptr, std::stop_token stop = {},
+                    const std::span<const std::uint32_t>* fallbackOrder = nullptr);
 
 /// CGAL's spatial (multiscale Hilbert) order of `points`: the indices of the finite points, sorted as
 /// triangulateSlab sorts them before inserting (non-finite points are left out). For a later

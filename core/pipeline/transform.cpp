@@ -131,4 +131,48 @@ void transformToView(const Volume& volume, const Field& field, const Camera& cam
                       [&](std::size_t c) { context.write(chunkBegin(c), chunkBegin(c + 1), out, offset[c]); });
 }
 
+void transformToViewInOrder(const Volume& volume, const Field& field, const Camera& camera, ViewPoints& out,
+                            WorkerPool* pool) {
+    const glm::dmat4 view = camera.viewMatrix(); // validates the camera
+    const std::size_t n = volume.pointCount();
+    if (field.values.size() != n)
+        throw RangeError("field '" + field.name + "' has " + std::to_string(field.values.size()) +
+                         " values for " + std::to_string(n) + " points");
+    const glm::dmat3 rotation(view);
+    out.origin = glm::dvec3(view * glm::dvec4(volume.origin, 1.0));
+    const std::size_t m = out.index.size();
+    out.x.resize(m);
+    out.y.resize(m);
+    out.z.resize(m);
+    out.value.resize(m);
+    // Each chunk writes its own range; a bad index is reported after the chunks are done.
+    const auto gather = [&](std::size_t begin, std::size_t end) {
+        bool ok = true;
+        for (std::size_t i = begin; i < end; ++i) {
+            const std::uint32_t k = out.index[i];
+            if (k >= n) {
+                ok = false;
+                continue;
+            }
+            const glm::dvec3 v = rotation * glm::dvec3(volume.positions[k]);
+            out.x[i] = static_cast<float>(v.x);
+            out.y[i] = static_cast<float>(v.y);
+            out.z[i] = static_cast<float>(v.z);
+            out.value[i] = pipelineValue(field.values[k]);
+        }
+        return ok;
+    };
+    const std::size_t chunks = pool ? std::clamp<std::size_t>(m / kChunkPoints, 1, 256) : 1;
+    bool ok = true;
+    if (chunks == 1) {
+        ok = gather(0, m);
+    } else {
+        std::vector<char> good(chunks, 0);
+        pool->parallelFor(chunks, [&](std::size_t c) { good[c] = gather(m * c / chunks, m * (c + 1) / chunks); });
+        ok = std::all_of(good.begin(), good.end(), [](char g) { return g != 0; });
+    }
+    if (!ok)
+        throw RangeError("transformToViewInOrder: a point index outside [0, " + std::to_string(n) + ")");
+}
+
 } // namespace slabcast

@@ -31,4 +31,14 @@ void transformToView(const Volume& volume, const Field& field, const Camera& cam
 void transformToView(const Volume& volume, const Field& field, const Camera& camera, ViewPoints& out,
                      const std::optional<Bounds>& clipBox, WorkerPool* pool);
 
+/// Re-transforms the points `out` already holds for `camera`, keeping their order (a gather): point i is
+/// source point out.index[i], its view-space coordinates and `field`'s value are rewritten, the indices are
+/// not touched (nor out.clipped / out.nonFinite), and out.origin is set as transformToView() sets it. For a
+/// frame that keeps the previous frame's slab assignment (temporal coherence, FramePipeline). The arrays
+/// are resized to out.index.size() (the coordinates may have been released). In chunks on `pool` (null:
+/// the calling thread), same result. Throws RangeError for an invalid camera, a field whose size differs
+/// from the point count, or an index outside [0, pointCount).
+void transformToViewInOrder(const Volume& volume, const Field& field, const Camera& camera, ViewPoints& out,
+                            WorkerPool* pool = nullptr);
+
 } // namespace slabcast

@@ -12,6 +12,13 @@
 //                                           [--angles 0.5,1,2,5] [--slabs 25] [--projections ortho,persp]
 //                                           [--bluntfin 1] [--per-frame 0]
 // Prints Markdown tables.
+//
+// --pipeline 1: the same drag through FramePipeline itself, coherent frames (PipelineSettings::coherentFrames)
+// against re-slicing every frame, 2 threads, default slicing, hull, a consumer that holds each frame until
+// the next (as the viewport), frame by frame interleaved; then the image error of a coherent frame against
+// the exact reference (RMSE, 256x256 perspective, CPU compositor) by rotation accumulated since the re-slice.
+// Run: coherence_bench --pipeline 1 [--frames 12] [--points 100000,1000000] [--angles 1,2,5]
+//                      [--accuracy 0,2,5,10,20] [--bluntfin 1] [--threads 2]
 #include "bench_support.h"
 #include "demo/demo_scenes.h"
 #include "io/volume_reader.h"
@@ -19,6 +26,11 @@
 #include "pipeline/slab_mesher.h"
 #include "pipeline/slab_slicer.h"
 #include "pipeline/transform.h"
+#include "reference/image_metrics.h"
+#include "reference/reference_renderer.h"
+#include "reference/tet_mesh.h"
+#include "render/cpu_compositor.h"
+#include "render/frame_export.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -46,6 +58,10 @@ struct Options {
     std::vector<Projection> projections{Projection::Orthographic, Projection::Perspective};
     bool bluntfin = true;
     bool perFrame = false;
+    bool pipeline = false;
+    int threads = 2;
+    double repairStep = -1.0; ///< --repair-step: PipelineSettings::repairMaxStepDegrees (< 0: its default)
+    std::vector<double> accuracy{0.0, 2.0, 5.0, 10.0, 20.0};
 };
 
 std::vector<double> parseDoubles(const char* s) {
@@ -241,6 +257,184 @@ void runAll(const std::string& name, const Volume& volume, const Options& o) {
             printRow(name, p, a, drag(volume, p, a, o), o);
 }
 
+// ---- --pipeline: FramePipeline's coherent frames ----
+
+/// Keeps each frame until the next one is done, as the viewport does: the pipeline then writes fresh
+/// storage (copy on write), and a repair copies the held mesh first.
+class HoldingConsumer : public SlabConsumer {
+  public:
+    void beginFrame(const FrameInfo&) override { building.clear(); }
+    void consumeSlab(const MeshedSlab& s) override { building.push_back(s); }
+    void endFrame(bool) override { shown.swap(building); }
+    std::vector<MeshedSlab> shown, building;
+};
+
+void pipelineDrag(const std::string& name, const std::shared_ptr<const Volume>& volume, Projection projection,
+                  double degrees, const Options& o) {
+    PipelineSettings on;
+    on.threads = o.threads;
+    on.coherentFrames = true;
+    if (o.repairStep >= 0.0) on.repairMaxStepDegrees = o.repairStep;
+    PipelineSettings off = on;
+    off.coherentFrames = false;
+    FramePipeline a, b;
+    a.setSettings(on);
+    b.setSettings(off);
+    a.setVolume(volume);
+    b.setVolume(volume);
+    HoldingConsumer ha, hb;
+    Camera camera = Camera::isometric(volume->bounds(), projection);
+    a.render(camera, ha); // both start from a re-sliced frame (and warm their buffers)
+    b.render(camera, hb);
+    std::vector<double> ta, tb, ratio, ca, tr;
+    std::size_t coherent = 0, repaired = 0, ordered = 0, fallback = 0, slabs = 0;
+    for (int f = 0; f < o.frames; ++f) {
+        camera = orbit(camera, degrees);
+        // Interleaved, alternating which goes first.
+        FrameStats sa, sb;
+        if (f % 2 == 0) {
+            sa = a.render(camera, ha);
+            sb = b.render(camera, hb);
+        } else {
+            sb = b.render(camera, hb);
+            sa = a.render(camera, ha);
+        }
+        ta.push_back(sa.totalSeconds);
+        tb.push_back(sb.totalSeconds);
+        ratio.push_back(sa.totalSeconds / sb.totalSeconds);
+        if (sa.coherent) {
+            ++coherent;
+            ca.push_back(sa.totalSeconds);
+            tr.push_back(sa.transformSeconds);
+        }
+        repaired += sa.repairedSlabs;
+        ordered += sa.orderedSlabs;
+        fallback += sa.fallbackSlabs;
+        slabs += sa.coherent ? sa.repairedSlabs + sa.orderedSlabs + sa.fallbackSlabs : 0;
+    }
+    const double s = std::max<std::size_t>(1, slabs);
+    const auto mean = [](const std::vector<double>& v) {
+        double sum = 0.0;
+        for (double x : v) sum += x;
+        return v.empty() ? 0.0 : sum / double(v.size());
+    };
+    std::printf("| %s | %s | %zu | %.1f | %.1f | %.1f | **%.2f** | %.1f | %.1f | %.2f | %zu/%d | %.1f | **%.2f** | %.1f | "
+                "%.0f%% / %.0f%% / %.0f%% |\n",
+                name.c_str(), projection == Projection::Orthographic ? "ortho" : "persp", volume->pointCount(),
+                degrees, 1e3 * mean(tb), 1e3 * mean(ta), mean(ta) / mean(tb), 1e3 * median(tb), 1e3 * median(ta),
+                median(ratio), coherent, o.frames, ca.empty() ? 0.0 : 1e3 * median(ca),
+                ca.empty() ? 0.0 : median(ca) / median(tb), tr.empty() ? 0.0 : 1e3 * median(tr), 100.0 * repaired / s,
+                100.0 * ordered / s, 100.0 * fallback / s);
+    std::fflush(stdout);
+}
+
+void accuracyRows(const std::string& name, const std::shared_ptr<const Volume>& volume, const Options& o) {
+    const FieldStats& st = volume->fields[0].stats;
+    TransferFunction tf = TransferFunction::ramp(st.min, st.max, 1.0);
+    if (st.minPositive > 0 && st.max > 1000 * st.minPositive) {
+        tf.scale = ScalarScale::Log;
+        tf.rangeMin = st.minPositive;
+    }
+    tf.unitDistance = volume->bounds().diagonal() / 10.0;
+    const auto table = std::make_shared<const TransferTable>(tf);
+    const TetMesh mesh = TetMesh::fromVolume(*volume, 0);
+    CompositorSettings cs;
+    cs.width = cs.height = 256;
+    for (const char* viewName : {"iso", "+z"}) {
+        const Camera target = std::string(viewName) == "iso"
+                                  ? Camera::isometric(volume->bounds(), Projection::Perspective)
+                                  : Camera::axisView(volume->bounds(), ViewAxis::PlusZ, Projection::Perspective);
+        const ImageRgba reference = ReferenceRenderer::render(mesh, target, tf, cs);
+        const auto rmse = [&](double degrees, bool coherent, bool vertical, bool* wasCoherent) {
+            FramePipeline pipeline;
+            PipelineSettings ps;
+            ps.threads = o.threads;
+            ps.coherentFrames = coherent;
+            ps.coherentMaxDegrees = 90.0;
+            pipeline.setSettings(ps);
+            pipeline.setVolume(volume);
+            pipeline.setTransferTable(table);
+            if (coherent && degrees > 0.0) {
+                // Slabs cut for a view `degrees` away (about the up or the right axis), then kept.
+                Camera from = target;
+                if (vertical) {
+                    const glm::dvec3 right = glm::normalize(glm::cross(target.viewDirection(), target.up));
+                    const glm::dmat3 r = glm::dmat3(glm::rotate(glm::dmat4(1.0), glm::radians(-degrees), right));
+                    from.eye = target.centre + r * (target.eye - target.centre);
+                    from.up = r * target.up;
+                } else {
+                    from = orbit(target, -degrees);
+                }
+                HoldingConsumer h;
+                pipeline.render(from, h);
+            }
+            CpuCompositor cpu(cs);
+            cpu.setTransferTable(table);
+            FrameExportResult result;
+            const ImageRgba image = renderFrame(pipeline, cpu, target, 256, 256, {}, {}, {}, &result);
+            if (wasCoherent) *wasCoherent = result.firstTile.coherent;
+            return compareImages(image, reference).rmse;
+        };
+        const double fresh = rmse(0.0, false, false, nullptr);
+        std::printf("| %s | %s | %.4f |", name.c_str(), viewName, fresh);
+        for (const double deg : o.accuracy) {
+            if (deg == 0.0) continue;
+            bool c1 = false, c2 = false;
+            const double h = rmse(deg, true, false, &c1);
+            const double v = rmse(deg, true, true, &c2);
+            std::printf(" %.4f (%.2f) / %.4f (%.2f)%s |", h, h / fresh, v, v / fresh, c1 && c2 ? "" : " NOT COHERENT");
+        }
+        std::printf("\n");
+        std::fflush(stdout);
+    }
+}
+
+int runPipeline(const Options& o) {
+    std::vector<std::pair<std::string, std::shared_ptr<const Volume>>> data;
+    for (const std::size_t n : o.points) {
+        DemoOptions d;
+        d.scene = DemoScene::Halos;
+        d.points = n;
+        data.emplace_back("halos " + std::to_string(n / 1000) + "K", std::make_shared<const Volume>(generateDemoScene(d)));
+    }
+    const std::filesystem::path shared(SLABCAST_SHARED_DATA);
+    if (o.bluntfin && std::filesystem::exists(shared / "bluntfin/bluntfinxyz.bin"))
+        data.emplace_back("bluntfin", std::make_shared<const Volume>(readVolume(shared / "bluntfin/bluntfinxyz.bin")));
+    if (o.frames > 0) {
+        std::printf("FramePipeline drag about the up axis from the isometric view, %d frames, %d threads, default slicing "
+                    "(target %d slabs), hull, holding consumer; coherent (coherentFrames, bound %.0f deg, repair "
+                    "<= %.0f deg/frame) and re-sliced frames interleaved frame by frame\n\n",
+                    o.frames, o.threads, kDefaultTargetSlabCount, PipelineSettings{}.coherentMaxDegrees,
+                    PipelineSettings{}.repairMaxStepDegrees);
+        std::printf("| data | proj | points | deg/frame | re-sliced ms (mean) | coherent setting ms (mean) | ratio of "
+                    "means | re-sliced ms (median) | coherent setting ms (median) | median of per-frame ratios | "
+                    "coherent frames | coherent frame ms (median) | coherent frame / re-sliced (medians) | gather ms "
+                    "(median) | slabs repaired / ordered / fell back |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        for (const auto& [name, volume] : data)
+            for (Projection p : o.projections)
+                for (const double deg : o.angles) pipelineDrag(name, volume, p, deg, o);
+    }
+    if (!o.accuracy.empty()) {
+        std::printf("\nRMSE against the exact reference, 256x256 perspective, default slicing, hull, ramp transfer "
+                    "function, CPU compositor: a freshly sliced frame, and a coherent frame whose slabs were cut D "
+                    "degrees away (drag about the up axis / the right axis), (ratio to fresh)\n\n| data | view | fresh |");
+        for (const double deg : o.accuracy)
+            if (deg > 0.0) std::printf(" %.0f deg |", deg);
+        std::printf("\n|---|---|---|");
+        for (const double deg : o.accuracy)
+            if (deg > 0.0) std::printf("---|");
+        std::printf("\n");
+        if (o.bluntfin && std::filesystem::exists(shared / "bluntfin/bluntfin_tets.vtu"))
+            accuracyRows("bluntfin_tets.vtu", std::make_shared<const Volume>(readVolume(shared / "bluntfin/bluntfin_tets.vtu")), o);
+        DemoOptions d;
+        d.scene = DemoScene::Halos;
+        d.points = 50000;
+        accuracyRows("halos 50K", std::make_shared<const Volume>(generateDemoScene(d)), o);
+    }
+    return 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -254,6 +448,10 @@ int main(int argc, char** argv) {
         else if (a == "--angles") o.angles = parseDoubles(argv[i + 1]);
         else if (a == "--bluntfin") o.bluntfin = std::atoi(argv[i + 1]) != 0;
         else if (a == "--per-frame") o.perFrame = std::atoi(argv[i + 1]) != 0;
+        else if (a == "--pipeline") o.pipeline = std::atoi(argv[i + 1]) != 0;
+        else if (a == "--threads") o.threads = std::atoi(argv[i + 1]);
+        else if (a == "--repair-step") o.repairStep = std::atof(argv[i + 1]);
+        else if (a == "--accuracy") o.accuracy = std::string(argv[i + 1]) == "none" ? std::vector<double>{} : parseDoubles(argv[i + 1]);
         else if (a == "--projections") {
             const std::string v = argv[i + 1];
             o.projections.clear();
@@ -264,6 +462,7 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
+    if (o.pipeline) return runPipeline(o);
     std::printf("drag about the up axis from the isometric view, slab assignment of frame 0 kept, target %d slabs, "
                 "hull boundary, 1 thread, per slab median of %d interleaved repeats, times summed per frame\n\n",
                 o.slabs, o.repeats);

@@ -2,11 +2,14 @@
 #include "data/error.h"
 #include "demo/demo_scenes.h"
 #include "pipeline/frame_pipeline.h"
+#include "pipeline/slab_mesher.h"
 #include "pipeline/transform.h"
 #include "pipeline/worker_pool.h"
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -787,6 +790,308 @@ TEST(FramePipeline, Issue9ReleasedWorkingMemoryChangesNoFrame) {
     EXPECT_FALSE(pipeline.render(turned, f).reusedMeshes);
     reference.render(turned, g);
     expectSameFrames(f.slabs, g.slabs);
+}
+
+// ---- Issue 9, temporal coherence -----------------------------------------------------------------------
+
+/// `camera` orbited about its centre by `degrees` around its up vector (a drag to the side).
+Camera orbited(const Camera& camera, double degrees) {
+    const glm::dmat3 r = glm::dmat3(glm::rotate(glm::dmat4(1.0), glm::radians(degrees), glm::normalize(camera.up)));
+    Camera c = camera;
+    c.eye = camera.centre + r * (camera.eye - camera.centre);
+    c.up = r * camera.up;
+    return c;
+}
+
+PipelineSettings coherentSettings(int threads, BoundaryMode boundary = BoundaryMode::Hull) {
+    PipelineSettings s = settings(threads, 1500, boundary);
+    s.coherentFrames = true;
+    s.coherentMaxDegrees = 10.0;
+    return s;
+}
+
+TriangleSet canonical(std::span<const std::uint32_t> t) {
+    TriangleSet out;
+    for (std::size_t i = 0; i < t.size(); i += 3) {
+        std::array<std::uint32_t, 3> a{t[i], t[i + 1], t[i + 2]};
+        std::rotate(a.begin(), std::min_element(a.begin(), a.end()), a.end()); // same orientation
+        out.insert(a);
+    }
+    return out;
+}
+
+// Every delivered slab of the last frame: its points are those of a kept slab, re-transformed for `camera`
+// exactly as transformToView does, projected to the slab's plane, and its mesh is their Delaunay
+// triangulation, triangle for triangle what triangulateSlab makes of the same points. The delivered depth
+// ranges tile the frame's depth back to front.
+void expectExactCoherentFrame(const FramePipeline& pipeline, const Volume& volume, const Camera& camera,
+                              const std::vector<RecordedSlab>& delivered, BoundaryMode mode) {
+    ViewPoints fresh;
+    transformToView(volume, volume.fields[0], camera, fresh);
+    std::vector<std::size_t> at(volume.pointCount(), SIZE_MAX);
+    for (std::size_t i = 0; i < fresh.size(); ++i) at[fresh.index[i]] = i;
+    const ViewPoints& p = pipeline.viewPoints();
+    ASSERT_EQ(p.size(), fresh.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const std::size_t j = at[p.index[i]];
+        ASSERT_NE(j, SIZE_MAX);
+        ASSERT_EQ(p.x[i], fresh.x[j]);
+        ASSERT_EQ(p.y[i], fresh.y[j]);
+        ASSERT_EQ(p.z[i], fresh.z[j]);
+        ASSERT_EQ(p.value[i], fresh.value[j]);
+    }
+    std::vector<Slab> kept;
+    for (const Slab& s : pipeline.slabs())
+        if (!s.empty()) kept.push_back(s);
+    ASSERT_EQ(kept.size(), delivered.size()); // no culling here, and every halos slab has triangles
+    for (std::size_t k = 0; k < delivered.size(); ++k) {
+        const RecordedSlab& d = delivered[k];
+        const Slab& s = kept[k];
+        ASSERT_GE(d.positions.size(), s.size());
+        std::vector<glm::vec2> projected(s.size());
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            if (camera.projection == Projection::Orthographic) {
+                projected[i] = {p.x[s.begin + i], p.y[s.begin + i]};
+            } else {
+                const glm::dvec3 o = p.origin;
+                const double f = (o.z + d.info.planeZ) / (o.z + double(p.z[s.begin + i]));
+                projected[i] = {float((o.x + double(p.x[s.begin + i])) * f - o.x),
+                                float((o.y + double(p.y[s.begin + i])) * f - o.y)};
+            }
+            ASSERT_EQ(d.positions[i], projected[i]) << "slab " << k << " point " << i;
+        }
+        SlabMesh got;
+        got.positions = d.positions;
+        got.values = d.values;
+        got.triangles = d.triangles;
+        got.dataVertexCount = s.size();
+        EXPECT_TRUE(got.isValid());
+        EXPECT_TRUE(isDelaunay(got)) << "slab " << k;
+        std::vector<glm::vec2> polygon(d.positions.begin() + std::ptrdiff_t(s.size()), d.positions.end());
+        const SlabMesh expected = triangulateSlab(projected, std::span(p.value).subspan(s.begin, s.size()), polygon, mode);
+        EXPECT_EQ(canonical(d.triangles), canonical(expected.triangles)) << "slab " << k;
+        EXPECT_EQ(d.info.order, k);
+        if (k > 0) {
+            EXPECT_EQ(d.info.zFar, delivered[k - 1].info.zNear);
+            EXPECT_GE(d.info.planeZ, delivered[k - 1].info.planeZ);
+        }
+        EXPECT_GE(d.info.thickness, 0.0);
+        EXPECT_DOUBLE_EQ(d.info.thickness, d.info.zNear - d.info.zFar);
+    }
+}
+
+/// A frame after a small rotation keeps the slabs and re-meshes them (repair for hull, ordered insertion
+/// otherwise), with exactly the meshes a fresh triangulation of the same points gives.
+TEST(FramePipeline, Issue9CoherentFramesAreTheDelaunayMeshesOfTheKeptSlabs) {
+    const auto volume = demo(30000);
+    for (Projection projection : {Projection::Orthographic, Projection::Perspective}) {
+        for (BoundaryMode mode : {BoundaryMode::Hull, BoundaryMode::Nearest, BoundaryMode::Transparent}) {
+            SCOPED_TRACE(int(mode));
+            FramePipeline pipeline;
+            pipeline.setVolume(volume, 0);
+            pipeline.setSettings(coherentSettings(2, mode));
+            Camera camera = isoCamera(*volume, projection);
+            RecordingConsumer first;
+            const FrameStats anchor = pipeline.render(camera, first);
+            ASSERT_TRUE(anchor.complete);
+            EXPECT_FALSE(anchor.coherent);
+            EXPECT_TRUE(isValid(pipeline.viewPoints(), pipeline.slabs(), pipeline.settings().slicing));
+            const std::vector<Slab> anchored = pipeline.slabs();
+            for (int frame = 1; frame <= 4; ++frame) {
+                camera = orbited(camera, frame == 4 ? 2.0 : 0.5);
+                RecordingConsumer c;
+                const FrameStats st = pipeline.render(camera, c);
+                ASSERT_TRUE(st.complete);
+                EXPECT_TRUE(st.coherent) << frame;
+                EXPECT_FALSE(st.reusedMeshes);
+                EXPECT_NEAR(st.coherentDegrees, frame == 4 ? 3.5 : 0.5 * frame, 1e-6);
+                std::size_t nonEmpty = 0;
+                for (const Slab& s : anchored) nonEmpty += !s.empty();
+                EXPECT_EQ(st.repairedSlabs + st.fallbackSlabs + st.orderedSlabs, nonEmpty);
+                if (mode == BoundaryMode::Hull && frame < 4) { EXPECT_GT(st.repairedSlabs, 0u); }
+                if (mode != BoundaryMode::Hull || frame == 4) {
+                    EXPECT_EQ(st.orderedSlabs, nonEmpty); // a 2-degree step inserts in order
+                }
+                // The slab assignment is the anchor's: the same point sets.
+                std::vector<Slab> now = pipeline.slabs();
+                ASSERT_EQ(now.size(), anchored.size());
+                std::multiset<std::pair<std::size_t, std::size_t>> a, b;
+                for (std::size_t k = 0; k < now.size(); ++k) {
+                    a.insert({anchored[k].begin, anchored[k].end});
+                    b.insert({now[k].begin, now[k].end});
+                }
+                EXPECT_EQ(a, b);
+                expectExactCoherentFrame(pipeline, *volume, camera, c.slabs, mode);
+            }
+        }
+    }
+}
+
+/// Past the accumulated-rotation bound the frame re-slices, and coherence starts again from there.
+TEST(FramePipeline, Issue9RotationBeyondTheBoundReslices) {
+    const auto volume = demo(20000);
+    FramePipeline pipeline;
+    pipeline.setVolume(volume, 0);
+    PipelineSettings s = coherentSettings(2);
+    s.coherentMaxDegrees = 3.5;
+    pipeline.setSettings(s);
+    Camera camera = isoCamera(*volume);
+    RecordingConsumer c;
+    EXPECT_FALSE(pipeline.render(camera, c).coherent);
+    const std::vector<bool> expected{true, true, true, false, true, true, true, false};
+    for (std::size_t frame = 0; frame < expected.size(); ++frame) {
+        camera = orbited(camera, 1.0);
+        const FrameStats st = pipeline.render(camera, c);
+        ASSERT_TRUE(st.complete);
+        EXPECT_EQ(st.coherent, expected[frame]) << frame;
+        if (!st.coherent) { EXPECT_TRUE(isValid(pipeline.viewPoints(), pipeline.slabs(), s.slicing)); }
+    }
+    // The same view again re-uses the coherent meshes; with coherent frames off it re-slices and gives what
+    // a pipeline that never kept anything gives.
+    EXPECT_TRUE(pipeline.render(camera, c).reusedMeshes);
+    camera = orbited(camera, 1.0);
+    ASSERT_TRUE(pipeline.render(camera, c).coherent);
+    EXPECT_TRUE(pipeline.render(camera, c).reusedMeshes);
+    s.coherentFrames = false;
+    pipeline.setSettings(s);
+    RecordingConsumer last, fresh;
+    const FrameStats st = pipeline.render(camera, last);
+    EXPECT_FALSE(st.coherent);
+    EXPECT_FALSE(st.reusedMeshes);
+    FramePipeline reference;
+    reference.setVolume(volume, 0);
+    reference.setSettings(s);
+    reference.render(camera, fresh);
+    expectSameFrames(last.slabs, fresh.slabs);
+}
+
+/// Anything but the rotation (and a perspective orbit) re-slices.
+TEST(FramePipeline, Issue9AnyOtherChangeReslices) {
+    const auto volume = demo(20000);
+    const auto other = demo(20000, 5);
+    for (int change = 0; change < 8; ++change) {
+        SCOPED_TRACE(change);
+        FramePipeline pipeline;
+        pipeline.setVolume(volume, 0);
+        PipelineSettings s = coherentSettings(2);
+        pipeline.setSettings(s);
+        Camera camera = isoCamera(*volume, change >= 5 ? Projection::Perspective : Projection::Orthographic);
+        RecordingConsumer c;
+        pipeline.render(camera, c);
+        camera = orbited(camera, 0.5);
+        ASSERT_TRUE(pipeline.render(camera, c).coherent);
+        switch (change) {
+        case 0: s.slicing.maxPointsPerSlab = 1000; break;
+        case 1: s.boundary = BoundaryMode::Nearest; break;
+        case 2: s.clipBox = Bounds{volume->bounds().min, volume->bounds().centre()}; break;
+        case 3: pipeline.setVolume(other, 0); break;
+        case 4: s.coherentFrames = false; break;
+        case 5: camera.eye = camera.centre + 1.1 * (camera.eye - camera.centre); break; // perspective zoom
+        case 6: camera.eye += 0.01 * camera.up; camera.centre += 0.01 * camera.up; break; // perspective pan
+        case 7: camera.projection = Projection::Orthographic; break;
+        }
+        pipeline.setSettings(s);
+        camera = orbited(camera, 0.5);
+        const FrameStats st = pipeline.render(camera, c);
+        ASSERT_TRUE(st.complete);
+        EXPECT_FALSE(st.coherent);
+        EXPECT_FALSE(st.reusedMeshes);
+        EXPECT_TRUE(isValid(pipeline.viewPoints(), pipeline.slabs(), s.slicing));
+    }
+}
+
+/// A coherent frame stopped half-way: no task left, and the next frame is a correct re-sliced one.
+TEST(FramePipeline, Issue9CancelledCoherentFrameLeavesThePipelineConsistent) {
+    const auto volume = demo(60000);
+    for (int threads : {1, 2}) {
+        FramePipeline pipeline, reference;
+        for (FramePipeline* p : {&pipeline, &reference}) {
+            p->setVolume(volume, 0);
+            p->setSettings(coherentSettings(threads));
+        }
+        Camera camera = isoCamera(*volume);
+        RecordingConsumer c;
+        pipeline.render(camera, c);
+        camera = orbited(camera, 0.5);
+        std::stop_source stop;
+        c.onSlab = [&](std::size_t n) {
+            if (n == 2) stop.request_stop();
+        };
+        const FrameStats cancelled = pipeline.render(camera, c, stop.get_token());
+        EXPECT_FALSE(cancelled.complete);
+        EXPECT_EQ(c.slabs.size(), 2u);
+        EXPECT_EQ(pipeline.busyTasks(), 0u);
+        c.onSlab = nullptr;
+        RecordingConsumer next, fresh;
+        const FrameStats st = pipeline.render(camera, next);
+        EXPECT_TRUE(st.complete);
+        EXPECT_FALSE(st.coherent);
+        EXPECT_FALSE(st.reusedMeshes);
+        reference.render(camera, fresh);
+        expectSameFrames(next.slabs, fresh.slabs);
+        // And coherence resumes from there.
+        RecordingConsumer after;
+        camera = orbited(camera, 0.5);
+        EXPECT_TRUE(pipeline.render(camera, after).coherent);
+        expectExactCoherentFrame(pipeline, *volume, camera, after.slabs, BoundaryMode::Hull);
+    }
+}
+
+/// A held frame (the viewport's) stays as it was while coherent frames repair and rebuild the meshes.
+TEST(FramePipeline, Issue9HeldFramesStayUnchangedDuringCoherentFrames) {
+    const auto volume = demo(20000);
+    for (BoundaryMode mode : {BoundaryMode::Hull, BoundaryMode::Nearest}) {
+        FramePipeline pipeline;
+        pipeline.setVolume(volume, 0);
+        PipelineSettings s = coherentSettings(2, mode);
+        s.transferFunctionCulling = true;
+        pipeline.setSettings(s);
+        TransferFunction tf = bandTf(*volume);
+        tf.opacities = {{0.0, 0.0}, {0.02, 0.0}, {0.05, 1.0}, {1.0, 1.0}};
+        pipeline.setTransferTable(std::make_shared<const TransferTable>(tf));
+        Camera camera = isoCamera(*volume);
+        HoldingConsumer held[3];
+        pipeline.render(camera, held[0]);
+        std::vector<std::vector<RecordedSlab>> copies{copyOf(held[0].slabs)};
+        for (int frame = 1; frame <= 6; ++frame) {
+            camera = orbited(camera, 0.5);
+            HoldingConsumer& h = held[frame % 3];
+            const FrameStats st = pipeline.render(camera, h); // drops what h held two frames ago
+            ASSERT_TRUE(st.coherent);
+            if (mode == BoundaryMode::Hull) { EXPECT_GT(st.repairedSlabs, 0u); }
+            copies.push_back(copyOf(h.slabs));
+            // The two frames still held are unchanged.
+            for (int back = 1; back <= 2 && frame - back >= 0; ++back)
+                expectSameFrames(copyOf(held[(frame - back) % 3].slabs), copies[std::size_t(frame - back)]);
+        }
+    }
+}
+
+/// Coherent frames are the same on 1, 2 and 4 threads, in every boundary mode and both projections.
+TEST(FramePipeline, Issue9CoherentSerialEqualsParallel) {
+    const auto volume = demo(30000);
+    for (Projection projection : {Projection::Orthographic, Projection::Perspective}) {
+        for (BoundaryMode mode : {BoundaryMode::Hull, BoundaryMode::Nearest, BoundaryMode::Transparent}) {
+            std::vector<std::vector<std::vector<RecordedSlab>>> runs;
+            for (int threads : {1, 2, 4}) {
+                FramePipeline pipeline;
+                pipeline.setVolume(volume, 0);
+                pipeline.setSettings(coherentSettings(threads, mode));
+                Camera camera = isoCamera(*volume, projection);
+                std::vector<std::vector<RecordedSlab>> frames;
+                for (double step : {0.0, 0.5, 0.5, 3.0, 0.5}) {
+                    camera = orbited(camera, step);
+                    RecordingConsumer c;
+                    const FrameStats st = pipeline.render(camera, c);
+                    EXPECT_EQ(st.coherent, step > 0.0);
+                    frames.push_back(std::move(c.slabs));
+                }
+                runs.push_back(std::move(frames));
+            }
+            for (std::size_t r = 1; r < runs.size(); ++r)
+                for (std::size_t f = 0; f < runs[0].size(); ++f) expectSameFrames(runs[r][f], runs[0][f]);
+        }
+    }
 }
 
 } // namespace

@@ -321,6 +321,45 @@ class ViewportTest : public QObject {
         QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
     }
 
+    void dragDrawsCoherentFramesAndStopsOnAReslicedOne() {
+        // Issue 9, temporal coherence: while the user drags in small steps the pipeline keeps the slabs and
+        // re-meshes them (FrameStats::coherent); the frame the user stops on is a normal re-sliced one.
+        Viewport vp;
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_coarse, 0.5));
+        vp.setLevelChoice(true, 0, 0.033);
+        vp.setLevels({m_coarse}, true);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing() && vp.lastLevel() == 0, 60000);
+        std::vector<FrameStats> stats;
+        connect(&vp, &Viewport::frameRendered, this,
+                [&](int, const FrameStats& s, double) { stats.push_back(s); });
+        const auto send = [&vp](QEvent::Type type, QPoint p, Qt::MouseButton button, Qt::MouseButtons buttons) {
+            QMouseEvent event(type, QPointF(p), QPointF(vp.mapToGlobal(p)), button, buttons, Qt::NoModifier);
+            QCoreApplication::sendEvent(&vp, &event);
+        };
+        // One pixel per move (3/4 of a degree here: the viewport's height is half a turn), each move waiting
+        // for its frame: a slow drag.
+        QPoint p(100, 100);
+        send(QEvent::MouseButtonPress, p, Qt::LeftButton, Qt::LeftButton);
+        for (int i = 0; i < 12; ++i) {
+            p += QPoint(1, 0);
+            const std::size_t before = stats.size();
+            send(QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton);
+            QTRY_VERIFY_WITH_TIMEOUT(stats.size() > before, 30000);
+        }
+        const std::size_t during = stats.size();
+        send(QEvent::MouseButtonRelease, p, Qt::LeftButton, Qt::NoButton);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), 60000);
+        const auto coherent = std::count_if(stats.begin(), stats.begin() + std::ptrdiff_t(during),
+                                            [](const FrameStats& s) { return s.coherent; });
+        qInfo("%lld of %zu drag frames coherent", qint64(coherent), during);
+        QVERIFY(coherent >= 4);
+        QVERIFY(stats.size() > during);
+        QVERIFY(!stats.back().coherent);
+        QVERIFY(!stats.back().reusedMeshes); // re-sliced, not the last drag frame's meshes again
+        QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
+    }
+
     void navigationLowersTheResolutionOnlyWhileMoving() {
         // A budget no composite meets: navigation frames drop to the smallest resolution; the frame after the
         // release is at full resolution again; with the option off, every frame is.
