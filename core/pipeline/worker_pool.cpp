@@ -3,6 +3,7 @@
 
 #include "data/error.h"
 
+#include <atomic>
 #include <exception>
 #include <string>
 
@@ -74,30 +75,37 @@ void WorkerPool::parallelFor(std::size_t count, const std::function<void(std::si
             body(i);
         return;
     }
-    // Shared, so that a task still unlocking the mutex after the last decrement never touches a dead stack.
+    // One task per worker, each taking the next index until none is left: a submission (a lock, a queue
+    // entry, a wake-up) per index cost the CPU compositor, which runs a parallelFor over 256 tiles per slab,
+    // as much as compositing itself (per vertex, halos 100K at 1024x1024). Shared, so that a task still
+    // unlocking the mutex after the last decrement never touches a dead stack.
     struct State {
+        std::atomic<std::size_t> next{0};
         std::mutex mutex;
         std::condition_variable done;
-        std::size_t remaining = 0;
+        std::size_t running = 0;
         std::exception_ptr error;
     };
     const auto state = std::make_shared<State>();
-    state->remaining = count;
-    for (std::size_t i = 0; i < count; ++i) {
-        submit([state, &body, i] {
+    const std::size_t tasks = std::min(count, std::size_t(threadCount()));
+    state->running = tasks;
+    for (std::size_t t = 0; t < tasks; ++t) {
+        submit([state, &body, count] {
             std::exception_ptr e;
-            try {
-                body(i);
-            } catch (...) {
-                e = std::current_exception();
+            for (std::size_t i; (i = state->next.fetch_add(1, std::memory_order_relaxed)) < count;) {
+                try {
+                    body(i);
+                } catch (...) {
+                    if (!e) e = std::current_exception(); // every body still runs, as documented
+                }
             }
             std::lock_guard lock(state->mutex);
             if (e && !state->error) state->error = e;
-            if (--state->remaining == 0) state->done.notify_all();
+            if (--state->running == 0) state->done.notify_all();
         });
     }
     std::unique_lock lock(state->mutex);
-    state->done.wait(lock, [&] { return state->remaining == 0; });
+    state->done.wait(lock, [&] { return state->running == 0; });
     if (state->error) std::rethrow_exception(state->error);
 }
 
