@@ -21,6 +21,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -79,6 +80,9 @@ struct Viewport::BufferedFrame {
     std::uint64_t generation = 0;
     std::chrono::steady_clock::time_point requested{};
     int divisor = 1; ///< composited at 1/divisor of the viewport's resolution per side (navigation)
+    /// A frame that re-used meshes, arriving before the GUI took the frame of the same level that meshed them:
+    /// that frame's meshing time (Auto's first estimate for the level), NaN otherwise.
+    double supersededMeshSeconds = std::numeric_limits<double>::quiet_NaN();
 };
 
 namespace {
@@ -204,6 +208,10 @@ class Viewport::Worker : private SlabConsumer {
             lock.lock();
             m_running = false;
             if (delivered) {
+                m_writing->supersededMeshSeconds = std::numeric_limits<double>::quiet_NaN();
+                if (m_readyFresh && m_ready->volume == m_writing->volume && m_writing->stats.reusedMeshes)
+                    m_writing->supersededMeshSeconds = m_ready->stats.reusedMeshes ? m_ready->supersededMeshSeconds
+                                                                                   : m_ready->stats.totalSeconds;
                 std::swap(m_writing, m_ready);
                 m_readyFresh = true;
             }
@@ -498,6 +506,7 @@ void Viewport::frameArrived() {
     const BufferedFrame& f = *m_display;
     // Until a frame of this level is shown (paintGL records the whole wait then), its meshing time.
     if (f.stats.complete && !f.stats.reusedMeshes) m_times.try_emplace(f.volume, f.stats.totalSeconds);
+    else if (f.stats.complete && std::isfinite(f.supersededMeshSeconds)) m_times.try_emplace(f.volume, f.supersededMeshSeconds);
     m_displayFresh = true;
     m_compositeDirty = true;
     update();
