@@ -219,9 +219,19 @@ Cost row(const std::string& name, const std::shared_ptr<const Volume>& volume, c
         const RawDelaunayParts parts = sortedInputParts(serial);
         sortS.push_back(parts.sortSeconds);
         insertS.push_back(parts.insertSeconds);
-        frame2.push_back(parallel.render(camera, consumer).totalSeconds);
-        holding.invalidate();
-        held.push_back(holding.render(camera, holder).totalSeconds);
+        // Alternating which of the two goes first, so that neither always follows the serial and raw runs.
+        const auto plainFrame = [&] { frame2.push_back(parallel.render(camera, consumer).totalSeconds); };
+        const auto heldFrame = [&] {
+            holding.invalidate();
+            held.push_back(holding.render(camera, holder).totalSeconds);
+        };
+        if (r % 2 == 0) {
+            plainFrame();
+            heldFrame();
+        } else {
+            heldFrame();
+            plainFrame();
+        }
         // An opacity edit (re-cull, no re-mesh), then a colour-only edit (nothing but delivery).
         parallel.setTransferTable(r % 2 ? table : table2);
         const FrameStats edited = parallel.render(camera, consumer);
