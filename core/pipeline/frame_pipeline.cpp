@@ -17,6 +17,7 @@
 #include <functional>
 #include <mutex>
 #include <string>
+#include <tuple>
 
 #if defined(__GLIBC__)
 #include <malloc.h> // malloc_trim
@@ -655,14 +656,7 @@ class Deliverer {
 
 } // namespace
 
-void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats& stats) {
-    invalidate();
-    m_recordsUsed = 0;
-    const auto t0 = Clock::now();
-    transformToView(*m_volume, m_volume->fields[m_field], frame.info.camera, m_points, m_settings.clipBox,
-                    frame.serial ? nullptr : m_pool.get());
-    stats.clippedPoints = m_points.clipped + m_points.nonFinite;
-
+std::pair<double, double> FramePipeline::placeBox(Frame& frame) const {
     const Bounds box =
         m_settings.clipBox ? intersect(m_volume->bounds(), *m_settings.clipBox) : m_volume->bounds();
     frame.hasBox = !box.isEmpty();
@@ -676,6 +670,19 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
             zHi = std::max(zHi, frame.corners[i].z);
         }
     }
+    return {zLo, zHi};
+}
+
+void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats& stats) {
+    invalidate();
+    m_recordsUsed = 0;
+    const auto t0 = Clock::now();
+    transformToView(*m_volume, m_volume->fields[m_field], frame.info.camera, m_points, m_settings.clipBox,
+                    frame.serial ? nullptr : m_pool.get());
+    stats.clippedPoints = m_points.clipped + m_points.nonFinite;
+
+    double zLo = 0.0, zHi = 0.0;
+    std::tie(zLo, zHi) = placeBox(frame);
     // A perspective eye sees only what lies beyond its near plane: drop the points in front of it, and
     // end the first slab there.
     if (frame.info.camera.projection == Projection::Perspective) {
@@ -908,19 +915,8 @@ bool FramePipeline::coherentFrame(Frame& frame, SlabConsumer& consumer, FrameSta
     WorkerPool* workers = frame.serial ? nullptr : m_pool.get();
     transformToViewInOrder(*m_volume, m_volume->fields[m_field], frame.info.camera, m_points, workers);
 
-    const Bounds box =
-        m_settings.clipBox ? intersect(m_volume->bounds(), *m_settings.clipBox) : m_volume->bounds();
-    frame.hasBox = !box.isEmpty();
-    double zLo = std::numeric_limits<double>::infinity(), zHi = -zLo;
-    if (frame.hasBox) {
-        const glm::dmat3 rotation(frame.info.view);
-        const std::array<glm::dvec3, 8> corners = boxCorners(box.min, box.max);
-        for (std::size_t i = 0; i < 8; ++i) {
-            frame.corners[i] = rotation * (corners[i] - m_volume->origin);
-            zLo = std::min(zLo, frame.corners[i].z);
-            zHi = std::max(zHi, frame.corners[i].z);
-        }
-    }
+    double zLo = 0.0, zHi = 0.0;
+    std::tie(zLo, zHi) = placeBox(frame);
     // Each kept slab moves with its points' mean depth: its cell, its plane. Then back to front by plane.
     for (Record* r : m_order) {
         if (r->slab.empty()) continue;

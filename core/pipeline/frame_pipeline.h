@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <stop_token>
+#include <utility>
 #include <vector>
 
 namespace slabcast {
@@ -223,6 +224,9 @@ class FramePipeline {
     bool coherentFrame(Frame& frame, SlabConsumer& consumer, FrameStats& stats, bool repair);
     void remeshSlab(Frame& frame, Record& record, bool repair);
     void projectSlab(const Frame& frame, const Record& record, std::vector<glm::vec2>& out) const;
+    /// The frame's effective box (data or clip box) in view space: sets frame.hasBox and frame.corners and
+    /// returns the box's z range (relative to the frame origin; empty range without a box).
+    std::pair<double, double> placeBox(Frame& frame) const;
     void buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats& stats);
     void deliverCached(Frame& frame, SlabConsumer& consumer, FrameStats& stats);
     void meshSlab(Frame& frame, Record& record);
