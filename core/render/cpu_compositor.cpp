@@ -204,6 +204,43 @@ inline float insideFraction(const RasterContext& ctx, std::size_t pixel) {
     return hi > lo ? (hi - lo) / ctx.thickness : 0.0f;
 }
 
+// A triangle's three edge functions on the pixel grid, from the tile-clipped corner pixel (c0, r0). Edge k runs
+// from corner k to corner k + 1; E = dx (py - ay) - dy (px - ax) > 0 inside. On an edge (E == 0) the pixel
+// belongs to the triangle the centre would enter when nudged by (+eps, +eps^2): the edge owns it when dy < 0,
+// or dy == 0 and dx > 0. Non-owning edges get E - 1 (E is an integer).
+struct EdgeFunctions {
+    std::int64_t ex[3], ey[3], e0[3]; // step per column, step per row, value at (c0, r0)
+
+    EdgeFunctions(const RasterTriangle& rt, int c0, int r0) {
+        const std::int64_t px0 = std::int64_t(c0) * kSubpixels + kSubpixels / 2;
+        const std::int64_t py0 = std::int64_t(r0) * kSubpixels + kSubpixels / 2;
+        for (int k = 0; k < 3; ++k) {
+            const int n = (k + 1) % 3;
+            const std::int64_t dx = rt.x[n] - rt.x[k], dy = rt.y[n] - rt.y[k];
+            const bool owns = dy < 0 || (dy == 0 && dx > 0);
+            ex[k] = -dy * kSubpixels;
+            ey[k] = dx * kSubpixels;
+            e0[k] = dx * (py0 - rt.y[k]) - dy * (px0 - rt.x[k]) - (owns ? 0 : 1);
+        }
+    }
+
+    /// The columns c0 + [first, last] of row r0 + `rowOffset` inside the triangle (all three E >= 0), from
+    /// exact integer divisions: no per-pixel test. `maxOffset` = c1 - c0; empty when first > last.
+    std::pair<std::int64_t, std::int64_t> columns(int rowOffset, std::int64_t maxOffset) const {
+        std::int64_t first = 0, last = maxOffset;
+        for (int k = 0; k < 3; ++k) {
+            const std::int64_t e = e0[k] + std::int64_t(rowOffset) * ey[k];
+            if (ex[k] > 0)
+                first = std::max(first, ceilDiv(-e, ex[k]));
+            else if (ex[k] < 0)
+                last = std::min(last, floorDiv(e, -ex[k]));
+            else if (e < 0)
+                last = -1;
+        }
+        return {first, last};
+    }
+};
+
 // Per-fragment classification in two passes over a batch of fragments: the rasterizer looks each covered
 // pixel up in the table (a gather, scalar), then one loop turns the batch's optical depths into alphas (branch-
 // free fastExpm1 and sqrt, which the compiler vectorizes) and blends them in rasterization order, so that
@@ -261,18 +298,7 @@ void rasterizeTilePerFragment(const RasterContext& ctx, std::size_t tile, ImageR
         const int c0 = std::max(rt.col0, tileCol0), c1 = std::min(rt.col1, tileCol1);
         const int r0 = std::max(rt.row0, tileRow0), r1 = std::min(rt.row1, tileRow1);
         if (c0 > c1 || r0 > r1) continue;
-        // Edge functions as rasterizeTilePerVertex's (the same fill rule).
-        std::int64_t ex[3], ey[3], e0[3];
-        const std::int64_t px0 = std::int64_t(c0) * kSubpixels + kSubpixels / 2;
-        const std::int64_t py0 = std::int64_t(r0) * kSubpixels + kSubpixels / 2;
-        for (int k = 0; k < 3; ++k) {
-            const int n = (k + 1) % 3;
-            const std::int64_t dx = rt.x[n] - rt.x[k], dy = rt.y[n] - rt.y[k];
-            const bool owns = dy < 0 || (dy == 0 && dx > 0);
-            ex[k] = -dy * kSubpixels;
-            ey[k] = dx * kSubpixels;
-            e0[k] = dx * (py0 - rt.y[k]) - dy * (px0 - rt.x[k]) - (owns ? 0 : 1);
-        }
+        const EdgeFunctions edges(rt, c0, r0);
         const float v0 = ctx.slab.values[rt.v[0]], v1 = ctx.slab.values[rt.v[1]], v2 = ctx.slab.values[rt.v[2]];
         // A linear table maps values affinely to coordinates, so the coordinate itself is interpolated: one
         // multiply-add per pixel instead of three barycentrics and the mapping. It is clamped to the range of
@@ -289,17 +315,7 @@ void rasterizeTilePerFragment(const RasterContext& ctx, std::size_t tile, ImageR
             qHi = std::clamp(std::max({k0, k1, k2}), 0.0, cMax);
         }
         for (int row = r0; row <= r1; ++row) {
-            std::int64_t e[3];
-            for (int k = 0; k < 3; ++k) e[k] = e0[k] + std::int64_t(row - r0) * ey[k];
-            std::int64_t kMin = 0, kMax = c1 - c0;
-            for (int k = 0; k < 3; ++k) {
-                if (ex[k] > 0)
-                    kMin = std::max(kMin, ceilDiv(-e[k], ex[k]));
-                else if (ex[k] < 0)
-                    kMax = std::min(kMax, floorDiv(e[k], -ex[k]));
-                else if (e[k] < 0)
-                    kMax = -1;
-            }
+            const auto [kMin, kMax] = edges.columns(row - r0, c1 - c0);
             if (kMin > kMax) continue;
             const double fy = row + 0.5 - rt.oy, fx0 = c0 + 0.5 - rt.ox;
             const double qRow = q0 + dqdx * fx0 + dqdy * fy;
@@ -369,39 +385,15 @@ void rasterizeTilePerVertex(const RasterContext& ctx, std::size_t tile, ImageRgb
         const int c0 = std::max(rt.col0, tileCol0), c1 = std::min(rt.col1, tileCol1);
         const int r0 = std::max(rt.row0, tileRow0), r1 = std::min(rt.row1, tileRow1);
         if (c0 > c1 || r0 > r1) continue;
-        // Edge k runs from corner k to corner k + 1; E = dx (py - ay) - dy (px - ax) > 0 inside. On an edge
-        // (E == 0) the pixel belongs to the triangle the centre would enter when nudged by (+eps, +eps^2):
-        // the edge owns it when dy < 0, or dy == 0 and dx > 0. Non-owning edges get E - 1 (E is an integer).
-        std::int64_t ex[3], ey[3], e0[3];
-        const std::int64_t px0 = std::int64_t(c0) * kSubpixels + kSubpixels / 2;
-        const std::int64_t py0 = std::int64_t(r0) * kSubpixels + kSubpixels / 2;
-        for (int k = 0; k < 3; ++k) {
-            const int n = (k + 1) % 3;
-            const std::int64_t dx = rt.x[n] - rt.x[k], dy = rt.y[n] - rt.y[k];
-            const bool owns = dy < 0 || (dy == 0 && dx > 0);
-            ex[k] = -dy * kSubpixels; // step per column
-            ey[k] = dx * kSubpixels;  // step per row
-            e0[k] = dx * (py0 - rt.y[k]) - dy * (px0 - rt.x[k]) - (owns ? 0 : 1);
-        }
+        const EdgeFunctions edges(rt, c0, r0);
         const glm::vec4 pv0 = d.vertices[rt.v[0]].premultiplied, pv1 = d.vertices[rt.v[1]].premultiplied,
                         pv2 = d.vertices[rt.v[2]].premultiplied;
         for (int row = r0; row <= r1; ++row) {
-            std::int64_t e[3];
-            for (int k = 0; k < 3; ++k) e[k] = e0[k] + std::int64_t(row - r0) * ey[k];
             glm::vec4* out = &image.at(0, row);
             const double fy = row + 0.5 - rt.oy, fx0 = c0 + 0.5 - rt.ox;
             const double b1Row = rt.a1 * fx0 + rt.c1 * fy, b2Row = rt.a2 * fx0 + rt.c2 * fy;
-            // The columns where all three e + k ex >= 0, from exact integer divisions: no per-pixel test.
-            std::int64_t kMin = 0, kMax = c1 - c0;
-            for (int k = 0; k < 3; ++k) {
-                if (ex[k] > 0)
-                    kMin = std::max(kMin, ceilDiv(-e[k], ex[k]));
-                else if (ex[k] < 0)
-                    kMax = std::min(kMax, floorDiv(e[k], -ex[k]));
-                else if (e[k] < 0)
-                    kMax = -1;
-            }
-            for (int col = c0 + int(kMin); col <= c0 + int(std::min<std::int64_t>(kMax, c1 - c0)); ++col) {
+            const auto [kMin, kMax] = edges.columns(row - r0, c1 - c0);
+            for (int col = c0 + int(kMin); col <= c0 + int(kMax); ++col) {
                 const double step = double(col - c0);
                 const double b1 = std::clamp(b1Row + rt.a1 * step, 0.0, 1.0);
                 const double b2 = std::clamp(b2Row + rt.a2 * step, 0.0, 1.0);
