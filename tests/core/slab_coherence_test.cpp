@@ -3,6 +3,7 @@
 // by edge flips (repairSlabMesh) and inserting in an earlier frame's spatial order (triangulateSlabInOrder).
 #include "data/error.h"
 #include "pipeline/slab_mesher.h"
+#include "test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -18,25 +19,9 @@
 namespace slabcast {
 namespace {
 
-// Raw mt19937 draws mapped by our own code: identical on every standard library.
-double unit(std::mt19937& rng) {
-    return static_cast<double>(rng()) / 4294967296.0;
-}
-
-std::vector<glm::vec2> randomPoints(std::size_t n, std::uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::vector<glm::vec2> pts(n);
-    for (auto& p : pts)
-        p = {static_cast<float>(unit(rng)), static_cast<float>(unit(rng))};
-    return pts;
-}
-
-std::vector<float> indexValues(std::size_t n) {
-    std::vector<float> v(n);
-    for (std::size_t i = 0; i < n; ++i)
-        v[i] = static_cast<float>(i);
-    return v;
-}
+using test::indexValues;
+using test::randomPoints;
+using test::unit;
 
 // Triangles as sorted canonical triples (smallest index first, orientation kept).
 std::vector<std::array<std::uint32_t, 3>> canonical(const SlabMesh& m) {

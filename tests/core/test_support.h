@@ -3,18 +3,41 @@
 
 #include "data/memory_budget.h"
 
+#include <glm/vec2.hpp>
 #include <gtest/gtest.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace slabcast::test {
+
+/// A raw mt19937 draw in [0, 1), mapped by our own code: identical on every standard library (the
+/// distributions of <random> are not).
+inline double unit(std::mt19937& rng) { return static_cast<double>(rng()) / 4294967296.0; }
+
+/// `n` points uniform in the unit square, the same for a seed everywhere.
+inline std::vector<glm::vec2> randomPoints(std::size_t n, std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::vector<glm::vec2> pts(n);
+    for (auto& p : pts)
+        p = {static_cast<float>(unit(rng)), static_cast<float>(unit(rng))};
+    return pts;
+}
+
+/// 0, 1, ..., n - 1 as values: each vertex's value names it.
+inline std::vector<float> indexValues(std::size_t n) {
+    std::vector<float> v(n);
+    for (std::size_t i = 0; i < n; ++i)
+        v[i] = static_cast<float>(i);
+    return v;
+}
 
 /// A file of ../shared/data, or an empty path when the data folder does not have it.
 inline std::filesystem::path sharedData(std::string_view relative) {
