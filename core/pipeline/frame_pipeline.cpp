@@ -168,6 +168,11 @@ struct FramePipeline::Frame {
     double cullSeconds = 0.0;
 
     bool stopped() const { return stopSource.stop_requested(); }
+    /// Blocks until no task of the frame is queued or running.
+    void waitForTasks() {
+        std::unique_lock lock(mutex);
+        changed.wait(lock, [&] { return outstanding == 0; });
+    }
 };
 
 FramePipeline::FramePipeline() = default;
@@ -535,9 +540,7 @@ FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, s
         }
     } catch (...) {
         frame.stopSource.request_stop();
-        std::unique_lock lock(frame.mutex);
-        frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
-        lock.unlock();
+        frame.waitForTasks();
         if (m_pool) m_pool->waitIdle();
         invalidate();
         throw;
@@ -817,12 +820,10 @@ void FramePipeline::buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats
     } catch (...) {
         // The tasks use this function's locals: let them finish before the exception leaves.
         frame.stopSource.request_stop();
-        std::unique_lock lock(frame.mutex);
-        frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+        frame.waitForTasks();
         throw;
     }
-    std::unique_lock lock(frame.mutex);
-    frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+    frame.waitForTasks();
     if (frame.error) std::rethrow_exception(frame.error);
 }
 
@@ -863,8 +864,7 @@ void FramePipeline::deliverCached(Frame& frame, SlabConsumer& consumer, FrameSta
                     if (--frame.outstanding == 0) frame.changed.notify_all();
                 });
             }
-            std::unique_lock lock(frame.mutex);
-            frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+            frame.waitForTasks();
         }
         frame.cullSeconds += secondsSince(t0);
     }
@@ -1009,12 +1009,10 @@ bool FramePipeline::coherentFrame(Frame& frame, SlabConsumer& consumer, FrameSta
         if (!frame.stopped()) deliverer.finish();
     } catch (...) {
         frame.stopSource.request_stop();
-        std::unique_lock lock(frame.mutex);
-        frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+        frame.waitForTasks();
         throw;
     }
-    std::unique_lock lock(frame.mutex);
-    frame.changed.wait(lock, [&] { return frame.outstanding == 0; });
+    frame.waitForTasks();
     if (frame.error) std::rethrow_exception(frame.error);
     return true;
 }
