@@ -204,6 +204,17 @@ inline float insideFraction(const RasterContext& ctx, std::size_t pixel) {
     return hi > lo ? (hi - lo) / ctx.thickness : 0.0f;
 }
 
+// The pixel rectangle [col0, col1] x [row0, row1] of a tile (clipped to the image).
+struct TilePixels {
+    int col0, row0, col1, row1;
+};
+TilePixels tilePixels(const FrameState& d, std::size_t tile) {
+    constexpr int kTile = CpuCompositor::kTileSize;
+    const int col0 = int(tile % std::size_t(d.tilesX)) * kTile;
+    const int row0 = int(tile / std::size_t(d.tilesX)) * kTile;
+    return {col0, row0, std::min(col0 + kTile, d.width) - 1, std::min(row0 + kTile, d.height) - 1};
+}
+
 // A triangle's three edge functions on the pixel grid, from the tile-clipped corner pixel (c0, r0). Edge k runs
 // from corner k to corner k + 1; E = dx (py - ay) - dy (px - ax) > 0 inside. On an edge (E == 0) the pixel
 // belongs to the triangle the centre would enter when nudged by (+eps, +eps^2): the edge owns it when dy < 0,
@@ -280,11 +291,7 @@ void rasterizeTilePerFragment(const RasterContext& ctx, std::size_t tile, ImageR
     const FrameState& d = ctx.d;
     const std::vector<std::uint32_t>& bin = d.bins[tile];
     if (bin.empty()) return;
-    constexpr int kTile = CpuCompositor::kTileSize;
-    const int tileCol0 = int(tile % std::size_t(d.tilesX)) * kTile;
-    const int tileRow0 = int(tile / std::size_t(d.tilesX)) * kTile;
-    const int tileCol1 = std::min(tileCol0 + kTile, d.width) - 1;
-    const int tileRow1 = std::min(tileRow0 + kTile, d.height) - 1;
+    const auto [tileCol0, tileRow0, tileCol1, tileRow1] = tilePixels(d, tile);
     const TransferTable& table = ctx.table;
     const glm::vec4* samples = table.samples().data();
     const std::size_t tableSize = table.size();
@@ -375,11 +382,7 @@ void rasterizeTilePerVertex(const RasterContext& ctx, std::size_t tile, ImageRgb
     const FrameState& d = ctx.d;
     const std::vector<std::uint32_t>& bin = d.bins[tile];
     if (bin.empty()) return;
-    constexpr int kTile = CpuCompositor::kTileSize;
-    const int tileCol0 = int(tile % std::size_t(d.tilesX)) * kTile;
-    const int tileRow0 = int(tile / std::size_t(d.tilesX)) * kTile;
-    const int tileCol1 = std::min(tileCol0 + kTile, d.width) - 1;
-    const int tileRow1 = std::min(tileRow0 + kTile, d.height) - 1;
+    const auto [tileCol0, tileRow0, tileCol1, tileRow1] = tilePixels(d, tile);
     for (std::uint32_t index : bin) {
         const RasterTriangle& rt = d.triangles[index];
         const int c0 = std::max(rt.col0, tileCol0), c1 = std::min(rt.col1, tileCol1);
