@@ -329,13 +329,7 @@ void pipelineDrag(const std::string& name, const std::shared_ptr<const Volume>& 
 }
 
 void accuracyRows(const std::string& name, const std::shared_ptr<const Volume>& volume, const Options& o) {
-    const FieldStats& st = volume->fields[0].stats;
-    TransferFunction tf = TransferFunction::ramp(st.min, st.max, 1.0);
-    if (st.minPositive > 0 && st.max > 1000 * st.minPositive) {
-        tf.scale = ScalarScale::Log;
-        tf.rangeMin = st.minPositive;
-    }
-    tf.unitDistance = volume->bounds().diagonal() / 10.0;
+    const TransferFunction tf = bench::accuracyTransferFunction(*volume);
     const auto table = std::make_shared<const TransferTable>(tf);
     const TetMesh mesh = TetMesh::fromVolume(*volume, 0);
     CompositorSettings cs;

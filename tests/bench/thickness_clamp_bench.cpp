@@ -2,6 +2,7 @@
 // What clamping each slab to the data's depth range per pixel buys (CpuCompositor::setDepthExtent, the depth
 // range from the exact reference): RMSE against the reference with and without the clamp, per data set, view
 // and boundary mode, at the default slicing. Run: build/tests/bench/thickness_clamp_bench
+#include "bench_support.h"
 #include "demo/demo_scenes.h"
 #include "io/volume_reader.h"
 #include "pipeline/frame_pipeline.h"
@@ -19,13 +20,7 @@ using namespace slabcast;
 namespace {
 
 void row(const std::string& name, const std::shared_ptr<const Volume>& volume) {
-    const FieldStats& st = volume->fields[0].stats;
-    TransferFunction tf = TransferFunction::ramp(st.min, st.max, 1.0);
-    if (st.minPositive > 0 && st.max > 1000 * st.minPositive) {
-        tf.scale = ScalarScale::Log;
-        tf.rangeMin = st.minPositive;
-    }
-    tf.unitDistance = volume->bounds().diagonal() / 10.0;
+    const TransferFunction tf = bench::accuracyTransferFunction(*volume);
     const auto table = std::make_shared<const TransferTable>(tf);
     const TetMesh mesh = TetMesh::fromVolume(*volume, 0);
     CompositorSettings cs;
