@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build run test test-asan test-tsan fuzz-smoke clean
+.PHONY: all deps configure build run test build-asan test-asan build-tsan test-tsan fuzz-smoke clean
 
 all: build
 
@@ -27,9 +27,13 @@ run: build
 	  exit 1; fi
 	$(BUILD)/app/slabcast --demo halos
 
-# One X server for the whole suite: Qt's GL classes need X here (QT_QPA_PLATFORM=xcb).
+# One X server for the whole suite: Qt's GL classes need X here (QT_QPA_PLATFORM=xcb). -noreset: by default
+# Xvfb resets itself whenever its last client disconnects, and a client that connects during the reset fails
+# ("bad X server connection", seen from pvpython once in five loaded runs); with tests starting and ending on
+# both cores that moment comes by chance.
+XVFB = xvfb-run -a -s "-screen 0 1280x1024x24 -noreset"
 test: build
-	xvfb-run -a -s "-screen 0 1280x1024x24" env QT_QPA_PLATFORM=xcb \
+	$(XVFB) env QT_QPA_PLATFORM=xcb \
 	  ctest --test-dir $(BUILD) --output-on-failure --no-tests=error --parallel $(JOBS)
 
 # Sanitizer builds (CI runs them after `make test`). Any report fails the run: UBSan and TSan halt on the
@@ -50,16 +54,18 @@ TSAN_FILTER = -Hierarchy.ParallelDelaunayGivesTheSameHierarchyOnRandomPoints
 # preloaded (after the ASan runtime, which must come first) so that it is never unloaded: otherwise the few
 # bytes it keeps until exit are reported from a module that is gone, which no suppression can name.
 ASAN_PRELOAD = $(shell gcc -print-file-name=libasan.so):$(firstword $(wildcard /usr/lib/*/dri/swrast_dri.so))
-test-asan: | deps
+build-asan: | deps
 	cmake -S . -B $(ASAN_BUILD) $(SANITIZER_CMAKE) -DSLABCAST_SANITIZE=address,undefined
 	cmake --build $(ASAN_BUILD) --parallel $(JOBS)
-	xvfb-run -a -s "-screen 0 1280x1024x24" env QT_QPA_PLATFORM=xcb $(SANITIZER_ENV) LD_PRELOAD=$(ASAN_PRELOAD) \
+test-asan: build-asan
+	$(XVFB) env QT_QPA_PLATFORM=xcb $(SANITIZER_ENV) LD_PRELOAD=$(ASAN_PRELOAD) \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure --no-tests=error --parallel $(JOBS) -L 'core|widgets'
 
 # ThreadSanitizer over the threaded units.
-test-tsan: | deps
+build-tsan: | deps
 	cmake -S . -B $(TSAN_BUILD) $(SANITIZER_CMAKE) -DSLABCAST_SANITIZE=thread
 	cmake --build $(TSAN_BUILD) --parallel $(JOBS) --target $(TSAN_TESTS)
+test-tsan: build-tsan
 	set -e; for t in $(TSAN_TESTS); do $(SANITIZER_ENV) $(TSAN_BUILD)/tests/$$t --gtest_brief=1 --gtest_filter='$(TSAN_FILTER)'; done
 
 # Every libFuzzer target for FUZZ_SECONDS (CI: 30 s each), clang, ASan + UBSan; see tests/fuzz/run.

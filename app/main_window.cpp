@@ -431,15 +431,16 @@ void MainWindow::buildHierarchyInBackground() {
     m_buildProgress->setFormat(tr("Building levels..."));
     m_buildProgress->show();
     m_buildCancel->show();
-    m_builder->setFuture(QtConcurrent::run([this, volume, stop, generation]() -> HierarchyResult {
+    m_builder->setFuture(QtConcurrent::run([this, volume, stop, generation, hook = m_levelHook]() -> HierarchyResult {
         try {
             HierarchyOptions options;
             options.stop = stop;
             // Called on the worker after each level; the window outlives the build (its destructor waits).
-            options.progress = [this](std::size_t level, const LevelReport& report) {
+            options.progress = [this, &hook](std::size_t level, const LevelReport& report) {
                 const QString text = tr("Level %1 built: %2 points").arg(level).arg(report.points);
                 QMetaObject::invokeMethod(this, [this, text] { m_buildProgress->setFormat(text); },
                                           Qt::QueuedConnection);
+                if (hook) hook(level);
             };
             return {std::make_shared<Hierarchy>(buildHierarchy(*volume, options)), {}, generation};
         } catch (const std::exception& e) {

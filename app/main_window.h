@@ -134,6 +134,11 @@ private:
     /// A background hierarchy build is running (the status bar shows it, with Cancel).
     bool buildingHierarchy() const;
     QPushButton* buildCancelButton() const { return m_buildCancel; }
+    /// For tests: called on the build thread after each level of the background hierarchy builds started
+    /// from now on, before the build looks at Cancel again (HierarchyOptions::progress). A test blocks in
+    /// it to hold the build at a level, so that its Cancel lands mid-build however fast the machine is.
+    /// The window's destructor waits for the build: the hook must return. Empty by default.
+    void setHierarchyLevelHookForTesting(std::function<void(std::size_t level)> hook) { m_levelHook = std::move(hook); }
   private:
     void offerHierarchySave();
     void saveHierarchyInteractive();
@@ -186,6 +191,7 @@ private:
     QFutureWatcher<HierarchyResult>* m_builder;
     HierarchyLoader* m_slabhLoader;
     std::stop_source m_buildStop;
+    std::function<void(std::size_t level)> m_levelHook; ///< setHierarchyLevelHookForTesting
     quint64 m_generation = 0; ///< the data set's; a hierarchy built for an older one is dropped
     QString m_loadingTitle;
     bool m_interactive = true;

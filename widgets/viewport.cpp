@@ -149,6 +149,12 @@ class Viewport::Worker : private SlabConsumer {
         m_wake.notify_all();
     }
 
+    /// See Viewport::setFrameStartHookForTesting.
+    void setFrameStartHook(std::function<void(int level)> hook) {
+        std::lock_guard lock(m_mutex);
+        m_frameStartHook = std::move(hook);
+    }
+
     /// A request queued or meshing, or a complete frame not yet taken.
     bool busy() const {
         std::lock_guard lock(m_mutex);
@@ -182,7 +188,9 @@ class Viewport::Worker : private SlabConsumer {
             m_runningInteractive = request.interactive;
             m_runningPatience = request.patience;
             m_runningSince = std::chrono::steady_clock::now();
+            const std::function<void(int)> startHook = m_frameStartHook;
             lock.unlock();
+            if (startHook) startHook(request.level); // may hold the frame here (tests); it counts as in flight
 
             bool delivered = false;
             std::string error;
@@ -238,6 +246,7 @@ class Viewport::Worker : private SlabConsumer {
     mutable std::mutex m_mutex;
     std::condition_variable m_wake;
     std::optional<FrameRequest> m_pending;
+    std::function<void(int level)> m_frameStartHook; ///< under m_mutex
     bool m_running = false;
     bool m_runningInteractive = false;
     double m_runningPatience = 0.0;
@@ -450,6 +459,12 @@ QString Viewport::renderer() const {
     return m_compositor ? QString::fromStdString(m_compositor->renderer()) : QString();
 }
 
+void Viewport::setFrameStartHookForTesting(std::function<void(int level)> hook) {
+    m_worker->setFrameStartHook(std::move(hook));
+}
+
+void Viewport::setCompositeChunkSecondsForTesting(double seconds) { m_compositeChunkSeconds = seconds; }
+
 bool Viewport::framePending() const { return m_submitQueued || m_displayFresh || (m_worker && m_worker->busy()); }
 
 int Viewport::levelToDraw() {
@@ -554,7 +569,7 @@ bool Viewport::compositeChunk() {
     const auto spent = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     while (m_compositeNext < f.slabs.size()) {
         m_compositor->consumeSlab(f.slabs[m_compositeNext++]);
-        if (spent() >= kCompositeChunkSeconds) break;
+        if (spent() >= m_compositeChunkSeconds) break;
     }
     const bool done = m_compositeNext >= f.slabs.size();
     if (done) {

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -120,6 +121,16 @@ class Viewport : public QOpenGLWidget {
     /// The camera of the frame drawn last (what the compositor was given), empty before the first frame.
     std::optional<Camera> lastDrawnCamera() const { return m_drawnCamera; }
 
+    /// Test hook: `hook` is called on the worker thread as each frame starts, with its level, after the frame
+    /// counts as in flight (framePending(); a later request stops it or waits behind it) and before it
+    /// meshes. It may block to hold the frame there, so that a test can fix the order of frames and user
+    /// actions instead of racing them; it must return before the viewport is destroyed (the destructor
+    /// joins the worker). Null (the default) calls nothing.
+    void setFrameStartHookForTesting(std::function<void(int level)> hook);
+    /// Test hook: the time one paint composites slabs for (default kCompositeChunkSeconds); 0 composites one
+    /// slab per paint whatever the speed of the GL.
+    void setCompositeChunkSecondsForTesting(double seconds);
+
   Q_SIGNALS:
     /// A frame was drawn: the level, its pipeline stats (consumeSeconds: the copy into the frame buffer on
     /// the worker plus the GL composite on the GUI thread), and the wall time of the whole frame, from the
@@ -182,6 +193,7 @@ class Viewport : public QOpenGLWidget {
     std::size_t m_compositeNext = 0;           ///< the next slab of m_display to composite
     bool m_hasImage = false;                   ///< the compositor's texture() holds a complete frame
     int m_compositePaints = 0;                 ///< paintGL calls the current/last composite took
+    double m_compositeChunkSeconds = kCompositeChunkSeconds;
     bool m_submitQueued = false;
     bool m_submitStops = false;                ///< the queued submit stops the frame in flight
     std::uint64_t m_requested = 0;             ///< generation of the last submitted frame

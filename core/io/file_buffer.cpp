@@ -10,6 +10,14 @@
 
 namespace slabcast {
 
+namespace {
+std::function<void(const std::filesystem::path&, std::size_t)> g_readHook; // tests only
+} // namespace
+
+void setFileReadHookForTesting(std::function<void(const std::filesystem::path&, std::size_t)> hook) {
+    g_readHook = std::move(hook);
+}
+
 FileBuffer FileBuffer::read(const std::filesystem::path& path) {
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
@@ -34,6 +42,7 @@ FileBuffer FileBuffer::read(const std::filesystem::path& path) {
         const std::size_t n = std::fread(chunk, 1, sizeof(chunk), f.get());
         bytes.insert(bytes.end(), chunk, chunk + n);
         if (n < sizeof(chunk)) break;
+        if (g_readHook) g_readHook(path, bytes.size());
     }
     if (std::ferror(f.get()))
         throw IoError::atByte(path, bytes.size(), std::string("read failed: ") + std::generic_category().message(errno));

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -34,6 +35,11 @@ private:
     std::filesystem::path m_path;
     std::vector<std::byte> m_bytes;
 };
+
+/// For tests only: `hook(path, bytesSoFar)` runs on the reading thread after each chunk (64 KiB) that
+/// FileBuffer::read takes from a file, so that a test can change the file at a chosen point inside a read
+/// instead of racing it. An empty function (the default) removes it. Set it only while no read is running.
+void setFileReadHookForTesting(std::function<void(const std::filesystem::path&, std::size_t)> hook);
 
 /// Reverses the bytes of a trivially copyable value.
 template <class T> T byteSwapped(T value) {

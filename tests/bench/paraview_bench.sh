@@ -32,7 +32,7 @@ done
 # Both sides draw with GL on the same Mesa llvmpipe; without a display each GL command gets its own Xvfb (as the
 # interop test does: a server held for the whole run is exposed to everything else on a shared machine).
 x=()
-if [[ -z ${DISPLAY:-} ]]; then x=(xvfb-run -a -s "-screen 0 1280x1024x24"); fi
+if [[ -z ${DISPLAY:-} ]]; then x=(xvfb-run -a -s "-screen 0 1280x1024x24 -noreset"); fi
 mkdir -p "$work/images"
 rows=$work/rows.md summary=$work/summary.md log=$work/log.txt
 : > "$rows"; : > "$summary"; : > "$log"

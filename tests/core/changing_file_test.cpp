@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Issue 10, faults survived: a data file truncated, or replaced by another, while it is being read. Every read
 // ends with the whole old data, the whole new data, or an error naming the file — never a crash, a hang or a
-// volume made of both. Each case runs at many random moments (the reads are milliseconds long).
+// volume made of both. The volume's changes come at fixed points inside the read (a read hook after each
+// chunk), so they meet the read whatever the machine's speed; then each case runs at many random moments (the
+// reads are milliseconds long), which may fall before, inside or after the read.
 #include "data/error.h"
 #include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/hierarchy_file.h"
+#include "io/file_buffer.h"
 #include "io/volume_reader.h"
 #include "io/vtk_xml_writer.h"
 #include "test_support.h"
@@ -55,6 +58,51 @@ std::chrono::microseconds rawReadTime(const std::filesystem::path& path) {
 }
 
 } // namespace
+
+// Truncated to a third after chunk k of the read: refused, naming the file, for every k (before or after the
+// read passed the third). Replaced after chunk k by renaming another file over it: the read keeps the file it
+// opened, so it gives the whole old data.
+TEST(ChangingFile, VolumeTruncatedOrReplacedAtAFixedPointOfTheRead) {
+    const auto dir = test::scratchDir();
+    const Volume a = scene(100'000, 1), b = scene(70'000, 2);
+    const auto pathA = dir / "a.vtu", pathB = dir / "b.vtu", target = dir / "data.vtu", fresh = dir / "fresh.vtu";
+    writeVtkXml(a, pathA);
+    writeVtkXml(b, pathB);
+    constexpr std::size_t kChunk = 64 * 1024;
+    const std::size_t chunks = std::size_t(std::filesystem::file_size(pathA)) / kChunk;
+    ASSERT_GE(chunks, 8u);
+    int changes = 0;
+    for (const std::size_t k : {std::size_t{1}, std::size_t{2}, chunks / 3, chunks / 2, chunks - 1}) {
+        for (const bool truncate : {true, false}) {
+            std::filesystem::copy_file(pathA, target, std::filesystem::copy_options::overwrite_existing);
+            if (!truncate) std::filesystem::copy_file(pathB, fresh, std::filesystem::copy_options::overwrite_existing);
+            bool changed = false;
+            setFileReadHookForTesting([&](const std::filesystem::path& p, std::size_t bytes) {
+                if (changed || p != target || bytes < k * kChunk) return;
+                changed = true;
+                if (truncate) std::filesystem::resize_file(target, std::filesystem::file_size(target) / 3);
+                else std::filesystem::rename(fresh, target);
+            });
+            const std::string what = std::string(truncate ? "truncated" : "replaced") + " after chunk " +
+                                     std::to_string(k) + " of " + std::to_string(chunks);
+            try {
+                const Volume v = readVolume(target);
+                EXPECT_FALSE(truncate) << what << ": read " << v.pointCount() << " points";
+                EXPECT_EQ(v.pointCount(), a.pointCount()) << what;
+                if (v.pointCount() == a.pointCount()) {
+                    EXPECT_EQ(v.positions, a.positions) << what;
+                }
+            } catch (const Error& e) {
+                EXPECT_TRUE(truncate) << what << ": " << e.what();
+                EXPECT_NE(std::string(e.what()).find("data.vtu"), std::string::npos) << what << ": " << e.what();
+            }
+            setFileReadHookForTesting({});
+            EXPECT_TRUE(changed) << what;
+            changes += changed;
+        }
+    }
+    EXPECT_EQ(changes, 10);
+}
 
 TEST(ChangingFile, VolumeTruncatedOrReplacedWhileItIsRead) {
     const auto dir = test::scratchDir();

@@ -12,12 +12,15 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <random>
 #include <set>
 #include <span>
 #include <thread>
+
+#include <time.h>
 
 namespace slabcast {
 namespace {
@@ -496,24 +499,68 @@ TEST(FramePipeline, StopFromTheConsumerCancelsAndLeavesNoWork) {
     EXPECT_FALSE(next.reusedMeshes);
 }
 
+/// CPU time used so far by every thread of the process, or by the calling thread, in seconds.
+double cpuSeconds(clockid_t clock) {
+    timespec t{};
+    clock_gettime(clock, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// A stop requested by another thread while the frame's one big slab is being meshed ends the frame inside the
+// mesher: the mesh is not finished (FrameStats::meshSeconds counts finished meshes only), nothing is delivered
+// and no task is left. The moment of the stop is set in CPU time, which a busy machine or a sanitizer does not
+// shift against the work: the canceller waits until the process has done a quarter of the CPU work of an
+// uncancelled frame, of which transforming the points is about 1% and meshing nearly all the rest (a frame's
+// CPU time varies by up to twice with its page faults, hence a quarter, not a half). Should the canceller be
+// kept off the CPU so long that the mesh is done before its stop, the attempt is repeated with the stop at an
+// eighth, then a sixteenth; a mesher that ignores the stop fails every attempt.
 TEST(FramePipeline, StopFromAnotherThreadInterruptsOneBigSlab) {
-    const auto volume = demo(400000);
+    const auto volume = demo(200000);
     for (int threads : {1, 2}) {
         FramePipeline pipeline;
         pipeline.setVolume(volume);
-        PipelineSettings s = settings(threads, 10'000'000); // one slab of every point
-        pipeline.setSettings(s);
-        std::stop_source stop;
+        pipeline.setSettings(settings(threads, 10'000'000)); // one slab of every point
         RecordingConsumer consumer;
-        std::thread canceller([&] {
-            std::this_thread::sleep_for(std::chrono::milliseconds(30));
-            stop.request_stop();
-        });
-        const FrameStats stats = pipeline.render(isoCamera(*volume), consumer, stop.get_token());
-        canceller.join();
-        EXPECT_FALSE(stats.complete) << "meshing 400K points takes far longer than 30 ms";
-        EXPECT_TRUE(consumer.slabs.empty());
-        EXPECT_EQ(pipeline.busyTasks(), 0u);
+        // The CPU work of an uncancelled frame that meshes: the second, as every attempt is (the first
+        // allocates what the others re-use and takes nearly twice as long).
+        ASSERT_TRUE(pipeline.render(isoCamera(*volume), consumer).complete);
+        pipeline.invalidate();
+        const double c0 = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID);
+        const FrameStats full = pipeline.render(isoCamera(*volume), consumer);
+        const double work = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID) - c0;
+        ASSERT_TRUE(full.complete);
+        ASSERT_EQ(full.slabs, 1u);
+        ASSERT_GT(full.meshSeconds, 0.0);
+        bool interrupted = false;
+        for (int attempt = 0; attempt < 3 && !interrupted; ++attempt) {
+            const double at = work / double(4 << attempt);
+            pipeline.invalidate(); // mesh again
+            std::stop_source stop;
+            std::atomic<bool> rendered{false};
+            const double start = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID);
+            std::thread canceller([&] {
+                // The process's CPU time less the canceller's own.
+                while (!rendered.load() &&
+                       cpuSeconds(CLOCK_PROCESS_CPUTIME_ID) - cpuSeconds(CLOCK_THREAD_CPUTIME_ID) - start < at)
+                    std::this_thread::sleep_for(std::chrono::microseconds(200));
+                stop.request_stop();
+            });
+            const FrameStats stats = pipeline.render(isoCamera(*volume), consumer, stop.get_token());
+            rendered.store(true);
+            canceller.join();
+            EXPECT_EQ(pipeline.busyTasks(), 0u);
+            EXPECT_EQ(consumer.ends, consumer.begins);
+            if (stats.meshSeconds > 0.0) {
+                std::printf("  %d thread(s), attempt %d: the mesh was done before the stop came\n", threads, attempt);
+                continue;
+            }
+            interrupted = true;
+            EXPECT_FALSE(stats.complete);
+            EXPECT_TRUE(consumer.slabs.empty());
+        }
+        EXPECT_TRUE(interrupted) << threads << " thread(s): the stop never ended the meshing of the slab";
+        EXPECT_TRUE(pipeline.render(isoCamera(*volume), consumer).complete);
+        EXPECT_EQ(consumer.slabs.size(), 1u);
     }
 }
 

@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -227,6 +228,9 @@ TEST(MemoryBudget, AddressSpaceLimitIsTheAvailableMemoryInAChild) {
     const auto dir = scratchDir();
     const auto huge = hugeHeaderFile(dir / "hundred_million.vtk", 100000000); // 3.4 GiB
     const auto small = hugeHeaderFile(dir / "one_point.vtk", 1);
+    // The limit's headroom must be the tightest of the limits whatever the machine has free: 512 MiB, or
+    // half of what is available when that is less.
+    const std::uint64_t headroom = std::min<std::uint64_t>(512 * kMiB, availableMemory().bytes / 2);
     const pid_t child = fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
@@ -234,10 +238,10 @@ TEST(MemoryBudget, AddressSpaceLimitIsTheAvailableMemoryInAChild) {
         std::uint64_t pages = 0;
         statm >> pages;
         const std::uint64_t used = pages * std::uint64_t(sysconf(_SC_PAGESIZE));
-        const rlimit r{used + 512 * kMiB, used + 512 * kMiB};
+        const rlimit r{used + headroom, used + headroom};
         if (setrlimit(RLIMIT_AS, &r) != 0) _exit(10);
         const AvailableMemory m = availableMemory();
-        if (m.limitedBy != "address-space limit" || m.bytes > 512 * kMiB) _exit(11);
+        if (m.limitedBy != "address-space limit" || m.bytes > headroom) _exit(11);
         const std::string message = readError(huge);
         if (message.find("100,000,000 points: 3.4 GiB needed, ") == std::string::npos) {
             std::fprintf(stderr, "child: %s\n", message.c_str());

@@ -14,9 +14,11 @@ name=$(basename "${data%.*}")
 "$cli" export-presets "$work/$name.slabcast" --to paraview -o "$work"
 "$cli" reference "$work/$name.slabcast" --float -o "$work/${name}_reference.exr"
 run=(pvpython --dr --force-offscreen-rendering "$work/$name.py")
-if [[ -z "${DISPLAY:-}" ]]; then run=(xvfb-run -a -s "-screen 0 1280x1024x24" "${run[@]}"); fi
-# pvpython aborts at start-up ("bad X server connection") when another Xvfb races it for the display (a stale
-# one, or xvfb-run -a of a parallel test picking the same number): one retry. A real failure fails twice.
+if [[ -z "${DISPLAY:-}" ]]; then run=(xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" "${run[@]}"); fi
+# pvpython aborts at start-up ("bad X server connection") when it connects while Xvfb resets itself (Xvfb
+# does so whenever its last client leaves, pvpython's own first connection included, unless started with
+# -noreset as make test and this script do), or when another Xvfb races it for the display number: one retry.
+# A real failure fails twice.
 if ! "${run[@]}"; then
     echo "pvpython failed; retrying once" >&2
     sleep 2

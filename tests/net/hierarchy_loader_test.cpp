@@ -44,6 +44,37 @@ const Fixture& fixture() {
     return f;
 }
 
+/// How long any wait for an event of a load may take before the test gives up: far beyond what a load takes
+/// under a sanitizer on a busy machine, so that it is never what decides a test that works.
+constexpr int kWaitMs = 120000;
+
+/// Turns the event loop until `done()` or kWaitMs.
+template <typename Done>
+void spinUntil(Done&& done, int timeoutMs = kWaitMs) {
+    QElapsedTimer timer;
+    timer.start();
+    while (!done() && timer.elapsed() < timeoutMs)
+        QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
+}
+
+/// The bytes of the fixture's file up to the end of block `b` (0 = coarsest): what levels 0..b need.
+qint64 blockEnd(std::size_t b) {
+    const std::string& bytes = fixture().bytes;
+    HierarchyStreamReader probe("probe");
+    probe.feed({reinterpret_cast<const std::byte*>(bytes.data()), bytes.size()});
+    std::uint64_t end = probe.header().headerBytes;
+    for (std::size_t k = 0; k <= b; ++k)
+        end += probe.header().blockBytes(k);
+    return qint64(end);
+}
+
+/// The levels that the first `bytes` bytes of the fixture's file hold complete.
+std::size_t levelsIn(qint64 bytes) {
+    HierarchyStreamReader reader("prefix");
+    reader.feed({reinterpret_cast<const std::byte*>(fixture().bytes.data()), std::size_t(bytes)});
+    return reader.levelsComplete();
+}
+
 struct Recorder {
     std::vector<int> levels;
     std::vector<std::size_t> points;
@@ -52,24 +83,25 @@ struct Recorder {
     QString message;
 };
 
-Recorder run(HierarchyLoader& loader, const QString& source, const LoopbackServer* server = nullptr,
-             int timeoutMs = 60000) {
-    Recorder r;
-    QObject::connect(&loader, &HierarchyLoader::levelReady, [&](int k, std::shared_ptr<const Volume> v) {
+/// Records the loader's levels and end into `r` until disconnected.
+void record(HierarchyLoader& loader, Recorder& r, const LoopbackServer* server = nullptr) {
+    QObject::connect(&loader, &HierarchyLoader::levelReady, [&r, server](int k, std::shared_ptr<const Volume> v) {
         r.levels.push_back(k);
         r.points.push_back(v->pointCount());
         r.serverSentAtLevel.push_back(server ? server->sent() : 0);
     });
-    QObject::connect(&loader, &HierarchyLoader::finished, [&](bool complete, const QString& message) {
+    QObject::connect(&loader, &HierarchyLoader::finished, [&r](bool complete, const QString& message) {
         r.done = true;
         r.complete = complete;
         r.message = message;
     });
+}
+
+Recorder run(HierarchyLoader& loader, const QString& source, const LoopbackServer* server = nullptr) {
+    Recorder r;
+    record(loader, r, server);
     loader.load(source);
-    QElapsedTimer timer;
-    timer.start();
-    while (!r.done && timer.elapsed() < timeoutMs)
-        QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+    spinUntil([&] { return r.done; });
     loader.disconnect();
     return r;
 }
@@ -89,47 +121,78 @@ TEST(HierarchyLoader, FileLevelsArriveCoarsestFirst) {
     }
 }
 
+// The server holds the body where the coarsest block ends, then where the finest block begins: each level
+// must arrive while the server waits, i.e. before the transfer has gone on (an order, not a race between the
+// loader and the server's pace).
 TEST(HierarchyLoader, FirstLevelBeforeTheTransferEndsAt1MBPerSecond) {
     const Fixture& f = fixture();
+    const std::size_t levels = f.hierarchy.levelCount();
+    ASSERT_GE(levels, 3u);
+    const qint64 size = qint64(f.bytes.size()), coarsest = blockEnd(0), allButFinest = blockEnd(levels - 2);
+    EXPECT_LT(coarsest, size / 4) << "the format puts the coarsest level in the first quarter";
     // 16 KiB every 16 ms: 1 MB/s.
     LoopbackServer server(QByteArray::fromStdString(f.bytes), 16384, 16);
+    server.pauseAt(coarsest);
     HierarchyLoader loader;
-    const Recorder r = run(loader, server.url(), &server);
+    Recorder r;
+    record(loader, r, &server);
+    loader.load(server.url());
+    spinUntil([&] { return !r.levels.empty() || r.done; });
+    ASSERT_EQ(r.levels.size(), 1u) << "the coarsest level, and only it, as soon as its block is in";
+    EXPECT_FALSE(r.done);
+    EXPECT_TRUE(server.pausedAt());
+    std::printf("  %lld bytes; coarsest level usable after %lld bytes had been sent\n", static_cast<long long>(size),
+                static_cast<long long>(r.serverSentAtLevel[0]));
+
+    server.pauseAt(allButFinest);
+    server.release();
+    spinUntil([&] { return r.levels.size() >= levels - 1 || r.done; });
+    ASSERT_EQ(r.levels.size(), levels - 1) << "every level but the finest before the finest block is in";
+    EXPECT_FALSE(r.done);
+    EXPECT_LT(r.serverSentAtLevel.back(), size);
+
+    server.release();
+    spinUntil([&] { return r.done; });
+    loader.disconnect();
     ASSERT_TRUE(r.done);
     EXPECT_TRUE(r.complete) << r.message.toStdString();
-    ASSERT_EQ(r.levels.size(), f.hierarchy.levelCount());
-    std::printf("  %zu bytes; coarsest level usable after %lld bytes had been sent\n", f.bytes.size(),
-                static_cast<long long>(r.serverSentAtLevel[0]));
-    EXPECT_LT(r.serverSentAtLevel[0], qint64(f.bytes.size()) / 4);
-    EXPECT_LT(r.serverSentAtLevel[r.levels.size() - 2], qint64(f.bytes.size()));
+    ASSERT_EQ(r.levels.size(), levels);
+    for (std::size_t b = 0; b < levels; ++b) {
+        EXPECT_EQ(r.levels[b], int(b));
+        EXPECT_EQ(r.points[b], f.hierarchy.levelCounts[levels - 1 - b]);
+    }
 }
 
+// The server cuts the connection once it has handed 60% of the file to the system: the loader has exactly
+// the levels complete in those bytes.
 TEST(HierarchyLoader, CutTransferKeepsTheCompleteLevels) {
     const Fixture& f = fixture();
-    LoopbackServer server(QByteArray::fromStdString(f.bytes), 65536, 5, LoopbackServer::Stop::Cut,
-                          qint64(f.bytes.size()) * 6 / 10);
+    const qint64 cut = qint64(f.bytes.size()) * 6 / 10;
+    const std::size_t expected = levelsIn(cut);
+    ASSERT_GE(expected, 1u);
+    ASSERT_LT(expected, f.hierarchy.levelCount());
+    LoopbackServer server(QByteArray::fromStdString(f.bytes), 65536, 5, LoopbackServer::Stop::Cut, cut);
     HierarchyLoader loader;
     const Recorder r = run(loader, server.url(), &server);
     ASSERT_TRUE(r.done);
     EXPECT_FALSE(r.complete);
-    EXPECT_GE(r.levels.size(), 1u);
-    EXPECT_LT(r.levels.size(), f.hierarchy.levelCount());
+    EXPECT_EQ(r.levels.size(), expected);
     EXPECT_TRUE(r.message.contains("missing")) << r.message.toStdString();
 }
 
+// The server stops sending at a third of the file and keeps the connection open: the stall timeout ends the
+// load (however long the machine takes to get there; nothing here is timed but the 500 ms of the stall).
 TEST(HierarchyLoader, StalledServerTimesOut) {
     const Fixture& f = fixture();
-    LoopbackServer server(QByteArray::fromStdString(f.bytes), 65536, 5, LoopbackServer::Stop::Stall,
-                          qint64(f.bytes.size()) / 3);
+    const qint64 stall = qint64(f.bytes.size()) / 3;
+    LoopbackServer server(QByteArray::fromStdString(f.bytes), 65536, 5, LoopbackServer::Stop::Stall, stall);
     HierarchyLoader loader;
     loader.setStallTimeout(500);
-    QElapsedTimer t;
-    t.start();
-    const Recorder r = run(loader, server.url(), &server, 20000);
+    const Recorder r = run(loader, server.url(), &server);
     ASSERT_TRUE(r.done) << "the stall must end the load";
     EXPECT_FALSE(r.complete);
     EXPECT_FALSE(r.message.isEmpty());
-    EXPECT_LT(t.elapsed(), 15000);
+    EXPECT_LE(r.levels.size(), levelsIn(stall));
 }
 
 TEST(HierarchyLoader, ErrorsAreNamed) {
@@ -155,16 +218,26 @@ TEST(HierarchyLoader, ErrorsAreNamed) {
     EXPECT_TRUE(none.message.contains("nonexistent")) << none.message.toStdString();
 }
 
+// A cancel while the server holds the transfer half-way: the load ends at once, and nothing follows.
 TEST(HierarchyLoader, CancelEndsTheLoad) {
     const Fixture& f = fixture();
-    LoopbackServer server(QByteArray::fromStdString(f.bytes), 4096, 20);
+    const qint64 half = qint64(f.bytes.size()) / 2;
+    LoopbackServer server(QByteArray::fromStdString(f.bytes), 65536, 5);
+    server.pauseAt(half);
     HierarchyLoader loader;
-    QTimer::singleShot(150, &loader, [&] { loader.cancel(); });
-    const Recorder r = run(loader, server.url(), &server, 10000);
-    ASSERT_TRUE(r.done);
+    Recorder r;
+    record(loader, r, &server);
+    loader.load(server.url());
+    spinUntil([&] { return server.pausedAt() || r.done; });
+    ASSERT_TRUE(server.pausedAt());
+    ASSERT_FALSE(r.done);
+    loader.cancel();
+    ASSERT_TRUE(r.done) << "finished comes from cancel() itself";
     EXPECT_FALSE(r.complete);
     EXPECT_EQ(r.message.toStdString(), "cancelled");
     EXPECT_FALSE(loader.isLoading());
+    EXPECT_LE(r.levels.size(), levelsIn(half));
+    loader.disconnect();
 }
 
 // Regression: a slot that cancels the load from inside levelReady (a user opening another file as the
@@ -188,10 +261,7 @@ TEST(HierarchyLoader, CancelFromInsideLevelReady) {
             message = m;
         });
         loader.load(source);
-        QElapsedTimer timer;
-        timer.start();
-        while (!done && timer.elapsed() < 20000)
-            QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+        spinUntil([&] { return done; });
         EXPECT_TRUE(done);
         EXPECT_EQ(levels, 1) << source.toStdString();
         EXPECT_EQ(message.toStdString(), "cancelled");
@@ -206,19 +276,15 @@ std::size_t threadCount() {
     return n;
 }
 
-/// Turns the event loop until `done()` or `timeoutMs`.
-template <typename Done>
-void spinUntil(Done&& done, int timeoutMs = 20000) {
-    QElapsedTimer timer;
-    timer.start();
-    while (!done() && timer.elapsed() < timeoutMs)
-        QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
-}
-
-// Issue 10, faults survived: a load cancelled at 100 random moments, 50 from a file and 50 over HTTP, the
-// delays drawn over the whole length of an uncancelled load (and a little past it). Every cancel gives one
-// finished(false, "cancelled"), no level after it (not even one the reader thread had already posted), the
-// levels before it in order and whole; the same loader then loads everything, and no thread is left over.
+// Issue 10, faults survived: loads cancelled at each level and at 100 random moments, 50 from a file and 50
+// over HTTP. First, from each source, one load cancelled from inside levelReady of each level in turn: the
+// cancels mid-way (and the one with every level in but the load not yet ended) happen in every run, whatever
+// the machine's speed. Then the 100 loads, each cancelled after a random delay drawn over the length of an
+// uncancelled load (and a little past it) or, should that come first, at a level drawn for it, which bounds
+// the load however slow the machine is; these assert only what holds for every interleaving. Every cancel
+// gives one finished(false, "cancelled"), no level after it (not even one the reader thread had already
+// posted), the levels before it in order and whole; a load that was not cancelled is complete; the same
+// loader then loads everything, and no thread is left over.
 TEST(HierarchyLoader, Issue10CancelAtOneHundredRandomMoments) {
     const Fixture& f = fixture();
     const std::size_t levels = f.hierarchy.levelCount();
@@ -238,8 +304,9 @@ TEST(HierarchyLoader, Issue10CancelAtOneHundredRandomMoments) {
         bool cancelled = false;
         qint64 nanoseconds = 0;
     };
-    // One load of `source`, cancelled after `delayNs` (never when negative) unless it ended before.
-    const auto runOnce = [&](const QString& source, qint64 delayNs) {
+    // One load of `source`, cancelled after `delayNs` (never when negative) or from inside levelReady of level
+    // `atLevel` (never when negative), whichever comes first, unless it ended before.
+    const auto runOnce = [&](const QString& source, qint64 delayNs, int atLevel) {
         Load r;
         QElapsedTimer timer;
         const auto a = QObject::connect(&loader, &HierarchyLoader::levelReady,
@@ -247,6 +314,10 @@ TEST(HierarchyLoader, Issue10CancelAtOneHundredRandomMoments) {
                                             if (r.cancelled) ++r.levelsAfterCancel;
                                             EXPECT_EQ(v->pointCount(), f.hierarchy.levelCounts[levels - 1 - std::size_t(k)]);
                                             r.levels.push_back(k);
+                                            if (k == atLevel && !r.cancelled) {
+                                                r.cancelled = true;
+                                                loader.cancel();
+                                            }
                                         });
         const auto b = QObject::connect(&loader, &HierarchyLoader::finished, [&](bool complete, const QString& m) {
             ++r.finished;
@@ -262,28 +333,44 @@ TEST(HierarchyLoader, Issue10CancelAtOneHundredRandomMoments) {
         });
         timer.start();
         loader.load(source);
-        while (r.finished == 0 && (delayNs < 0 || timer.nsecsElapsed() < delayNs) && timer.elapsed() < 20000)
+        while (r.finished == 0 && (delayNs < 0 || timer.nsecsElapsed() < delayNs) && timer.elapsed() < kWaitMs)
             QCoreApplication::processEvents(QEventLoop::AllEvents);
         if (r.finished == 0 && delayNs >= 0) {
             r.cancelled = true;
             loader.cancel();
         }
-        // Whatever the reader thread or the socket still had in flight comes now, or never.
+        // Whatever the reader thread posted before it saw the cancel is delivered now (and must be dropped);
+        // a cancelled reply is disconnected from the loader, so nothing of it can come later.
         spinUntil([] { return QThreadPool::globalInstance()->activeThreadCount() == 0; });
-        QElapsedTimer settle;
-        settle.start();
-        while (settle.elapsed() < 20)
-            QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
+        QCoreApplication::sendPostedEvents();
+        QCoreApplication::processEvents(QEventLoop::AllEvents);
         for (const auto& connection : {a, b, c, d})
             QObject::disconnect(connection);
         return r;
     };
     const auto fullLoad = [&](const QString& source) {
-        const Load r = runOnce(source, -1);
+        const Load r = runOnce(source, -1, -1);
         EXPECT_EQ(r.finished, 1);
         EXPECT_TRUE(r.complete) << r.message.toStdString();
         EXPECT_EQ(r.levels.size(), levels);
         return r.nanoseconds;
+    };
+    // What holds for every cancel, whenever it came.
+    const auto expectClean = [&](const Load& r, const std::string& what) {
+        ASSERT_EQ(r.finished, 1) << what;
+        EXPECT_FALSE(loader.isLoading()) << what;
+        EXPECT_EQ(r.levelsAfterCancel, 0) << what;
+        EXPECT_EQ(r.othersAfterCancel, 0) << what;
+        for (std::size_t k = 0; k < r.levels.size(); ++k)
+            EXPECT_EQ(r.levels[k], int(k)) << what;
+        if (r.cancelled) {
+            EXPECT_FALSE(r.complete) << what;
+            EXPECT_EQ(r.message.toStdString(), "cancelled") << what;
+            EXPECT_LE(r.levels.size(), levels) << what;
+        } else {
+            EXPECT_TRUE(r.complete) << what << ": " << r.message.toStdString();
+            EXPECT_EQ(r.levels.size(), levels) << what;
+        }
     };
 
     // Uncancelled loads of each kind, the second (warm) one for the length; the threads they leave (Qt's
@@ -296,42 +383,46 @@ TEST(HierarchyLoader, Issue10CancelAtOneHundredRandomMoments) {
     }
     const std::size_t threadsBefore = threadCount();
 
+    // Cancelled at each level in turn: mid-way, and with every level in but the load not yet ended.
+    for (const bool http : {false, true}) {
+        for (std::size_t k = 0; k < levels; ++k) {
+            std::unique_ptr<LoopbackServer> server;
+            if (http) server = std::make_unique<LoopbackServer>(QByteArray::fromStdString(f.bytes), kBytesPerTick, kTickMs);
+            const Load r = runOnce(http ? server->url() : file, -1, int(k));
+            const std::string what = std::string(http ? "http" : "file") + ", cancelled at level " + std::to_string(k);
+            expectClean(r, what);
+            EXPECT_TRUE(r.cancelled) << what;
+            EXPECT_EQ(r.levels.size(), k + 1) << what;
+        }
+    }
+
     std::mt19937 rng(10);
-    int midway = 0, beforeAnyLevel = 0, allInNotEnded = 0, ended = 0;
+    int beforeAnyLevel = 0, midway = 0, allInNotEnded = 0, ended = 0;
     for (int i = 0; i < 100; ++i) {
         const bool http = i % 2 == 1;
         const qint64 span = (http ? httpNs : fileNs) * 5 / 4;
         // The first of each kind at once, before the event loop turns: before any level, whatever the timing.
         const qint64 delay = i < 2 ? 0 : qint64(rng() % std::uint32_t(std::max<qint64>(1, span / 1000))) * 1000;
+        // The bound: a level in [0, levels), or none (a load that may end before its delay).
+        const std::size_t bound = i < 2 ? levels : std::size_t(rng() % std::uint32_t(levels + 1));
+        const int atLevel = bound < levels ? int(bound) : -1;
         std::unique_ptr<LoopbackServer> server;
         if (http) server = std::make_unique<LoopbackServer>(QByteArray::fromStdString(f.bytes), kBytesPerTick, kTickMs);
-        const Load r = runOnce(http ? server->url() : file, delay);
+        const Load r = runOnce(http ? server->url() : file, delay, atLevel);
         const std::string what = std::string(http ? "http" : "file") + " run " + std::to_string(i) + ", " +
-                                 std::to_string(delay / 1000) + " us";
-        ASSERT_EQ(r.finished, 1) << what;
-        EXPECT_FALSE(loader.isLoading()) << what;
-        EXPECT_EQ(r.levelsAfterCancel, 0) << what;
-        EXPECT_EQ(r.othersAfterCancel, 0) << what;
-        for (std::size_t k = 0; k < r.levels.size(); ++k)
-            EXPECT_EQ(r.levels[k], int(k)) << what;
-        if (r.cancelled) {
-            EXPECT_FALSE(r.complete) << what;
-            EXPECT_EQ(r.message.toStdString(), "cancelled") << what;
-            // Every level may be in while the load has not ended yet (HTTP: the reply's end is still to come);
-            // the cancel then stands, and the levels stay valid.
-            EXPECT_LE(r.levels.size(), levels) << what;
-            (r.levels.empty() ? beforeAnyLevel : r.levels.size() == levels ? allInNotEnded : midway) += 1;
-        } else {
-            EXPECT_TRUE(r.complete) << what << ": " << r.message.toStdString();
-            EXPECT_EQ(r.levels.size(), levels) << what;
-            ++ended;
+                                 std::to_string(delay / 1000) + " us, level " + std::to_string(atLevel);
+        expectClean(r, what);
+        if (atLevel >= 0) {
+            EXPECT_TRUE(r.cancelled) << what;
+            EXPECT_LE(r.levels.size(), bound + 1) << what;
         }
+        if (r.cancelled) (r.levels.empty() ? beforeAnyLevel : r.levels.size() == levels ? allInNotEnded : midway) += 1;
+        else ++ended;
     }
     std::printf("  100 cancels (file %.1f ms, http %.1f ms a load): %d before any level, %d midway, %d with every "
                 "level in but not yet ended, %d after the end; %zu threads before\n",
                 double(fileNs) / 1e6, double(httpNs) / 1e6, beforeAnyLevel, midway, allInNotEnded, ended, threadsBefore);
     EXPECT_GE(beforeAnyLevel, 2);
-    EXPECT_GE(midway, 10); // the random moments do reach into the load (as cancel_test, not a timing bound)
 
     // The loader still works, and nothing of the cancelled loads runs on.
     fullLoad(file);

@@ -68,7 +68,9 @@ struct Outcome {
     int lastDone = 0, lastTotal = 0;
 };
 
-// Runs the job to its end; signals are received queued on this (the GUI) thread.
+// Runs the job to its end; signals are received queued on this (the GUI) thread, in the order the worker sent
+// them: every progress() before finished(). The largest job here takes about 1.5 s in Release: 120 s leaves
+// room for the sanitizers on a busy machine.
 Outcome runJob(FrameExportJob& job, const ExportScene& scene, const ExportRequest& request, QObject* context) {
     Outcome out;
     auto c1 = QObject::connect(&job, &FrameExportJob::progress, context, [&](int done, int total) {
@@ -82,7 +84,7 @@ Outcome runJob(FrameExportJob& job, const ExportScene& scene, const ExportReques
         out.message = m;
     });
     job.start(scene, request);
-    if (!QTest::qWaitFor([&] { return out.done; }, 300000)) out.message = QStringLiteral("timed out");
+    if (!QTest::qWaitFor([&] { return out.done; }, 120000)) out.message = QStringLiteral("timed out");
     job.wait();
     QObject::disconnect(c1);
     QObject::disconnect(c2);
@@ -286,7 +288,7 @@ class ExportFrameTest : public QObject {
         QVERIFY2(out.ok, qPrintable(out.message));
         QCOMPARE(maximum, 6);
         QCOMPARE(value, 6);
-        QTRY_VERIFY(dialog.isNull()); // deleted after finished()
+        QTRY_VERIFY_WITH_TIMEOUT(dialog.isNull(), 120000); // deleted after finished(), at a later event-loop turn
     }
 
     void unwritableFolderReportsTheError() {

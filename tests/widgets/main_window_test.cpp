@@ -12,11 +12,14 @@
 
 #include <QImage>
 #include <QProcess>
+#include <QProgressBar>
 #include <QPushButton>
+#include <QSemaphore>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QtTest/QtTest>
 
+#include <atomic>
 #include <fstream>
 
 using namespace slabcast;
@@ -32,20 +35,19 @@ class MainWindowTest : public QObject {
         window.setInteractive(false);
         window.show();
         QSignalSpy spy(&window, &MainWindow::loadFinished);
+        QSignalSpy built(&window, &MainWindow::hierarchyReady);
         window.openDemo("halos", 3000);
-        QVERIFY(spy.wait(60000));
+        QTRY_VERIFY_WITH_TIMEOUT(!built.isEmpty(), 120000); // loaded, and its hierarchy shown: at rest
         QVERIFY(spy.takeFirst().at(0).toBool());
         const auto before = window.currentVolume();
         QVERIFY(before);
         QCOMPARE(before->pointCount(), std::size_t(3000));
-        QSignalSpy built(&window, &MainWindow::hierarchyReady);
-        if (built.isEmpty()) QVERIFY(built.wait(60000));
 
         QTemporaryDir dir;
         const QString bad = dir.filePath("corrupt.vtu");
         std::ofstream(bad.toStdString()) << "<?xml version=\"1.0\"?><VTKFile type=\"UnstructuredGrid\"><Unstr";
         window.openFile(bad);
-        QVERIFY(spy.wait(60000));
+        QTRY_VERIFY_WITH_TIMEOUT(!spy.isEmpty(), 120000);
         const QList<QVariant> result = spy.takeFirst();
         QVERIFY(!result.at(0).toBool());
         QVERIFY2(result.at(1).toString().contains("corrupt.vtu"), qPrintable(result.at(1).toString()));
@@ -59,11 +61,10 @@ class MainWindowTest : public QObject {
         window.setInteractive(false);
         window.show();
         QSignalSpy spy(&window, &MainWindow::loadFinished);
-        window.openDemo("halos", 3000);
-        QVERIFY(spy.wait(60000));
-        QVERIFY(spy.takeFirst().at(0).toBool());
         QSignalSpy built(&window, &MainWindow::hierarchyReady);
-        if (built.isEmpty()) QVERIFY(built.wait(60000));
+        window.openDemo("halos", 3000);
+        QTRY_VERIFY_WITH_TIMEOUT(!built.isEmpty(), 120000); // loaded, and its hierarchy shown: at rest
+        QVERIFY(spy.takeFirst().at(0).toBool());
         const auto before = window.currentVolume();
 
         QTemporaryDir dir;
@@ -76,7 +77,7 @@ class MainWindowTest : public QObject {
             ~Limit() { setAvailableMemoryForTesting(std::nullopt); }
         } limit;
         window.openFile(big);
-        QVERIFY(spy.wait(60000));
+        QTRY_VERIFY_WITH_TIMEOUT(!spy.isEmpty(), 120000);
         const QList<QVariant> result = spy.takeFirst();
         QVERIFY(!result.at(0).toBool());
         const QString message = result.at(1).toString();
@@ -88,22 +89,43 @@ class MainWindowTest : public QObject {
     void hierarchyBuildShowsProgressAndCancels() {
         QTemporaryDir dir;
         DemoOptions options;
-        options.points = 300000; // long enough to cancel mid-build
+        options.points = 20000; // more than HierarchyOptions::minPoints: levels follow level 0
         const QString data = dir.filePath("big.vtu");
         writeVtkXml(generateDemoScene(options), data.toStdString());
+        // The build holds after level 0 until Cancel was clicked: the click lands mid-build on any machine.
+        std::atomic<bool> atLevel0{false};
+        QSemaphore clicked;
         MainWindow window;
+        struct Release { // a failed check returns early: let the build go, the window's destructor waits for it
+            QSemaphore& s;
+            ~Release() { s.release(); }
+        } release{clicked};
+        window.setHierarchyLevelHookForTesting([&](std::size_t level) {
+            if (level != 0) return;
+            atLevel0 = true;
+            clicked.acquire();
+        });
         window.setInteractive(false);
         window.show();
         QSignalSpy loaded(&window, &MainWindow::loadFinished);
         QSignalSpy built(&window, &MainWindow::hierarchyReady);
         window.openFile(data);
-        QVERIFY(loaded.wait(120000));
-        QTRY_VERIFY_WITH_TIMEOUT(window.buildingHierarchy(), 10000);
+        QTRY_VERIFY_WITH_TIMEOUT(!loaded.isEmpty(), 120000);
+        QVERIFY2(loaded.first().at(0).toBool(), qPrintable(loaded.first().at(1).toString()));
+        QTRY_VERIFY_WITH_TIMEOUT(atLevel0, 120000);
+        QVERIFY(window.buildingHierarchy());
         QVERIFY(window.buildCancelButton()->isVisible());
+        auto* progress = window.findChild<QProgressBar*>();
+        QVERIFY(progress && progress->isVisible());
+        // Posted by the build before it held: the level it finished.
+        QTRY_VERIFY_WITH_TIMEOUT(progress->format().startsWith("Level 0 built"), 120000);
         window.buildCancelButton()->click();
-        QVERIFY(built.wait(120000));
+        clicked.release();
+        QTRY_VERIFY_WITH_TIMEOUT(!built.isEmpty(), 120000);
         QCOMPARE(built.first().at(0).toInt(), 0); // cancelled: no hierarchy
+        QVERIFY(!window.buildingHierarchy());
         QVERIFY(!window.buildCancelButton()->isVisible());
+        QVERIFY(!progress->isVisible());
         QCOMPARE(int(window.levels().size()), 1); // the finest level stays shown
     }
 
@@ -122,7 +144,7 @@ class MainWindowTest : public QObject {
         QVERIFY(!window.saveHierarchy(dir.filePath("nothing.slabh")));
         QSignalSpy built(&window, &MainWindow::hierarchyReady);
         window.openFile(data);
-        QVERIFY(built.wait(120000));
+        QTRY_VERIFY_WITH_TIMEOUT(!built.isEmpty(), 120000);
         const int levels = built.first().at(0).toInt();
         QVERIFY2(levels >= 2, qPrintable(QString::number(levels)));
         QVERIFY(window.canSaveHierarchy());
@@ -130,7 +152,7 @@ class MainWindowTest : public QObject {
 
         QSignalSpy saved(&window, &MainWindow::hierarchySaved);
         QVERIFY(window.saveHierarchy(window.hierarchySavePath()));
-        QVERIFY(saved.wait(60000));
+        QTRY_VERIFY_WITH_TIMEOUT(!saved.isEmpty(), 120000);
         QCOMPARE(saved.first().at(0).toString(), dir.filePath("halos.slabh"));
         QVERIFY2(saved.first().at(1).toString().isEmpty(), qPrintable(saved.first().at(1).toString()));
         const Hierarchy back = readHierarchy(dir.filePath("halos.slabh").toStdString());
@@ -142,14 +164,14 @@ class MainWindowTest : public QObject {
         saved.clear();
         const QString bad = dir.filePath("missing/halos.slabh");
         QVERIFY(window.saveHierarchy(bad));
-        QVERIFY(saved.wait(60000));
+        QTRY_VERIFY_WITH_TIMEOUT(!saved.isEmpty(), 120000);
         QVERIFY2(saved.first().at(1).toString().contains(bad), qPrintable(saved.first().at(1).toString()));
         QVERIFY(!QFileInfo::exists(bad));
 
         // A demo scene has no file to save beside.
         QSignalSpy demoBuilt(&window, &MainWindow::hierarchyReady);
         window.openDemo("halos", 3000);
-        QVERIFY(demoBuilt.wait(120000));
+        QTRY_VERIFY_WITH_TIMEOUT(!demoBuilt.isEmpty(), 120000);
         QVERIFY(!window.canSaveHierarchy());
         QVERIFY(window.hierarchySavePath().isEmpty());
     }

@@ -4,6 +4,11 @@
 // exactly the last camera drawn, Auto refines from the coarsest level to the finest, a colour-only
 // transfer-function edit needs no worker frame while an opacity edit re-delivers the cached meshes, and
 // destroying the viewport mid-frame leaves no thread behind.
+//
+// No outcome here depends on how fast the machine is or on which thread runs first: where a test needs a
+// frame to be in flight while it acts, a FrameGate holds the worker at the start of the frame
+// (Viewport::setFrameStartHookForTesting) until the test has acted; every wait is for an event (a signal,
+// !framePending()), with a timeout that only ends a hung run.
 #include "data/error.h"
 #include "demo/demo_scenes.h"
 #include "viewport.h"
@@ -23,7 +28,9 @@
 #include <cmath>
 
 #include <algorithm>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 
 using namespace slabcast;
 
@@ -50,14 +57,86 @@ bool sameCamera(const Camera& a, const Camera& b) {
 /// Threads of this process (Linux: /proc/self/task).
 int threadCount() { return int(QDir("/proc/self/task").entryList(QDir::Dirs | QDir::NoDotAndDotDot).size()); }
 
+/// Where a wait ends only a hung run: generous for a 300K-point frame under a sanitizer on a busy machine.
+constexpr int kPatienceMs = 120000;
+
 /// Shows `vp` and waits for its first paint; false when there is no OpenGL 3.3 to draw with.
 bool showAndInitialize(Viewport& vp) {
     vp.resize(320, 240);
     vp.show();
-    if (!QTest::qWaitForWindowExposed(&vp)) return false;
-    QTest::qWait(20);
+    if (!QTest::qWaitForWindowExposed(&vp, kPatienceMs)) return false;
+    if (!QTest::qWaitFor([&vp] { return vp.isValid(); }, kPatienceMs)) return false; // initializeGL has run
     return !vp.renderer().isEmpty();
 }
+
+/// Holds the viewport's worker at the start of each frame while closed (the frame counts as in flight, it has
+/// not meshed yet), so that a test can act while a frame is in flight, deterministically. Open by default.
+/// Declare it after the Viewport: it opens when destroyed, before the viewport joins its worker.
+class FrameGate {
+  public:
+    explicit FrameGate(Viewport& vp) : m_state(std::make_shared<State>()) {
+        vp.setFrameStartHookForTesting([state = m_state](int level) { state->pass(level); });
+    }
+    ~FrameGate() { open(); }
+    FrameGate(const FrameGate&) = delete;
+    FrameGate& operator=(const FrameGate&) = delete;
+
+    void close() {
+        std::lock_guard lock(m_state->mutex);
+        m_state->open = false;
+    }
+    void open() {
+        {
+            std::lock_guard lock(m_state->mutex);
+            m_state->open = true;
+        }
+        m_state->opened.notify_all();
+    }
+    /// Lets one frame through (the one held now, or the next to arrive) and holds the ones after it.
+    void letOnePass() {
+        {
+            std::lock_guard lock(m_state->mutex);
+            m_state->passes = 1;
+        }
+        m_state->opened.notify_all();
+    }
+    /// Frames that have reached the gate so far (held or passed).
+    int arrivals() const {
+        std::lock_guard lock(m_state->mutex);
+        return m_state->arrivals;
+    }
+    /// True while a frame waits at the closed gate.
+    bool holding() const {
+        std::lock_guard lock(m_state->mutex);
+        return m_state->holding;
+    }
+    /// The level of the frame that reached the gate last (-1 before any).
+    int lastLevel() const {
+        std::lock_guard lock(m_state->mutex);
+        return m_state->lastLevel;
+    }
+
+  private:
+    struct State {
+        std::mutex mutex;
+        std::condition_variable opened;
+        bool open = true;
+        int passes = 0; ///< frames let through while closed
+        bool holding = false;
+        int arrivals = 0;
+        int lastLevel = -1;
+        void pass(int level) {
+            std::unique_lock lock(mutex);
+            ++arrivals;
+            lastLevel = level;
+            holding = !open && passes == 0;
+            opened.wait(lock, [this] { return open || passes > 0; });
+            if (!open) --passes;
+            holding = false;
+        }
+    };
+    std::shared_ptr<State> m_state; // shared with the hook, which may outlive this object by a frame
+};
 } // namespace
 
 class ViewportTest : public QObject {
@@ -66,24 +145,28 @@ class ViewportTest : public QObject {
     std::shared_ptr<const Volume> m_fine;   // 300,000 points
     std::shared_ptr<const Volume> m_coarse; // 20,000 points, same fields
 
-    /// A left drag of up to `moves` moves 10 ms apart, ended early once `untilFrames` frames were drawn;
-    /// returns the frames drawn before the release.
-    static qsizetype drag(Viewport& vp, int moves, qsizetype untilFrames) {
+    static void sendMouse(Viewport& vp, QEvent::Type type, QPoint p, Qt::MouseButton button, Qt::MouseButtons buttons) {
+        QMouseEvent event(type, QPointF(p), QPointF(vp.mapToGlobal(p)), button, buttons, Qt::NoModifier);
+        QCoreApplication::sendEvent(&vp, &event);
+    }
+
+    /// A left drag of `moves` moves of `step` pixels, each waiting for its frame to be drawn before the next
+    /// (a slow drag, at any speed of the machine); returns the frames drawn before the release, -1 when a
+    /// move's frame did not come.
+    static qsizetype stepDrag(Viewport& vp, int moves, QPoint step = QPoint(2, 1)) {
         QSignalSpy frames(&vp, &Viewport::frameRendered);
-        const auto send = [&vp](QEvent::Type type, QPoint p, Qt::MouseButton button, Qt::MouseButtons buttons) {
-            QMouseEvent event(type, QPointF(p), QPointF(vp.mapToGlobal(p)), button, buttons, Qt::NoModifier);
-            QCoreApplication::sendEvent(&vp, &event);
-        };
         QPoint p(100, 100);
-        send(QEvent::MouseButtonPress, p, Qt::LeftButton, Qt::LeftButton);
-        for (int i = 0; i < moves && frames.size() < untilFrames; ++i) {
-            p += QPoint(2, 1);
-            send(QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton);
-            QTest::qWait(10);
+        sendMouse(vp, QEvent::MouseButtonPress, p, Qt::LeftButton, Qt::LeftButton);
+        bool ok = true;
+        for (int i = 0; i < moves && ok; ++i) {
+            p += step;
+            const qsizetype before = frames.size();
+            sendMouse(vp, QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton);
+            ok = QTest::qWaitFor([&] { return frames.size() > before; }, kPatienceMs);
         }
         const qsizetype during = frames.size();
-        send(QEvent::MouseButtonRelease, p, Qt::LeftButton, Qt::NoButton);
-        return during;
+        sendMouse(vp, QEvent::MouseButtonRelease, p, Qt::LeftButton, Qt::NoButton);
+        return ok ? during : -1;
     }
 
   private Q_SLOTS:
@@ -96,6 +179,8 @@ class ViewportTest : public QObject {
     void eventLoopRunsWhileALevelMeshes() {
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        FrameGate gate(vp);
+        gate.close();
         vp.setTransferFunction(rampFor(*m_fine, 0.5));
         vp.setLevelChoice(false, 0, 0.033);
         QSignalSpy frames(&vp, &Viewport::frameRendered);
@@ -108,21 +193,30 @@ class ViewportTest : public QObject {
         ticker.start();
         vp.setLevels({m_fine}, true);
         QVERIFY(vp.framePending());
-        QVERIFY(frames.wait(120000));
+        // The worker holds the 300K frame: a GUI thread that waited for the worker would not turn its event
+        // loop now (and the ticks would never come).
+        QTRY_VERIFY_WITH_TIMEOUT(gate.holding(), kPatienceMs);
+        QTRY_VERIFY_WITH_TIMEOUT(ticksInFlight >= 3, kPatienceMs);
+        QVERIFY(frames.isEmpty());
+        const int ticksHeld = ticksInFlight;
+        gate.open();
+        QVERIFY(frames.wait(kPatienceMs));
         ticker.stop();
         const auto stats = frames.first().at(1).value<FrameStats>();
-        qInfo("300K-point frame: %.0f ms of meshing, %d ticks of a 10 ms timer while it was in flight",
-              stats.totalSeconds * 1000.0, ticksInFlight);
+        qInfo("300K-point frame: %.0f ms of meshing, %d ticks of a 10 ms timer while it meshed (printed, not "
+              "asserted: it depends on the machine's speed)",
+              stats.totalSeconds * 1000.0, ticksInFlight - ticksHeld);
         QVERIFY(stats.complete);
         QVERIFY(stats.points > 0);
         QVERIFY(stats.triangles > 0);
         QCOMPARE(frames.first().at(0).toInt(), 0);
-        // A GUI thread blocked by the meshing would not have turned its event loop in between.
-        QVERIFY2(ticksInFlight >= 3, qPrintable(QString::number(ticksInFlight)));
         QVERIFY(vp.lastDrawnCamera().has_value());
         QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
     }
 
+    // Camera changes in bursts with pauses between them: whichever frames finish in the pauses are drawn
+    // (that depends on the machine), the last camera is always the one drawn last, complete. That only the
+    // last of a burst is meshed is thousandRapidViewChangesDrawOnlyTheLast.
     void burstOfCameraChangesDrawsTheLast() {
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
@@ -130,7 +224,8 @@ class ViewportTest : public QObject {
         vp.setLevelChoice(false, 0, 0.033);
         vp.setLevels({m_fine}, true);
         QSignalSpy frames(&vp, &Viewport::frameRendered);
-        QVERIFY(frames.wait(120000));
+        QVERIFY(frames.wait(kPatienceMs));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), kPatienceMs);
         frames.clear();
         const Camera first = vp.camera();
         for (int i = 0; i < 50; ++i) {
@@ -139,27 +234,28 @@ class ViewportTest : public QObject {
             if (i % 10 == 9) QTest::qWait(3);
         }
         QVERIFY(!sameCamera(first, vp.camera()));
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), kPatienceMs);
         QVERIFY(!frames.isEmpty());
-        QVERIFY(frames.size() < 50); // cancelled and coalesced, not 50 frames one after the other
+        QVERIFY(frames.size() <= 50);
         QVERIFY(vp.lastDrawnCamera().has_value());
         QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
         QVERIFY(frames.last().at(1).value<FrameStats>().complete);
     }
 
-    // Issue 10, faults survived: 1,000 view changes while the 300K-point level meshes, one per event-loop
-    // turn (each submits its frame and stops the one in flight). Stricter than the burst above: not one
-    // stale frame may be drawn, only the last view, once; a frame is in flight throughout; no thread is
-    // left behind.
+    // Issue 10, faults survived: 1,000 view changes while the 300K-point level's frame is in flight (held at
+    // the worker's gate: at any speed of the machine), one per event-loop turn (each submits its frame and
+    // stops the one in flight). Not one stale frame may be drawn, only the last view, once; a frame is in
+    // flight throughout; no thread is left behind.
     void thousandRapidViewChangesDrawOnlyTheLast() {
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        FrameGate gate(vp);
         vp.setTransferFunction(rampFor(*m_fine, 0.5));
         vp.setLevelChoice(false, 0, 0.033);
         vp.setLevels({m_fine}, true);
         QSignalSpy frames(&vp, &Viewport::frameRendered);
-        QVERIFY(frames.wait(120000));
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        QVERIFY(frames.wait(kPatienceMs));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), kPatienceMs);
         const int threadsBefore = threadCount();
         frames.clear();
         // The camera of every frame drawn from here on, and whether it was the view current at the time.
@@ -171,6 +267,8 @@ class ViewportTest : public QObject {
             if (!sameCamera(drawn.back(), vp.camera())) ++staleDrawn;
         });
         const Camera first = vp.camera();
+        gate.close();
+        const int arrivalsBefore = gate.arrivals();
         int notInFlight = 0;
         QElapsedTimer burst;
         burst.start();
@@ -180,16 +278,20 @@ class ViewportTest : public QObject {
             if (!vp.framePending()) ++notInFlight;
         }
         const Camera last = vp.camera();
-        qInfo("1,000 view changes in %lld ms, all while a frame was queued or meshing", burst.elapsed());
+        qInfo("1,000 view changes in %lld ms, all while a frame was queued or held", burst.elapsed());
         QVERIFY(!sameCamera(first, last));
         QCOMPARE(notInFlight, 0);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        QVERIFY(frames.isEmpty());
+        gate.open();
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), kPatienceMs);
         disconnect(connection);
         QCOMPARE(staleDrawn, 0);
         QCOMPARE(frames.size(), qsizetype(1)); // 999 stale frames cancelled, none drawn
         QCOMPARE(int(drawn.size()), 1);
         QVERIFY(sameCamera(drawn.back(), last));
         QVERIFY(sameCamera(*vp.lastDrawnCamera(), last));
+        // At most two frames started: the one held at the gate (stopped before it meshed) and the last.
+        QVERIFY(gate.arrivals() - arrivalsBefore <= 2);
         const auto stats = frames.last().at(1).value<FrameStats>();
         QVERIFY(stats.complete);
         QVERIFY(!stats.reusedMeshes);
@@ -200,18 +302,30 @@ class ViewportTest : public QObject {
     void autoRefinesFromCoarsestToFinest() {
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        FrameGate gate(vp);
+        gate.close();
         vp.setTransferFunction(rampFor(*m_fine, 0.5));
         vp.setLevelChoice(true, 0, 0.033);
         QSignalSpy frames(&vp, &Viewport::frameRendered);
         QSignalSpy idle(&vp, &Viewport::idle);
         vp.setLevels({m_fine, m_coarse}, true);
-        QVERIFY(idle.wait(120000));
+        // The coarse frame passes; the refinement it requests waits at the gate until the coarse one is drawn
+        // (were the fine frame faster than the coarse one's paint, the coarse one would be replaced unseen).
+        QTRY_VERIFY_WITH_TIMEOUT(gate.holding(), kPatienceMs);
+        QCOMPARE(gate.lastLevel(), 1);
+        gate.letOnePass();
+        QTRY_VERIFY_WITH_TIMEOUT(frames.size() == 1, kPatienceMs);
+        QCOMPARE(frames.first().at(0).toInt(), 1); // the coarse level first
+        QVERIFY(idle.isEmpty());
+        QTRY_VERIFY_WITH_TIMEOUT(gate.holding(), kPatienceMs);
+        QCOMPARE(gate.lastLevel(), 0);
+        gate.open();
+        QVERIFY(idle.wait(kPatienceMs));
         QCOMPARE(vp.lastLevel(), 0); // idle only once refined to the finest
         QVERIFY(!vp.framePending());
         QCOMPARE(idle.size(), 1);
-        QVERIFY(frames.size() >= 2);
-        QCOMPARE(frames.first().at(0).toInt(), 1); // the coarse level first
-        QCOMPARE(frames.last().at(0).toInt(), 0);  // then the finest
+        QCOMPARE(frames.size(), qsizetype(2));
+        QCOMPARE(frames.last().at(0).toInt(), 0); // then the finest
         const std::vector<double> times = vp.levelTimes();
         QCOMPARE(times.size(), std::size_t(2));
         QVERIFY(std::isfinite(times[0]) && times[0] > 0.0);
@@ -228,22 +342,22 @@ class ViewportTest : public QObject {
         QSignalSpy frames(&vp, &Viewport::frameRendered);
         QSignalSpy idle(&vp, &Viewport::idle);
         vp.setLevels({m_fine, m_coarse}, true);
-        QVERIFY(idle.wait(120000));
+        QVERIFY(idle.wait(kPatienceMs));
         QCOMPARE(vp.lastLevel(), 1);
         for (const QList<QVariant>& f : frames) QCOMPARE(f.at(0).toInt(), 1); // never the finest
         // The old overload keeps the cap.
         vp.setLevelChoice(true, 0, 0.05);
         QCOMPARE(vp.refineCap(), 1);
-        QVERIFY(idle.wait(120000));
+        QVERIFY(idle.wait(kPatienceMs));
         QCOMPARE(vp.lastLevel(), 1);
         // Lifting the cap refines to the finest.
         idle.clear();
         vp.setLevelChoice(true, 0, 0.033, 0);
-        QTRY_VERIFY_WITH_TIMEOUT(!idle.isEmpty() && vp.lastLevel() == 0, 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(!idle.isEmpty() && vp.lastLevel() == 0, kPatienceMs);
         // A cap beyond the coarsest level draws the coarsest.
         idle.clear();
         vp.setLevelChoice(true, 0, 0.033, 7);
-        QTRY_VERIFY_WITH_TIMEOUT(!idle.isEmpty() && vp.lastLevel() == 1, 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(!idle.isEmpty() && vp.lastLevel() == 1, kPatienceMs);
     }
 
     void pinchZoomsTheCamera() {
@@ -283,14 +397,14 @@ class ViewportTest : public QObject {
         vp.setLevelChoice(false, 0, 0.033);
         QSignalSpy idle(&vp, &Viewport::idle);
         vp.setLevels({m_coarse}, true);
-        QVERIFY(idle.wait(120000));
+        QVERIFY(idle.wait(kPatienceMs));
         vp.viewIsometric(); // the box's edges are not hidden behind one another
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), kPatienceMs);
         const QImage with = vp.grabFramebuffer();
         vp.setShowBoundingBox(false);
         QVERIFY(!vp.showBoundingBox());
         // The buffered frame is composited again (in chunks; slow under a sanitizer on a busy machine).
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), 60000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), kPatienceMs);
         const QImage without = vp.grabFramebuffer();
         QCOMPARE(with.size(), without.size());
         int different = 0;
@@ -299,25 +413,26 @@ class ViewportTest : public QObject {
                 if (with.pixel(x, y) != without.pixel(x, y)) ++different;
         QVERIFY2(different > 50, qPrintable(QString("%1 pixels differ").arg(different)));
         vp.setShowBoundingBox(true);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), 60000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), kPatienceMs);
         const QImage again = vp.grabFramebuffer();
         QVERIFY(again == with); // the same frame, with the box again
     }
 
     void dragShowsCoarseFramesThenRefines() {
+        // A budget no level meets: Auto navigates on the coarsest level (at any speed of the machine), then
+        // refines to the finest once the user lets go.
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
         vp.setTransferFunction(rampFor(*m_fine, 0.5));
-        vp.setLevelChoice(true, 0, 0.033);
+        vp.setLevelChoice(true, 0, 1e-6);
         vp.setLevels({m_fine, m_coarse}, true);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, kPatienceMs);
         QSignalSpy frames(&vp, &Viewport::frameRendered);
-        const qsizetype duringDrag = drag(vp, 2000, 5);
-        qInfo("%lld frames drawn during the drag", qint64(duringDrag));
-        // Navigation frames are not all stopped by the next move: the user sees the view turn, coarse.
-        QVERIFY(duringDrag >= 1);
+        const qsizetype duringDrag = stepDrag(vp, 5);
+        QCOMPARE(duringDrag, qsizetype(5));
         for (qsizetype i = 0; i < duringDrag; ++i) QCOMPARE(frames.at(i).at(0).toInt(), 1);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, kPatienceMs);
+        QCOMPARE(frames.last().at(0).toInt(), 0);
         QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
     }
 
@@ -329,32 +444,20 @@ class ViewportTest : public QObject {
         vp.setTransferFunction(rampFor(*m_coarse, 0.5));
         vp.setLevelChoice(true, 0, 0.033);
         vp.setLevels({m_coarse}, true);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing() && vp.lastLevel() == 0, 60000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing() && vp.lastLevel() == 0, kPatienceMs);
         std::vector<FrameStats> stats;
         connect(&vp, &Viewport::frameRendered, this,
                 [&](int, const FrameStats& s, double) { stats.push_back(s); });
-        const auto send = [&vp](QEvent::Type type, QPoint p, Qt::MouseButton button, Qt::MouseButtons buttons) {
-            QMouseEvent event(type, QPointF(p), QPointF(vp.mapToGlobal(p)), button, buttons, Qt::NoModifier);
-            QCoreApplication::sendEvent(&vp, &event);
-        };
         // One pixel per move (3/4 of a degree here: the viewport's height is half a turn), each move waiting
         // for its frame: a slow drag.
-        QPoint p(100, 100);
-        send(QEvent::MouseButtonPress, p, Qt::LeftButton, Qt::LeftButton);
-        for (int i = 0; i < 12; ++i) {
-            p += QPoint(1, 0);
-            const std::size_t before = stats.size();
-            send(QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton);
-            QTRY_VERIFY_WITH_TIMEOUT(stats.size() > before, 30000);
-        }
-        const std::size_t during = stats.size();
-        send(QEvent::MouseButtonRelease, p, Qt::LeftButton, Qt::NoButton);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), 60000);
+        const qsizetype during = stepDrag(vp, 12, QPoint(1, 0));
+        QCOMPARE(during, qsizetype(12));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), kPatienceMs);
         const auto coherent = std::count_if(stats.begin(), stats.begin() + std::ptrdiff_t(during),
                                             [](const FrameStats& s) { return s.coherent; });
-        qInfo("%lld of %zu drag frames coherent", qint64(coherent), during);
+        qInfo("%lld of %lld drag frames coherent", qint64(coherent), qint64(during));
         QVERIFY(coherent >= 4);
-        QVERIFY(stats.size() > during);
+        QVERIFY(stats.size() > std::size_t(during));
         QVERIFY(!stats.back().coherent);
         QVERIFY(!stats.back().reusedMeshes); // re-sliced, not the last drag frame's meshes again
         QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
@@ -369,42 +472,62 @@ class ViewportTest : public QObject {
         vp.setTransferFunction(rampFor(*m_coarse, 0.5));
         vp.setLevelChoice(true, 0, 1e-6);
         vp.setLevels({m_coarse}, true);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing() && vp.lastLevel() == 0, 60000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing() && vp.lastLevel() == 0, kPatienceMs);
         QCOMPARE(vp.lastDivisor(), 1); // not a navigation frame
         std::vector<int> divisors;
         connect(&vp, &Viewport::frameRendered, this, [&] { divisors.push_back(vp.lastDivisor()); });
-        const qsizetype during = drag(vp, 400, 4);
-        QVERIFY(during >= 2);
-        QCOMPARE(*std::max_element(divisors.begin(), divisors.begin() + during), Viewport::kMaxNavigationDivisor);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), 60000);
+        const qsizetype during = stepDrag(vp, 4);
+        QCOMPARE(during, qsizetype(4));
+        for (qsizetype i = 0; i < during; ++i) QCOMPARE(divisors[std::size_t(i)], Viewport::kMaxNavigationDivisor);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), kPatienceMs);
         QCOMPARE(vp.lastDivisor(), 1);
         QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
 
         vp.setReducedResolutionWhileNavigating(false);
         divisors.clear();
-        const qsizetype off = drag(vp, 400, 3);
-        QVERIFY(off >= 1);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), 60000);
+        QCOMPARE(stepDrag(vp, 3), qsizetype(3));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), kPatienceMs);
         for (int d : divisors) QCOMPARE(d, 1);
     }
 
     void slowNavigationFramesAreNotStarvedByMoves() {
-        // One 300K-point level and a generous budget (1 s): each navigation frame meshes for longer than the
-        // 10 ms between moves. Were each move to stop the frame in flight, none would be drawn until the
-        // release; a navigation frame younger than twice the budget runs to its end instead.
+        // Each navigation frame meshes for longer than the time between two moves. Were each move to stop the
+        // frame in flight, none would be drawn until the release; a navigation frame younger than twice the
+        // budget runs to its end instead, the next view waiting behind it. The first frame of the drag is held
+        // at the gate while 20 more moves come, then let through alone: it must be drawn while the next one is
+        // still held. (The budget of 30 s makes its patience a minute: far more than the test takes.)
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        FrameGate gate(vp);
         vp.setTransferFunction(rampFor(*m_fine, 0.5));
-        vp.setLevelChoice(true, 0, 1.0);
+        vp.setLevelChoice(true, 0, 30.0);
         vp.setLevels({m_fine}, true);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && vp.lastLevel() == 0, kPatienceMs);
         QSignalSpy frames(&vp, &Viewport::frameRendered);
-        // Up to 20 s of moves: more than enough for one frame, never enough were each one stopped.
-        const qsizetype duringDrag = drag(vp, 2000, 2);
-        qInfo("%lld frames drawn during the drag", qint64(duringDrag));
-        QVERIFY(duringDrag >= 1);
+        gate.close();
+        const int arrivals = gate.arrivals();
+        QPoint p(100, 100);
+        sendMouse(vp, QEvent::MouseButtonPress, p, Qt::LeftButton, Qt::LeftButton);
+        p += QPoint(2, 1);
+        sendMouse(vp, QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton);
+        QTRY_VERIFY_WITH_TIMEOUT(gate.holding(), kPatienceMs);
+        const Camera firstView = vp.camera();
+        for (int i = 0; i < 20; ++i) {
+            p += QPoint(2, 1);
+            sendMouse(vp, QEvent::MouseMove, p, Qt::NoButton, Qt::LeftButton);
+            QCoreApplication::processEvents(); // submits the move's frame behind the held one
+        }
+        gate.letOnePass();
+        // The held frame ends (the next one reaches the gate), and is drawn, while the user still drags.
+        QTRY_VERIFY_WITH_TIMEOUT(gate.arrivals() == arrivals + 2 && gate.holding(), kPatienceMs);
+        QTRY_VERIFY_WITH_TIMEOUT(!frames.isEmpty(), kPatienceMs);
+        QCOMPARE(frames.size(), qsizetype(1));
+        QVERIFY(frames.first().at(1).value<FrameStats>().complete);
         QVERIFY(!frames.first().at(1).value<FrameStats>().reusedMeshes);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        QVERIFY(sameCamera(*vp.lastDrawnCamera(), firstView));
+        gate.open();
+        sendMouse(vp, QEvent::MouseButtonRelease, p, Qt::LeftButton, Qt::NoButton);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), kPatienceMs);
         QVERIFY(sameCamera(*vp.lastDrawnCamera(), vp.camera()));
     }
 
@@ -416,28 +539,32 @@ class ViewportTest : public QObject {
         vp.setLevelChoice(false, 0, 0.033);
         vp.setLevels({m_coarse}, true);
         QSignalSpy frames(&vp, &Viewport::frameRendered);
-        QVERIFY(frames.wait(60000));
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 60000);
+        QVERIFY(frames.wait(kPatienceMs));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), kPatienceMs);
         frames.clear();
 
         tf.colors.front().rgb = glm::dvec3(1.0, 0.0, 0.0); // same opacity: same culling, no worker frame
         vp.setTransferFunction(tf);
         QVERIFY(!vp.framePending());
-        QTest::qWait(50);
+        QVERIFY(vp.compositing()); // the buffered frame, composited again with the new colours
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), kPatienceMs);
+        QVERIFY(!vp.framePending());
         QVERIFY(frames.isEmpty());
 
         tf.opacities.back().opacity = 0.9; // culling changes: the cached meshes are re-delivered
         vp.setTransferFunction(tf);
         QVERIFY(vp.framePending());
-        QVERIFY(frames.wait(60000));
+        QVERIFY(frames.wait(kPatienceMs));
         QVERIFY(frames.first().at(1).value<FrameStats>().reusedMeshes);
     }
 
     // A 300K-point frame is composited over several paints (each ~15 ms of slabs, then update()), the event
-    // loop turning between them, and the final image equals a one-go composite of the same frame.
+    // loop turning between them, and the final image equals a one-go composite of the same frame. The chunk
+    // is one slab here, so that the count of paints does not depend on the speed of the GL.
     void largeFrameCompositesOverSeveralPaints() {
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setCompositeChunkSecondsForTesting(0.0);
         vp.setTransferFunction(rampFor(*m_fine, 0.5));
         vp.setLevelChoice(false, 0, 0.033);
         QSignalSpy frames(&vp, &Viewport::frameRendered);
@@ -450,11 +577,14 @@ class ViewportTest : public QObject {
             if (vp.compositing() && vp.compositePaints() > 0) ++turnsWhileCompositing;
         });
         turns.start();
-        QVERIFY(frames.wait(120000));
+        QVERIFY(frames.wait(kPatienceMs));
         turns.stop();
         const int paints = vp.compositePaints();
-        qInfo("300K composite: %d paints, %d event-loop turns in between", paints, turnsWhileCompositing);
-        QVERIFY2(paints >= 2, "the composite was not spread over several paints");
+        const auto slabs = frames.first().at(1).value<FrameStats>().deliveredSlabs;
+        qInfo("300K composite of %zu slabs: %d paints, %d event-loop turns in between", std::size_t(slabs), paints,
+              turnsWhileCompositing);
+        QVERIFY(slabs >= 2);
+        QCOMPARE(std::size_t(paints), std::size_t(slabs)); // one slab per paint
         QVERIFY(turnsWhileCompositing >= paints - 1);
         QVERIFY(!vp.compositing());
         const QImage chunked = vp.grabFramebuffer();
@@ -462,7 +592,7 @@ class ViewportTest : public QObject {
         // resumed composite equals a one-pass one is GlCompositorTest.ResumedFrameEqualsOnePassAndTextureStaysComplete.
         vp.setTransferFunction(rampFor(*m_fine, 0.5)); // same table values: composited anew, no worker frame
         QVERIFY(vp.compositing());
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), kPatienceMs);
         const QImage again = vp.grabFramebuffer();
         QCOMPARE(again, chunked);
         QVERIFY(!chunked.isNull());
@@ -471,19 +601,24 @@ class ViewportTest : public QObject {
     void opacityEditDoesNotStopTheFrameInFlight() {
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        FrameGate gate(vp);
+        gate.close();
         TransferFunction tf = rampFor(*m_fine, 0.5);
         vp.setTransferFunction(tf);
         vp.setLevelChoice(false, 0, 0.033);
         QSignalSpy frames(&vp, &Viewport::frameRendered);
         vp.setLevels({m_fine}, true);
-        QCoreApplication::processEvents(); // the 300K frame meshes now
-        QVERIFY(vp.framePending());
+        QTRY_VERIFY_WITH_TIMEOUT(gate.holding(), kPatienceMs); // the 300K frame is in flight
         tf.opacities.back().opacity = 0.8;
         vp.setTransferFunction(tf);
-        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), 120000);
+        QCoreApplication::processEvents(); // submits the re-cull frame behind it
+        QVERIFY(frames.isEmpty());
+        gate.open();
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending(), kPatienceMs);
         // The first frame finished its meshing (had it been stopped, the second would have meshed anew);
         // the second re-culled its meshes. (The first may never be shown: the second can arrive before the
         // next paint.)
+        QCOMPARE(gate.arrivals(), 2);
         QVERIFY(!frames.isEmpty());
         QVERIFY(frames.last().at(1).value<FrameStats>().reusedMeshes);
         QVERIFY(std::isfinite(vp.levelTimes().at(0)));
@@ -495,26 +630,28 @@ class ViewportTest : public QObject {
             Viewport warm;
             if (!showAndInitialize(warm)) QSKIP("no OpenGL 3.3");
         }
-        QTest::qWait(50);
+        QCoreApplication::sendPostedEvents(nullptr, QEvent::DeferredDelete);
         const int before = threadCount();
         auto* vp = new Viewport;
         if (!showAndInitialize(*vp)) {
             delete vp;
             QSKIP("no OpenGL 3.3");
         }
+        auto gate = std::make_unique<FrameGate>(*vp);
+        gate->close();
         QSignalSpy frames(vp, &Viewport::frameRendered);
         vp->setTransferFunction(rampFor(*m_fine, 0.5));
         vp->setLevelChoice(false, 0, 0.033);
         vp->setLevels({m_fine}, true);
-        QCoreApplication::processEvents(); // submitted: the worker meshes now
-        QTest::qWait(5);
+        QTRY_VERIFY_WITH_TIMEOUT(gate->holding(), kPatienceMs); // the worker has the frame
         QVERIFY(vp->framePending());
         QVERIFY(frames.isEmpty());
+        gate.reset(); // opens: the worker meshes now, and nothing can draw it before the delete below
         QElapsedTimer clock;
         clock.start();
         delete vp;
         qInfo("destroyed mid-frame in %lld ms", qint64(clock.elapsed()));
-        QTRY_VERIFY_WITH_TIMEOUT(threadCount() <= before, 5000);
+        QTRY_VERIFY_WITH_TIMEOUT(threadCount() <= before, kPatienceMs);
     }
 
     // The viewport's picture is slabcast-cli render's picture of the same state: the same pipeline and
@@ -530,8 +667,8 @@ class ViewportTest : public QObject {
         vp.setBackground(background);
         QSignalSpy idle(&vp, &Viewport::idle);
         vp.setLevels({m_coarse}, true);
-        QVERIFY(idle.wait(60000));
-        QTest::qWait(50);
+        QVERIFY(idle.wait(kPatienceMs));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), kPatienceMs);
         const QImage shot = vp.grabFramebuffer().convertToFormat(QImage::Format_RGB888);
 
         FramePipeline pipeline;

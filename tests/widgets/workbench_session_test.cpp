@@ -17,6 +17,7 @@
 #include <QSettings>
 #include <QSignalSpy>
 #include <QTemporaryDir>
+#include <QTimer>
 #include <QTranslator>
 #include <QUndoStack>
 #include <QtTest/QtTest>
@@ -69,14 +70,19 @@ class WorkbenchSessionTest : public QObject {
     QTemporaryDir m_dir;
     QString m_data;
 
+    /// Opens m_data and waits until it is shown and its background hierarchy build has ended, so that no
+    /// load or build lands in a later event-loop turn of the test.
     void openData(MainWindow& window) {
         window.setInteractive(false);
         window.resize(900, 600);
         window.show();
         QSignalSpy spy(&window, &MainWindow::loadFinished);
+        QSignalSpy built(&window, &MainWindow::hierarchyReady);
         window.openFile(m_data);
-        QVERIFY(spy.wait(60000));
+        QTRY_VERIFY_WITH_TIMEOUT(!spy.isEmpty(), 120000);
         QVERIFY2(spy.first().at(0).toBool(), qPrintable(spy.first().at(1).toString()));
+        QTRY_VERIFY_WITH_TIMEOUT(!built.isEmpty(), 120000);
+        QVERIFY(built.first().at(0).toInt() >= 1);
     }
 
   private Q_SLOTS:
@@ -118,7 +124,7 @@ class WorkbenchSessionTest : public QObject {
         other.show();
         QSignalSpy applied(&other, &MainWindow::sessionApplied);
         QCOMPARE(other.openSession(path), QString());
-        QVERIFY(applied.wait(60000));
+        QTRY_VERIFY_WITH_TIMEOUT(!applied.isEmpty(), 120000);
         QVERIFY(sameCameraApprox(other.viewport()->camera(), camera));
         const TransferFunction back = other.transferFunctionDock()->transferFunction();
         QCOMPARE(back.opacities.size(), std::size_t(3));
@@ -179,7 +185,7 @@ class WorkbenchSessionTest : public QObject {
             window.show();
             QSignalSpy spy(&window, &MainWindow::loadFinished);
             window.openFile(data);
-            QVERIFY(spy.wait(60000));
+            QTRY_VERIFY_WITH_TIMEOUT(!spy.isEmpty(), 120000);
             QVERIFY(window.saveSessionAs(path).isEmpty());
         }
         QVERIFY(QFile::remove(data));
@@ -286,17 +292,21 @@ class WorkbenchSessionTest : public QObject {
         Viewport* view = window.viewport();
         const Camera before = view->camera();
         drag(view, QPoint(200, 200), QPoint(300, 260));
-        QTRY_COMPARE(undo->count(), 1);
+        QTRY_COMPARE_WITH_TIMEOUT(undo->count(), 1, 120000); // committed at the next event-loop turn
         const Camera after = view->camera();
         QVERIFY(!sameCamera(before, after));
         undo->undo();
         QVERIFY(sameCamera(view->camera(), before));
         undo->redo();
         QVERIFY(sameCamera(view->camera(), after));
-        // A click without a move is no step.
+        // A click without a move is no step. The window commits a release at the next event-loop turn (a
+        // zero-time single shot); one queued after the click runs after that commit, however late.
         drag(view, QPoint(100, 100), QPoint(100, 100));
-        QTest::qWait(50);
+        bool afterCommit = false;
+        QTimer::singleShot(0, &window, [&afterCommit] { afterCommit = true; });
+        QTRY_VERIFY_WITH_TIMEOUT(afterCommit, 120000);
         QCOMPARE(undo->count(), 1);
+        QVERIFY(sameCamera(view->camera(), after));
     }
 
     void titleShowsUnsavedChanges() {
