@@ -54,6 +54,8 @@ slabcast_core_test(disk_full_test)
 slabcast_core_test(cancel_test)
 slabcast_core_test(memory_budget_test)
 slabcast_core_test(changing_file_test)
+slabcast_core_test(boundary_surface_test)
+slabcast_core_test(occupancy_test)
 target_link_libraries(preset_export_test PRIVATE Qt6::Core)
 
 add_subdirectory(widgets)

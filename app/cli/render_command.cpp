@@ -4,6 +4,7 @@
 #include "cli/cli.h"
 #include "cli/options.h"
 #include "cli/render_setup.h"
+#include "data/boundary_surface.h"
 #include "model/session.h"
 #include "data/volume_summary.h"
 #include "demo/demo_scenes.h"
@@ -37,14 +38,18 @@ const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-
          [--boundary hull|nearest|transparent] [--slabs N | --max-points-per-slab N]
          [--clip x0,y0,z0,x1,y1,z1] [--background r,g,b] [--bounds-box] [--clip-box]
          [--threads N] [--level N] [--float] [--compression zip|piz|none|...] [--tiled]
-         [--q SOLUTION.q] -o OUT.exr|OUT.png
+         [--occupancy on|off] [--q SOLUTION.q] -o OUT.exr|OUT.png
       Renders one frame. DATA is a file, a .slabh hierarchy (--level N, 0 the
       finest) or demo:halos / demo:marschner-lobb (with --points N). The transfer function is a ParaView preset (--tf) or a default
       ramp over the field's range (log scale with --log, or when the field spans
       more than 3 decades above 0). --compositor auto picks gl when a display is
       there, cpu otherwise. EXR: premultiplied linear RGBA, half by default;
       PNG: 8-bit sRGB over the background. Frames beyond the GL limit or 256 MiB
-      are rendered in tiles and streamed to the EXR.
+      are rendered in tiles and streamed to the EXR. --occupancy on (CPU
+      compositor): each slab counts only the part of its depth inside the data's
+      boundary (its cells' outer faces, or a point cloud's convex hull), so
+      silhouettes, holes, concavities and separate blocks keep their shape (off
+      by default for now).
 )";
 
 namespace {
@@ -75,7 +80,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
                            {"--field", "--view", "--camera", "--parallel-scale", "--tf", "--unit-distance", "--size",
                             "--compositor", "--classification", "--boundary", "--slabs", "--max-points-per-slab",
                             "--clip", "--background", "--threads", "--level", "--compression", "--q", "--points",
-                            "-o", "--output", "--save-session"},
+                            "-o", "--output", "--save-session", "--occupancy"},
                            {"--ortho", "--log", "--bounds-box", "--clip-box", "--float", "--tiled"});
     if (p.positional.size() != 1) throw UsageError("render takes one DATA file (or demo:halos, or a SESSION)");
     const auto [outPath, extension] = imageOutput(p, "render");
@@ -88,6 +93,11 @@ int render(std::span<const std::string> args, std::ostream& out) {
     const std::string compositorName = p.value("--compositor").value_or("auto");
     if (compositorName != "auto" && compositorName != "gl" && compositorName != "cpu")
         throw UsageError("unknown compositor '" + compositorName + "': expected auto, gl or cpu");
+    const std::string occupancy = p.value("--occupancy").value_or("off");
+    if (occupancy != "on" && occupancy != "off")
+        throw UsageError("unknown occupancy '" + occupancy + "': expected on or off");
+    if (occupancy == "on" && compositorName == "gl")
+        throw UsageError("--occupancy on needs --compositor cpu (the GL compositor has no occupancy pass yet)");
     CompositorSettings cs;
     cs.width = std::min(width, 1024);
     cs.height = std::min(height, 1024);
@@ -132,7 +142,8 @@ int render(std::span<const std::string> args, std::ostream& out) {
     const auto t0 = std::chrono::steady_clock::now();
     if (session && !std::filesystem::exists(data))
         throw IoError(p.positional[0], "its data file " + data + " does not exist (moved?)");
-    const auto volume = std::make_shared<const Volume>(loadData(data, p, level, out));
+    // The cells only for the occupancy's boundary surface (the pipeline uses the points alone).
+    const auto volume = std::make_shared<const Volume>(loadData(data, p, level, out, occupancy == "on"));
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::size_t field = fieldIndex(p, *volume, data);
     if (session && !p.value("--field") && !session->field.empty()) {
@@ -158,7 +169,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     std::unique_ptr<ImageCompositor> compositor;
     const bool display = std::getenv("DISPLAY") || std::getenv("WAYLAND_DISPLAY");
     std::string why;
-    if (compositorName == "gl" || (compositorName == "auto" && display)) {
+    if (compositorName == "gl" || (compositorName == "auto" && display && occupancy == "off")) {
         if (!display && compositorName == "gl")
             throw UsageError("--compositor gl needs a display (DISPLAY is not set); use --compositor cpu or xvfb-run");
         gui = std::make_unique<GuiApplication>();
@@ -173,16 +184,31 @@ int render(std::span<const std::string> args, std::ostream& out) {
             why = " (" + context->reason() + ")";
         }
     } else if (compositorName == "auto") {
-        why = " (no display)";
+        why = occupancy == "on" ? " (occupancy)" : " (no display)";
     }
-    if (!compositor) compositor = std::make_unique<CpuCompositor>();
+    std::string occupancyNote;
+    if (!compositor) {
+        auto cpu = std::make_unique<CpuCompositor>();
+        if (occupancy == "on") {
+            auto surface = std::make_shared<const BoundarySurface>(boundaryOf(*volume));
+            occupancyNote = surface->empty() ? "Occupancy: off, the points are coplanar or too few\n"
+                            : surface->source == BoundarySurface::Source::Cells
+                                ? "Occupancy: the boundary of the cells, " + withThousands(surface->triangleCount()) +
+                                      " triangles\n"
+                                : "Occupancy: the convex hull of the points (no cells), " +
+                                      withThousands(surface->triangleCount()) + " triangles\n";
+            cpu->setBoundary(std::move(surface));
+        }
+        compositor = std::move(cpu);
+    }
     compositor->setWireframes(p.has("--bounds-box"), p.has("--clip-box"));
     compositor->setSettings(cs);
     compositor->setTransferTable(table);
 
     out << "Rendering " << data << " (field '" << volume->fields[field].name << "', "
         << withThousands(volume->pointCount()) << " points, read in " << ms(loadSeconds) << ") at " << width << "x"
-        << height << " with " << compositor->name() << why << "\n";
+        << height << " with " << compositor->name() << why << "\n"
+        << occupancyNote;
 
     if (auto sessionPath = p.value("--save-session")) {
         Session saved;

@@ -1,17 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "render/cpu_compositor.h"
 
+#include "data/boundary_surface.h"
 #include "data/error.h"
 #include "pipeline/worker_pool.h"
 #include "render/fast_exp.h"
 
 #include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
 
 #include <algorithm>
 #include <limits>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -161,6 +164,17 @@ struct FrameState {
     bool lines = false;
     std::vector<float> lineDepth;
     std::vector<std::vector<std::uint32_t>> bins;
+    // Occupancy (setBoundary): per pixel, the view-space depths where its ray crosses the data's boundary
+    // surface, nearest first (pixel p's are crossings[crossingStart[p] .. crossingStart[p + 1])). Counted
+    // from the far end they pair up as exit, entry; an odd count (the eye inside the data, perspective) leaves
+    // the nearest exit without an entry: the ray starts inside.
+    bool occupancy = false;
+    std::vector<std::uint32_t> crossingStart;
+    std::vector<float> crossings;
+    // With a clip box: per pixel, the view-space depths where its ray enters (near) and leaves (far) the box;
+    // NaN where it misses the box. The data inside is the inside of the surface and of the box.
+    bool clipped = false;
+    std::vector<float> clipNear, clipFar;
 };
 
 } // namespace
@@ -191,13 +205,35 @@ struct RasterContext {
     float depthScale; // thickness / unitDistance
     float planeViewZ; // the slab's plane in view space, for the wireframes' depth
     const DepthExtent* extent = nullptr; // clamp each pixel's path to the data's depth range (or null)
+    bool occupancy = false;              // clamp it to the intervals inside the boundary surface (FrameState)
     float zFar = 0.0f, zNear = 0.0f;     // the slab's range in view space, for the clamp
     float thickness = 1.0f;
 };
 
 // The fraction of the slab's thickness that lies inside the data along this pixel's ray; 0 when the ray
-// misses the data.
+// misses the data. Only called with an extent or the occupancy.
 inline float insideFraction(const RasterContext& ctx, std::size_t pixel) {
+    if (ctx.occupancy) {
+        const std::uint32_t begin = ctx.d.crossingStart[pixel], end = ctx.d.crossingStart[pixel + 1];
+        const float* z = ctx.d.crossings.data();
+        float zFar = ctx.zFar, zNear = ctx.zNear;
+        if (ctx.d.clipped) {
+            const float boxNear = ctx.d.clipNear[pixel], boxFar = ctx.d.clipFar[pixel];
+            if (!(boxNear >= boxFar)) return 0.0f; // NaN: the ray misses the clip box
+            zFar = std::max(zFar, boxFar);
+            zNear = std::min(zNear, boxNear);
+        }
+        float inside = 0.0f;
+        // From the far end: exit z[k], entry z[k - 1] (or the eye, when the count is odd).
+        for (std::uint32_t k = end; k > begin && zNear > zFar;) {
+            const float exit = z[--k];
+            if (exit >= zNear) break; // every interval nearer than this one starts in front of the slab
+            const float entry = k > begin ? z[--k] : std::numeric_limits<float>::infinity();
+            const float lo = std::max(zFar, exit), hi = std::min(zNear, entry);
+            if (hi > lo) inside += hi - lo;
+        }
+        return std::min(1.0f, inside / ctx.thickness);
+    }
     const float front = ctx.extent->front[pixel], back = ctx.extent->back[pixel];
     if (!(front >= back)) return 0.0f; // NaN: no data on this ray
     const float lo = std::max(ctx.zFar, back), hi = std::min(ctx.zNear, front);
@@ -358,7 +394,7 @@ void rasterizeTilePerFragment(const RasterContext& ctx, std::size_t tile, ImageR
                 const glm::vec4 s = sampleAt(samples, tableSize, c);
                 if (!(s.w > 0.0f)) continue;
                 float fraction = 1.0f;
-                if (ctx.extent) {
+                if (ctx.extent || ctx.occupancy) {
                     fraction = insideFraction(ctx, pixel);
                     if (fraction <= 0.0f) continue;
                 }
@@ -403,7 +439,7 @@ void rasterizeTilePerVertex(const RasterContext& ctx, std::size_t tile, ImageRgb
                 const double b0 = std::max(0.0, 1.0 - b1 - b2);
                 glm::vec4 src;
                 float fraction = 1.0f;
-                if (ctx.extent) {
+                if (ctx.extent || ctx.occupancy) {
                     fraction = insideFraction(ctx, std::size_t(row) * std::size_t(d.width) + std::size_t(col));
                     if (fraction <= 0.0f) continue;
                 }
@@ -458,6 +494,194 @@ void drawLine(FrameState& d, ImageRgba& image, glm::dvec3 a, glm::dvec3 b, const
             image.at(col, row) = colour;
         }
     }
+}
+
+// One boundary triangle, ready to rasterize: its coverage (possibly a piece clipped to the guard band) and, at
+// the corners of its barycentric planes, the depth attribute that is affine in screen space: view-space z for
+// a parallel view, 1 / w = -1 / z for a pinhole.
+struct DepthTriangle {
+    RasterTriangle rt;
+    double attribute[3];
+};
+
+// Appends the triangle (view-space corners a, b, c, all in front of the eye for a pinhole) to `out`, clipped to
+// the guard band like a slab's triangle.
+void addDepthTriangle(const FrameState& d, const glm::dvec3 (&corner)[3], std::vector<DepthTriangle>& out) {
+    DepthTriangle t;
+    Point p[3];
+    std::int64_t qx[3], qy[3];
+    bool inGuard = true;
+    for (int k = 0; k < 3; ++k) {
+        const glm::dvec4 c = d.projection * glm::dvec4(corner[k], 1.0);
+        p[k] = {(c.x / c.w + 1.0) * 0.5 * d.width, (1.0 - c.y / c.w) * 0.5 * d.height};
+        if (!std::isfinite(p[k].x) || !std::isfinite(p[k].y)) return;
+        t.attribute[k] = d.perspective ? 1.0 / c.w : corner[k].z;
+        inGuard = inGuard && p[k].x >= -kGuardPixels && p[k].x <= d.width + kGuardPixels &&
+                  p[k].y >= -kGuardPixels && p[k].y <= d.height + kGuardPixels;
+        if (inGuard) {
+            qx[k] = snap(p[k].x);
+            qy[k] = snap(p[k].y);
+        }
+    }
+    if (inGuard) {
+        const double s = 1.0 / double(kSubpixels);
+        if (!setPlanes(t.rt, {double(qx[0]) * s, double(qy[0]) * s}, {double(qx[1]) * s, double(qy[1]) * s},
+                       {double(qx[2]) * s, double(qy[2]) * s}))
+            return;
+        if (setCoverage(t.rt, {qx[0], qx[1], qx[2]}, {qy[0], qy[1], qy[2]}, d.width, d.height)) out.push_back(t);
+        return;
+    }
+    if (!setPlanes(t.rt, p[0], p[1], p[2])) return;
+    const std::vector<Point> poly =
+        clipToRect({p[0], p[1], p[2]}, -kGuardPixels, -kGuardPixels, d.width + kGuardPixels, d.height + kGuardPixels);
+    for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
+        DepthTriangle piece = t;
+        if (setCoverage(piece.rt, {snap(poly[0].x), snap(poly[k].x), snap(poly[k + 1].x)},
+                        {snap(poly[0].y), snap(poly[k].y), snap(poly[k + 1].y)}, d.width, d.height))
+            out.push_back(piece);
+    }
+}
+
+// The point where the edge a-b crosses the plane z = zc, computed from the end with the lower vertex index,
+// so that both triangles of the edge get the same point bit for bit (their coverage then stays watertight).
+glm::dvec3 crossNearPlane(std::uint32_t ia, const glm::dvec3& a, std::uint32_t ib, const glm::dvec3& b, double zc) {
+    if (ib < ia) return crossNearPlane(ib, b, ia, a, zc);
+    const double t = (zc - a.z) / (b.z - a.z);
+    glm::dvec3 p = a + t * (b - a);
+    p.z = zc;
+    return p;
+}
+
+// Fills d.clipNear and d.clipFar: each pixel's ray (through the pixel's centre, for this frame's region)
+// against the axis-aligned clip box in data coordinates.
+void computeClipRanges(FrameState& d, const Bounds& box) {
+    const std::size_t pixels = std::size_t(d.width) * std::size_t(d.height);
+    d.clipNear.assign(pixels, std::numeric_limits<float>::quiet_NaN());
+    d.clipFar.assign(pixels, std::numeric_limits<float>::quiet_NaN());
+    const glm::dmat4 unproject = glm::inverse(d.projection), toData = glm::inverse(d.frame.view);
+    const auto rowRanges = [&](std::size_t row) {
+        for (int col = 0; col < d.width; ++col) {
+            const double nx = 2.0 * (col + 0.5) / d.width - 1.0, ny = 1.0 - 2.0 * (double(row) + 0.5) / d.height;
+            glm::dvec4 v0 = unproject * glm::dvec4(nx, ny, -1.0, 1.0), v1 = unproject * glm::dvec4(nx, ny, 1.0, 1.0);
+            v0 /= v0.w;
+            v1 /= v1.w;
+            const glm::dvec3 a(toData * v0), b(toData * v1), dir = b - a;
+            double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+            bool miss = false;
+            for (int axis = 0; axis < 3 && !miss; ++axis) {
+                if (dir[axis] == 0.0) {
+                    miss = a[axis] < box.min[axis] || a[axis] > box.max[axis];
+                    continue;
+                }
+                double ta = (box.min[axis] - a[axis]) / dir[axis], tb = (box.max[axis] - a[axis]) / dir[axis];
+                if (ta > tb) std::swap(ta, tb);
+                t0 = std::max(t0, ta);
+                t1 = std::min(t1, tb);
+                miss = !(t0 <= t1);
+            }
+            if (miss) continue;
+            const double za = v0.z + t0 * (v1.z - v0.z), zb = v0.z + t1 * (v1.z - v0.z);
+            const std::size_t p = row * std::size_t(d.width) + std::size_t(col);
+            d.clipNear[p] = float(std::max(za, zb));
+            d.clipFar[p] = float(std::min(za, zb));
+        }
+    };
+    if (d.pool) d.pool->parallelFor(std::size_t(d.height), rowRanges);
+    else
+        for (std::size_t row = 0; row < std::size_t(d.height); ++row) rowRanges(row);
+}
+
+// Fills d.crossingStart and d.crossings for this frame from the boundary surface: every surface triangle
+// rasterized with the slabs' exact edge functions and fill rule, so that a closed surface gives every pixel an
+// even count of crossings (the eye outside the data) and a ray along a shared edge is counted once.
+void computeOccupancy(FrameState& d, const BoundarySurface& surface, double nearDistance) {
+    const std::size_t pixels = std::size_t(d.width) * std::size_t(d.height);
+    std::vector<glm::dvec3> view(surface.positions.size());
+    for (std::size_t i = 0; i < view.size(); ++i)
+        view[i] = glm::dvec3(d.frame.view * glm::dvec4(surface.origin + glm::dvec3(surface.positions[i]), 1.0));
+    // A pinhole sees what is in front of the plane z = zc only: triangles are clipped to it there, and a ray
+    // that starts inside the data has one crossing fewer than its exits (an odd count).
+    const double zc = -0.5 * nearDistance;
+    std::vector<DepthTriangle> triangles;
+    triangles.reserve(surface.triangleCount());
+    for (std::size_t t = 0; t < surface.triangles.size(); t += 3) {
+        const std::uint32_t idx[3] = {surface.triangles[t], surface.triangles[t + 1], surface.triangles[t + 2]};
+        const glm::dvec3 c[3] = {view[idx[0]], view[idx[1]], view[idx[2]]};
+        if (!d.perspective || (c[0].z <= zc && c[1].z <= zc && c[2].z <= zc)) {
+            addDepthTriangle(d, c, triangles);
+            continue;
+        }
+        // Sutherland-Hodgman against z <= zc: at most four corners, then a fan.
+        glm::dvec3 poly[4];
+        int n = 0;
+        for (int k = 0; k < 3; ++k) {
+            const int m = (k + 1) % 3;
+            const bool in = c[k].z <= zc, next = c[m].z <= zc;
+            if (in) poly[n++] = c[k];
+            if (in != next) poly[n++] = crossNearPlane(idx[k], c[k], idx[m], c[m], zc);
+        }
+        for (int k = 1; k + 1 < n; ++k) addDepthTriangle(d, {poly[0], poly[k], poly[k + 1]}, triangles);
+    }
+    std::vector<std::vector<std::uint32_t>> bins(d.bins.size());
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+        const RasterTriangle& rt = triangles[t].rt;
+        for (int ty = rt.row0 / CpuCompositor::kTileSize; ty <= rt.row1 / CpuCompositor::kTileSize; ++ty)
+            for (int tx = rt.col0 / CpuCompositor::kTileSize; tx <= rt.col1 / CpuCompositor::kTileSize; ++tx)
+                bins[std::size_t(ty) * std::size_t(d.tilesX) + std::size_t(tx)].push_back(std::uint32_t(t));
+    }
+    // Visits every pixel of the tile that a triangle of its bin covers: visit(pixel, triangle, col, row).
+    const auto forEachFragment = [&](std::size_t tile, auto&& visit) {
+        const auto [tileCol0, tileRow0, tileCol1, tileRow1] = tilePixels(d, tile);
+        for (std::uint32_t index : bins[tile]) {
+            const RasterTriangle& rt = triangles[index].rt;
+            const int c0 = std::max(rt.col0, tileCol0), c1 = std::min(rt.col1, tileCol1);
+            const int r0 = std::max(rt.row0, tileRow0), r1 = std::min(rt.row1, tileRow1);
+            if (c0 > c1 || r0 > r1) continue;
+            const EdgeFunctions edges(rt, c0, r0);
+            for (int row = r0; row <= r1; ++row) {
+                const auto [kMin, kMax] = edges.columns(row - r0, c1 - c0);
+                for (int col = c0 + int(kMin); col <= c0 + int(kMax); ++col)
+                    visit(std::size_t(row) * std::size_t(d.width) + std::size_t(col), triangles[index], col, row);
+            }
+        }
+    };
+    // Two passes per tile (each pixel is its tile's alone): count, then place and sort.
+    std::vector<std::uint32_t> count(pixels, 0);
+    const auto countTile = [&](std::size_t tile) {
+        forEachFragment(tile, [&](std::size_t pixel, const DepthTriangle&, int, int) { ++count[pixel]; });
+    };
+    if (d.pool) d.pool->parallelFor(bins.size(), countTile);
+    else
+        for (std::size_t tile = 0; tile < bins.size(); ++tile) countTile(tile);
+    d.crossingStart.resize(pixels + 1);
+    std::uint64_t total = 0;
+    for (std::size_t p = 0; p < pixels; ++p) {
+        d.crossingStart[p] = std::uint32_t(total);
+        total += count[p];
+    }
+    if (total > 0xffffffffu) throw RangeError("occupancy: more than 2^32 boundary crossings in one frame");
+    d.crossingStart[pixels] = std::uint32_t(total);
+    d.crossings.resize(std::size_t(total));
+    const auto fillTile = [&](std::size_t tile) {
+        forEachFragment(tile, [&](std::size_t pixel, const DepthTriangle& t, int col, int row) {
+            const RasterTriangle& rt = t.rt;
+            const double fx = col + 0.5 - rt.ox, fy = row + 0.5 - rt.oy;
+            const double b1 = rt.a1 * fx + rt.c1 * fy, b2 = rt.a2 * fx + rt.c2 * fy, b0 = 1.0 - b1 - b2;
+            const double a = b0 * t.attribute[0] + b1 * t.attribute[1] + b2 * t.attribute[2];
+            // Count down from the pixel's end, so that `count` ends at zero and needs no second array.
+            d.crossings[d.crossingStart[pixel] + --count[pixel]] = float(d.perspective ? -1.0 / a : a);
+        });
+        const auto [col0, row0, col1, row1] = tilePixels(d, tile);
+        for (int row = row0; row <= row1; ++row)
+            for (int col = col0; col <= col1; ++col) {
+                const std::size_t p = std::size_t(row) * std::size_t(d.width) + std::size_t(col);
+                std::sort(d.crossings.begin() + d.crossingStart[p], d.crossings.begin() + d.crossingStart[p + 1],
+                          std::greater<float>()); // nearest (largest z) first
+            }
+    };
+    if (d.pool) d.pool->parallelFor(bins.size(), fillTile);
+    else
+        for (std::size_t tile = 0; tile < bins.size(); ++tile) fillTile(tile);
 }
 
 void drawBox(FrameState& d, ImageRgba& image, const Bounds& box, const glm::vec4& colour) {
@@ -540,6 +764,11 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
         }
     }
 
+    d.occupancy = m_boundary && !m_boundary->empty();
+    if (d.occupancy) computeOccupancy(d, *m_boundary, depth.nearDistance);
+    d.clipped = d.occupancy && frame.clipBox.has_value();
+    if (d.clipped) computeClipRanges(d, *frame.clipBox);
+
     const bool clipLines = m_showClip && frame.clipBox.has_value();
     d.lines = m_showBounds || clipLines;
     if (d.lines) {
@@ -548,6 +777,8 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
         if (clipLines) drawBox(d, m_image, *frame.clipBox, glm::vec4(1.0f, 0.8f, 0.2f, 1.0f));
     }
 }
+
+void CpuCompositor::setBoundary(std::shared_ptr<const BoundarySurface> surface) { m_boundary = std::move(surface); }
 
 void CpuCompositor::setDepthExtent(std::shared_ptr<const DepthExtent> extent) {
     m_extent = std::move(extent);
@@ -676,13 +907,13 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
 
     // 4. Tiles in parallel: every pixel is written by the task of its tile alone.
     RasterContext ctx{slab, table, d, float(depthScale), float(d.frame.origin.z + slab.planeZ)};
-    if (m_extent && m_extent->width == d.width && m_extent->height == d.height &&
-        m_frameSettings.fullWidth() == d.width && m_frameSettings.fullHeight() == d.height) {
+    ctx.zFar = float(d.frame.origin.z + slab.zFar);
+    ctx.zNear = float(d.frame.origin.z + slab.zNear);
+    ctx.thickness = float(slab.thickness);
+    if (d.occupancy) ctx.occupancy = true;
+    else if (m_extent && m_extent->width == d.width && m_extent->height == d.height &&
+             m_frameSettings.fullWidth() == d.width && m_frameSettings.fullHeight() == d.height)
         ctx.extent = m_extent.get();
-        ctx.zFar = float(d.frame.origin.z + slab.zFar);
-        ctx.zNear = float(d.frame.origin.z + slab.zNear);
-        ctx.thickness = float(slab.thickness);
-    }
     d.parallel(d.bins.size(), 1, [&](std::size_t tile) {
         if (perVertex) {
             rasterizeTilePerVertex(ctx, tile, m_image);

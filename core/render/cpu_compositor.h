@@ -14,6 +14,8 @@
 
 namespace slabcast {
 
+struct BoundarySurface;
+
 /// A multithreaded tile rasterizer that composites a frame's slabs, back to front, with premultiplied
 /// "over" (C = c + (1 - a) C) into a float RGBA image: Slabcast's renderer without GL, and the independent
 /// check of every GL image.
@@ -67,6 +69,14 @@ class CpuCompositor : public ImageCompositor {
     /// Draw the data's bounding box and/or the frame's clip box as opaque one-pixel wireframes (light grey and
     /// amber, as the GL compositor), hidden by nothing in front of them and covering the slabs behind them.
     void setWireframes(bool boundingBox, bool clipBox) override;
+    /// Occupancy (issue 17): each slab counts, per pixel, only the length of its depth range that lies inside
+    /// `surface` (the data's boundary, BoundarySurface) along that pixel's ray: 1 - exp(-sigma L_inside)
+    /// instead of the whole thickness, so that silhouettes, holes, concavities and separate blocks have the
+    /// data's shape; a ray that misses the data draws nothing. Each frame rasterizes the surface with the
+    /// slabs' exact edge functions and fill rule into per-pixel sorted crossing lists (entries and exits, any
+    /// number of them), for the frame's region (tiled exports included). Takes precedence over
+    /// setDepthExtent. Null or an empty surface turns it off (the paper's method; the default).
+    void setBoundary(std::shared_ptr<const BoundarySurface> surface);
     /// Clamps every slab, per pixel, to the depth range the data occupies along that pixel's ray (for an
     /// image of the settings' size, whole frame): a slab counts only the part of its thickness inside the
     /// data, and rays that miss the data draw nothing. Fixes the bias at silhouettes where a ray enters or
@@ -91,6 +101,7 @@ class CpuCompositor : public ImageCompositor {
     ImageRgba m_image;
     bool m_inFrame = false;
     std::shared_ptr<const DepthExtent> m_extent;
+    std::shared_ptr<const BoundarySurface> m_boundary;
     bool m_showBounds = false;
     bool m_showClip = false;
     bool m_complete = false;

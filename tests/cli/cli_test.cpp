@@ -140,6 +140,8 @@ TEST(CliRender, BadOptionsExitTwoAndWriteNothing) {
         {"render", "demo:halos", "--slabs", "0", "-o", exr},
         {"render", (dir / "missing.vtu").string(), "-o", exr},
         {"render", "demo:halos"},
+        {"render", "demo:halos", "--occupancy", "maybe", "-o", exr},
+        {"render", "demo:halos", "--occupancy", "on", "--compositor", "gl", "-o", exr},
     };
     for (const auto& args : bad) {
         const Result r = runCli(args);
@@ -149,6 +151,28 @@ TEST(CliRender, BadOptionsExitTwoAndWriteNothing) {
     EXPECT_NE(runCli(bad[5]).err.find("fields: density, temperature"), std::string::npos);
     EXPECT_NE(runCli(bad[6]).err.find("missing.json"), std::string::npos);
     EXPECT_FALSE(std::filesystem::exists(exr));
+}
+
+// --occupancy on: data with cells gets the boundary of its cells (and a different picture: the slabs trimmed to
+// the data), a point cloud its convex hull.
+TEST(CliRender, OccupancyUsesTheCellsBoundary) {
+    const auto dir = test::scratchDir();
+    const std::string data = (dir / "tets.vtu").string();
+    ASSERT_EQ(runCli({"generate", "--scene", "halos", "--points", "3000", "--tets", "-o", data}).code, 0);
+    const auto render = [&](const std::string& input, const std::string& occupancy, const std::string& out) {
+        return runCli({"render", input, "--compositor", "cpu", "--size", "64x64", "--occupancy", occupancy, "--float",
+                       "-o", (dir / out).string()});
+    };
+    const Result on = render(data, "on", "on.exr"), off = render(data, "off", "off.exr");
+    ASSERT_EQ(on.code, 0) << on.err;
+    ASSERT_EQ(off.code, 0) << off.err;
+    EXPECT_NE(on.out.find("Occupancy: the boundary of the cells, "), std::string::npos) << on.out;
+    EXPECT_EQ(off.out.find("Occupancy: "), std::string::npos) << off.out;
+    EXPECT_NE(readExr((dir / "on.exr").string()).pixels(), readExr((dir / "off.exr").string()).pixels());
+    const Result cloud = runCli({"render", "demo:halos", "--points", "3000", "--compositor", "cpu", "--size", "64x64",
+                                 "--occupancy", "on", "-o", (dir / "cloud.exr").string()});
+    ASSERT_EQ(cloud.code, 0) << cloud.err;
+    EXPECT_NE(cloud.out.find("Occupancy: the convex hull of the points (no cells), "), std::string::npos) << cloud.out;
 }
 
 // Under xvfb (make test) the default picks GL; the picture matches the CPU one.

@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace slabcast {
+
+class Volume;
+
+/// The surface that bounds a volume's data: where a ray enters and leaves it (issue 17). Computed once per data
+/// set and kept for every hierarchy level, since coarsening the points does not change the domain.
+struct BoundarySurface {
+    /// How the surface was found.
+    enum class Source : std::uint8_t {
+        None,  ///< no surface: fewer than one cell, or a point cloud without volume
+        Cells,      ///< the faces that belong to exactly one volume cell
+        ConvexHull, ///< the convex hull of the points (a point cloud: the domain of its 3D Delaunay)
+    };
+    Source source = Source::None;
+    /// The surface's vertices (the data points it uses, in ascending order of their index in the volume),
+    /// relative to `origin` (the volume's), so that the surface serves every hierarchy level as it is.
+    glm::dvec3 origin{0.0};
+    std::vector<glm::vec3> positions;
+    /// Three indices into `positions` per triangle. Quadrilateral faces are split along a diagonal.
+    /// Orientation is not consistent (a ray's entries and exits are told apart by their order along the ray,
+    /// not by the faces' normals).
+    std::vector<std::uint32_t> triangles;
+    std::size_t quadFaces = 0;       ///< boundary faces that were quadrilaterals (each gave two triangles)
+    std::size_t duplicateCells = 0;  ///< cells with the same corners as an earlier cell, counted once
+    std::size_t degenerateFaces = 0; ///< cell faces with fewer than three distinct corners, left out
+
+    std::size_t triangleCount() const { return triangles.size() / 3; }
+    bool empty() const { return triangles.empty(); }
+};
+
+/// "none", "cells", "convex hull".
+std::string_view boundarySourceName(BoundarySurface::Source source);
+
+/// The boundary of `volume`'s cells: every face (with VTK's corner order per cell type) that no other cell
+/// shares. Faces are matched by their set of corner indices, so a face shared by two cells counts once whatever
+/// its corners' order or a quadrilateral's diagonal; a corner repeated within a face (collapsed cells, common
+/// in meshing tools' output) is dropped, so a collapsed quadrilateral matches its neighbour's triangle. A
+/// cell with the same corners as an earlier one is counted once (it would otherwise hide its own faces). A
+/// non-conforming mesh (a large face against several small ones, AMR's hanging nodes) keeps both sides: the
+/// surface then has coincident inner faces, where a ray leaves and re-enters at the same depth, which changes
+/// no occupied length. Empty for a volume without cells. Runs in O(F log F) for F cell faces; throws Error
+/// (naming both figures) when its 24 bytes per cell face do not fit in the available memory.
+BoundarySurface boundaryOfCells(const Volume& volume);
+
+/// The convex hull of `volume`'s points, for point clouds (CSV, Enzo leaf cells, cell-centred data): the domain
+/// of their 3D Delaunay tetrahedra, which is what the exact reference renders. Empty (Source::None) for fewer
+/// than four points or points that are coplanar or collinear. CGAL's quickhull, exact predicates;
+/// O(n log h) for h hull vertices.
+BoundarySurface convexHullOfPoints(const Volume& volume);
+
+/// The surface the occupancy uses: the cells' boundary when the volume has cells, else the points' convex hull.
+BoundarySurface boundaryOf(const Volume& volume);
+
+} // namespace slabcast

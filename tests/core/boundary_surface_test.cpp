@@ -1,0 +1,327 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The data's boundary surface (issue 17): the faces of exactly one cell, for every cell type the readers keep;
+// closed (every edge of an even number of triangles) and of the right topology (Euler characteristic 2 for a
+// block, 0 for a ring) on meshes we make and on the real ones.
+#include "data/boundary_surface.h"
+#include "data/error.h"
+#include "data/volume.h"
+#include "io/volume_reader.h"
+#include "test_support.h"
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <random>
+#include <set>
+#include <utility>
+
+namespace slabcast {
+namespace {
+
+/// Every undirected edge of the surface with the number of triangles that use it.
+std::map<std::pair<std::uint32_t, std::uint32_t>, int> edgeUses(const BoundarySurface& s) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+    for (std::size_t t = 0; t < s.triangles.size(); t += 3)
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t a = s.triangles[t + std::size_t(k)], b = s.triangles[t + std::size_t((k + 1) % 3)];
+            ++uses[{std::min(a, b), std::max(a, b)}];
+        }
+    return uses;
+}
+
+/// Closed: no edge on an odd number of triangles (a ray's entries and exits then pair up).
+bool closed(const BoundarySurface& s) {
+    for (const auto& [edge, n] : edgeUses(s))
+        if (n % 2 != 0) return false;
+    return true;
+}
+
+/// V - E + F of the surface.
+long euler(const BoundarySurface& s) {
+    const std::set<std::uint32_t> vertices(s.triangles.begin(), s.triangles.end());
+    return long(vertices.size()) - long(edgeUses(s).size()) + long(s.triangleCount());
+}
+
+/// Total area of the surface's triangles, in data units.
+double area(const BoundarySurface& s) {
+    double sum = 0.0;
+    for (std::size_t t = 0; t < s.triangles.size(); t += 3) {
+        const glm::dvec3 a = s.positions[s.triangles[t]], b = s.positions[s.triangles[t + 1]],
+                         c = s.positions[s.triangles[t + 2]];
+        sum += 0.5 * glm::length(glm::cross(b - a, c - a));
+    }
+    return sum;
+}
+
+/// An nx x ny x nz block of unit hexahedra (VTK order) or voxels; `skip(i, j, k)` leaves cells out.
+template <typename Skip>
+Volume grid(int nx, int ny, int nz, CellType type, Skip skip) {
+    std::vector<glm::dvec3> p;
+    for (int k = 0; k <= nz; ++k)
+        for (int j = 0; j <= ny; ++j)
+            for (int i = 0; i <= nx; ++i) p.emplace_back(i, j, k);
+    Volume v;
+    v.setPositions(p);
+    v.addField("f", std::vector<float>(p.size(), 1.0f));
+    const auto id = [&](int i, int j, int k) { return std::uint32_t((k * (ny + 1) + j) * (nx + 1) + i); };
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                if (skip(i, j, k)) continue;
+                if (type == CellType::Voxel) {
+                    const std::array<std::uint32_t, 8> c{id(i, j, k),         id(i + 1, j, k),
+                                                         id(i, j + 1, k),     id(i + 1, j + 1, k),
+                                                         id(i, j, k + 1),     id(i + 1, j, k + 1),
+                                                         id(i, j + 1, k + 1), id(i + 1, j + 1, k + 1)};
+                    v.cells.add(CellType::Voxel, c);
+                } else {
+                    const std::array<std::uint32_t, 8> c{id(i, j, k),         id(i + 1, j, k),
+                                                         id(i + 1, j + 1, k), id(i, j + 1, k),
+                                                         id(i, j, k + 1),     id(i + 1, j, k + 1),
+                                                         id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
+                    v.cells.add(CellType::Hexahedron, c);
+                }
+            }
+    v.finalize();
+    return v;
+}
+
+Volume grid(int nx, int ny, int nz, CellType type) {
+    return grid(nx, ny, nz, type, [](int, int, int) { return false; });
+}
+
+TEST(BoundarySurface, OneTetrahedronIsItsFourFaces) {
+    Volume v;
+    v.setPositions(std::vector<glm::dvec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}});
+    v.addField("f", {1, 2, 3, 4});
+    v.cells.add(CellType::Tetra, std::array<std::uint32_t, 4>{0, 1, 2, 3});
+    v.finalize();
+    const BoundarySurface s = boundaryOfCells(v);
+    EXPECT_EQ(s.source, BoundarySurface::Source::Cells);
+    EXPECT_EQ(boundarySourceName(s.source), "cells");
+    EXPECT_EQ(s.triangleCount(), 4u);
+    EXPECT_EQ(s.quadFaces, 0u);
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(euler(s), 2);
+    EXPECT_NEAR(area(s), 1.5 + std::sqrt(3.0) / 2.0, 1e-6);
+}
+
+TEST(BoundarySurface, TwoTetrahedraHideTheirSharedFace) {
+    Volume v;
+    v.setPositions(std::vector<glm::dvec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, -1}});
+    v.addField("f", {1, 2, 3, 4, 5});
+    v.cells.add(CellType::Tetra, std::array<std::uint32_t, 4>{0, 1, 2, 3});
+    v.cells.add(CellType::Tetra, std::array<std::uint32_t, 4>{0, 2, 1, 4}); // the other side of (0, 1, 2)
+    v.finalize();
+    const BoundarySurface s = boundaryOfCells(v);
+    EXPECT_EQ(s.triangleCount(), 6u);
+    for (std::size_t t = 0; t < s.triangles.size(); t += 3) {
+        // The shared face (0, 1, 2) is the only one in the plane z = 0.
+        const bool inPlane = std::abs(s.positions[s.triangles[t]].z - s.positions[0].z) < 1e-6f &&
+                             std::abs(s.positions[s.triangles[t + 1]].z - s.positions[0].z) < 1e-6f &&
+                             std::abs(s.positions[s.triangles[t + 2]].z - s.positions[0].z) < 1e-6f;
+        EXPECT_FALSE(inPlane) << "the shared face is inside";
+    }
+    EXPECT_EQ(s.positions.size(), 5u);
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(euler(s), 2);
+}
+
+TEST(BoundarySurface, BlockOfHexahedraOrVoxelsIsItsSixSides) {
+    for (CellType type : {CellType::Hexahedron, CellType::Voxel}) {
+        const Volume v = grid(4, 3, 2, type);
+        const BoundarySurface s = boundaryOfCells(v);
+        // 2 (4x3 + 4x2 + 3x2) = 52 quadrilaterals on the outside, none inside.
+        EXPECT_EQ(s.quadFaces, 52u) << cellTypeName(type);
+        EXPECT_EQ(s.triangleCount(), 104u);
+        EXPECT_TRUE(closed(s));
+        EXPECT_EQ(euler(s), 2);
+        EXPECT_NEAR(area(s), 52.0, 1e-9);
+    }
+}
+
+TEST(BoundarySurface, RingOfHexahedraHasItsHole) {
+    // A 3x3x1 block without its centre: the surface of a thick ring (a torus, Euler characteristic 0), with the
+    // hole's four inner walls.
+    const Volume v = grid(3, 3, 1, CellType::Hexahedron, [](int i, int j, int) { return i == 1 && j == 1; });
+    const BoundarySurface s = boundaryOfCells(v);
+    EXPECT_EQ(s.quadFaces, 8u + 8u + 12u + 4u); // top, bottom, outer walls, inner walls
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(euler(s), 0);
+}
+
+TEST(BoundarySurface, TwoSeparateBlocksAreTwoSurfaces) {
+    const Volume v = grid(5, 1, 1, CellType::Hexahedron, [](int i, int, int) { return i >= 1 && i <= 3; });
+    const BoundarySurface s = boundaryOfCells(v);
+    EXPECT_EQ(s.quadFaces, 12u);
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(euler(s), 4); // two spheres
+}
+
+TEST(BoundarySurface, MixedCellsMatchAcrossTypes) {
+    // A hexahedron with a pyramid on its top face and a wedge against its side x = 1 (quadrilateral against
+    // quadrilateral), and a tetrahedron on one of the pyramid's triangles.
+    std::vector<glm::dvec3> p{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1},
+                              {0.5, 0.5, 2},  // 8: the pyramid's apex
+                              {2, 0, 0}, {2, 0, 1}, // 9, 10: the wedge's far edge (against the face x = 1)
+                              {1, -1, 1.5}}; // 11: a tetrahedron's apex on the pyramid's face (4, 5, 8)
+    Volume v;
+    v.setPositions(p);
+    v.addField("f", std::vector<float>(p.size(), 1.0f));
+    v.cells.add(CellType::Hexahedron, std::array<std::uint32_t, 8>{0, 1, 2, 3, 4, 5, 6, 7});
+    v.cells.add(CellType::Pyramid, std::array<std::uint32_t, 5>{4, 5, 6, 7, 8});
+    // The wedge's triangles (1, 9, 2) and (5, 10, 6); its quadrilateral (2, 6, 5, 1) is the hexahedron's x = 1.
+    v.cells.add(CellType::Wedge, std::array<std::uint32_t, 6>{1, 9, 2, 5, 10, 6});
+    v.cells.add(CellType::Tetra, std::array<std::uint32_t, 4>{4, 5, 8, 11});
+    v.finalize();
+    const BoundarySurface s = boundaryOfCells(v);
+    // Hexahedron: 6 faces, less the top (pyramid) and x = 1 (wedge): 4 quadrilaterals. Pyramid: 4 triangles
+    // less (4, 5, 8): 3. Wedge: 2 triangles and 3 quadrilaterals less the shared one: 2 + 2 quads.
+    // Tetrahedron: 3 triangles.
+    EXPECT_EQ(s.quadFaces, 4u + 2u);
+    EXPECT_EQ(s.triangleCount(), 2 * 6u + 3u + 2u + 3u);
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(euler(s), 2);
+}
+
+TEST(BoundarySurface, CollapsedCellMatchesItsNeighbour) {
+    // A hexahedron whose top face is collapsed to one corner (a pyramid written as a hexahedron, as meshing
+    // tools do), on top of a regular hexahedron: the shared quadrilateral still matches, the collapsed faces
+    // are left out, and the side faces become triangles.
+    std::vector<glm::dvec3> p{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1},
+                              {1, 0, 1}, {1, 1, 1}, {0, 1, 1}, {0.5, 0.5, 2}};
+    Volume v;
+    v.setPositions(p);
+    v.addField("f", std::vector<float>(p.size(), 1.0f));
+    v.cells.add(CellType::Hexahedron, std::array<std::uint32_t, 8>{0, 1, 2, 3, 4, 5, 6, 7});
+    v.cells.add(CellType::Hexahedron, std::array<std::uint32_t, 8>{4, 5, 6, 7, 8, 8, 8, 8});
+    v.finalize();
+    const BoundarySurface s = boundaryOfCells(v);
+    EXPECT_EQ(s.degenerateFaces, 1u); // the top face (8, 8, 8, 8)
+    EXPECT_EQ(s.quadFaces, 5u);       // the lower hexahedron's sides and bottom
+    EXPECT_EQ(s.triangleCount(), 10u + 4u);
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(euler(s), 2);
+}
+
+TEST(BoundarySurface, DuplicateCellIsCountedOnce) {
+    Volume v = grid(1, 1, 1, CellType::Hexahedron);
+    const auto corners = v.cells.corners(0);
+    const std::vector<std::uint32_t> copy(corners.begin(), corners.end());
+    v.cells.add(CellType::Hexahedron, copy);
+    const BoundarySurface s = boundaryOfCells(v);
+    EXPECT_EQ(s.duplicateCells, 1u);
+    EXPECT_EQ(s.quadFaces, 6u);
+    EXPECT_TRUE(closed(s));
+}
+
+TEST(BoundarySurface, NonConformingNeighboursKeepBothSides) {
+    // A 2x2x2 block of cells against one big cell (an AMR level jump): the big face and the four small faces
+    // coincide without matching, so both stay; the surface is still closed and bounds the same space.
+    Volume v = grid(2, 2, 2, CellType::Hexahedron);
+    std::vector<glm::dvec3> p;
+    for (std::size_t i = 0; i < v.pointCount(); ++i) p.push_back(v.absolutePosition(i));
+    const std::uint32_t base = std::uint32_t(p.size());
+    for (glm::dvec3 q : {glm::dvec3(4, 0, 0), glm::dvec3(4, 2, 0), glm::dvec3(4, 2, 2), glm::dvec3(4, 0, 2)})
+        p.push_back(q);
+    Volume mixed;
+    mixed.setPositions(p);
+    mixed.addField("f", std::vector<float>(p.size(), 1.0f));
+    for (std::size_t c = 0; c < v.cells.size(); ++c) mixed.cells.add(v.cells.types[c], v.cells.corners(c));
+    // The big cell's face x = 2 has the block's corners (2,0,0), (2,2,0), (2,2,2), (2,0,2): ids in the 3x3x3 grid.
+    const auto id = [](int i, int j, int k) { return std::uint32_t((k * 3 + j) * 3 + i); };
+    mixed.cells.add(CellType::Hexahedron, std::array<std::uint32_t, 8>{id(2, 0, 0), base + 0, base + 1, id(2, 2, 0),
+                                                                       id(2, 0, 2), base + 3, base + 2, id(2, 2, 2)});
+    mixed.finalize();
+    const BoundarySurface s = boundaryOfCells(mixed);
+    EXPECT_EQ(s.quadFaces, 24u + 6u); // the block's 24 small faces and the big cell's 6
+    EXPECT_TRUE(closed(s));
+}
+
+TEST(BoundarySurface, PointCloudHasNoCellBoundary) {
+    Volume v;
+    v.setPositions(std::vector<glm::dvec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}});
+    v.addField("f", {1, 2, 3, 4});
+    v.finalize();
+    const BoundarySurface s = boundaryOfCells(v);
+    EXPECT_EQ(s.source, BoundarySurface::Source::None);
+    EXPECT_TRUE(s.empty());
+}
+
+TEST(BoundarySurface, PointCloudsGetTheirConvexHull) {
+    // A cube's corners and points inside it: the hull is the cube (12 triangles over its 8 corners).
+    std::vector<glm::dvec3> p;
+    for (int i = 0; i < 8; ++i) p.emplace_back(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+    std::mt19937 rng(5);
+    for (int i = 0; i < 500; ++i) p.emplace_back(0.1 + 0.8 * test::unit(rng), 0.1 + 0.8 * test::unit(rng), 0.5);
+    for (int i = 0; i < 500; ++i)
+        p.emplace_back(test::unit(rng), test::unit(rng), 0.05 + 0.9 * test::unit(rng));
+    Volume v;
+    v.setPositions(p);
+    v.addField("f", std::vector<float>(p.size(), 1.0f));
+    v.finalize(false);
+    const BoundarySurface s = boundaryOf(v); // no cells: the hull
+    EXPECT_EQ(s.source, BoundarySurface::Source::ConvexHull);
+    EXPECT_EQ(boundarySourceName(s.source), "convex hull");
+    EXPECT_EQ(s.positions.size(), 8u);
+    EXPECT_EQ(s.triangleCount(), 12u);
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(euler(s), 2);
+    EXPECT_NEAR(area(s), 6.0, 1e-5);
+    EXPECT_EQ(s.origin, v.origin);
+
+    // Coplanar points bound no volume.
+    Volume flat;
+    std::vector<glm::dvec3> q;
+    for (int i = 0; i < 50; ++i) q.emplace_back(test::unit(rng), test::unit(rng), 2.0);
+    flat.setPositions(q);
+    flat.addField("f", std::vector<float>(q.size(), 1.0f));
+    flat.finalize(false);
+    EXPECT_TRUE(convexHullOfPoints(flat).empty());
+    EXPECT_EQ(convexHullOfPoints(flat).source, BoundarySurface::Source::None);
+}
+
+TEST(BoundarySurface, WithCellsBoundaryOfIsTheCells) {
+    const Volume v = grid(2, 2, 2, CellType::Voxel);
+    EXPECT_EQ(boundaryOf(v).source, BoundarySurface::Source::Cells);
+    EXPECT_EQ(boundaryOf(v).triangleCount(), 48u);
+}
+
+TEST(BoundarySurface, TooLittleMemoryIsAClearError) {
+    const Volume v = grid(40, 40, 40, CellType::Hexahedron);
+    const test::MemoryLimit limit(1024);
+    try {
+        (void)boundaryOfCells(v);
+        FAIL() << "no memory check";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("for the boundary of 64,000 cells"), std::string::npos) << e.what();
+    }
+}
+
+TEST(BoundarySurface, RealMeshesAreClosed) {
+    for (const char* file : {"post/post.vtk", "fire_ug/fire_ug.vtu", "bluntfin/bluntfin_tets.vtu",
+                             "bluntfin/bluntfinxyz.bin"}) {
+        const auto path = test::sharedData(file);
+        if (path.empty()) {
+            std::printf("  %s not found: skipped\n", file);
+            continue;
+        }
+        const Volume v = readVolume(path);
+        if (v.cells.empty()) continue;
+        const BoundarySurface s = boundaryOfCells(v);
+        std::printf("  %s: %zu cells, %zu boundary triangles (%zu from quadrilaterals), %zu duplicate cells, "
+                    "%zu collapsed faces, Euler characteristic %ld\n",
+                    file, v.cells.size(), s.triangleCount(), 2 * s.quadFaces, s.duplicateCells, s.degenerateFaces,
+                    euler(s));
+        EXPECT_GT(s.triangleCount(), 0u) << file;
+        EXPECT_TRUE(closed(s)) << file;
+        EXPECT_LE(s.triangleCount(), 4 * v.cells.size()) << file;
+    }
+}
+
+} // namespace
+} // namespace slabcast
