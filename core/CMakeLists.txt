@@ -76,7 +76,9 @@ qt_add_resources(slabcast_gl "slabcast_shaders"
     ${PROJECT_SOURCE_DIR}/resources/shaders/slab.vert
     ${PROJECT_SOURCE_DIR}/resources/shaders/slab.frag
     ${PROJECT_SOURCE_DIR}/resources/shaders/lines.vert
-    ${PROJECT_SOURCE_DIR}/resources/shaders/lines.frag)
+    ${PROJECT_SOURCE_DIR}/resources/shaders/lines.frag
+    ${PROJECT_SOURCE_DIR}/resources/shaders/boundary.vert
+    ${PROJECT_SOURCE_DIR}/resources/shaders/boundary.frag)
 target_include_directories(slabcast_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slabcast_gl PUBLIC slabcast_core Qt6::Gui Qt6::OpenGL slabcast_warnings)
 

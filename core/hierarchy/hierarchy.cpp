@@ -212,6 +212,8 @@ Hierarchy buildHierarchy(const Volume& volume, const HierarchyOptions& options) 
         level.finalize(false);
         h.levels.push_back(std::make_shared<const Volume>(std::move(level)));
     }
+    if (options.stop.stop_requested()) throw Error("hierarchy build cancelled");
+    h.boundary = std::make_shared<const BoundarySurface>(boundaryOf(volume));
     return h;
 }
 

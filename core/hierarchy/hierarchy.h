@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include "data/boundary_surface.h"
 #include "data/volume.h"
 #include "hierarchy/delaunay_3d.h"
 
@@ -71,16 +72,20 @@ struct Hierarchy {
     std::vector<LevelReport> reports;         ///< per level
     std::string sourcePath;
     std::vector<std::string> warnings; ///< e.g. the levels a truncated file lacked
+    /// The data's boundary surface (issue 17), the same for every level: the input's cells' boundary, or the
+    /// convex hull of its points. Null when unknown (a version-1 file, or a hierarchy wrapped from levels).
+    std::shared_ptr<const BoundarySurface> boundary;
 
     std::size_t levelCount() const { return levels.size(); }
     /// The chain of prefixes: counts strictly decreasing, each level's points the prefix of the finest.
     bool isValid() const;
 };
 
-/// Builds the hierarchy of `volume`'s points (its cells are ignored): exact duplicates merged into level 0,
-/// then levels until one has at most `minPoints` points, stops shrinking, or cannot be triangulated in 3D
-/// (coplanar points still decimate on their 2D graph). Each level is finalized without spacing statistics.
-/// A stop request throws Error("hierarchy build cancelled"). Throws RangeError for bad options.
+/// Builds the hierarchy of `volume`'s points: exact duplicates merged into level 0, then levels until one has
+/// at most `minPoints` points, stops shrinking, or cannot be triangulated in 3D (coplanar points still decimate
+/// on their 2D graph). Each level is finalized without spacing statistics. The cells give the boundary surface
+/// alone (Hierarchy::boundary, boundaryOf). A stop request throws Error("hierarchy build cancelled"). Throws
+/// RangeError for bad options.
 Hierarchy buildHierarchy(const Volume& volume, const HierarchyOptions& options = {});
 
 /// Wraps level Volumes whose points are already in file order (the hierarchy reader): levels[0] finest.

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <limits>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -765,9 +766,18 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
     }
 
     d.occupancy = m_boundary && !m_boundary->empty();
-    if (d.occupancy) computeOccupancy(d, *m_boundary, depth.nearDistance);
-    d.clipped = d.occupancy && frame.clipBox.has_value();
-    if (d.clipped) computeClipRanges(d, *frame.clipBox);
+    m_occupancy = {};
+    if (d.occupancy) {
+        const auto t0 = std::chrono::steady_clock::now();
+        computeOccupancy(d, *m_boundary, depth.nearDistance);
+        d.clipped = frame.clipBox.has_value();
+        if (d.clipped) computeClipRanges(d, *frame.clipBox);
+        m_occupancy.on = true;
+        m_occupancy.crossings = d.crossings.size();
+        m_occupancy.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    } else {
+        d.clipped = false;
+    }
 
     const bool clipLines = m_showClip && frame.clipBox.has_value();
     d.lines = m_showBounds || clipLines;

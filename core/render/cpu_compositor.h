@@ -14,8 +14,6 @@
 
 namespace slabcast {
 
-struct BoundarySurface;
-
 /// A multithreaded tile rasterizer that composites a frame's slabs, back to front, with premultiplied
 /// "over" (C = c + (1 - a) C) into a float RGBA image: Slabcast's renderer without GL, and the independent
 /// check of every GL image.
@@ -76,7 +74,8 @@ class CpuCompositor : public ImageCompositor {
     /// slabs' exact edge functions and fill rule into per-pixel sorted crossing lists (entries and exits, any
     /// number of them), for the frame's region (tiled exports included). Takes precedence over
     /// setDepthExtent. Null or an empty surface turns it off (the paper's method; the default).
-    void setBoundary(std::shared_ptr<const BoundarySurface> surface);
+    void setBoundary(std::shared_ptr<const BoundarySurface> surface) override;
+    OccupancyStats occupancyStats() const override { return m_occupancy; }
     /// Clamps every slab, per pixel, to the depth range the data occupies along that pixel's ray (for an
     /// image of the settings' size, whole frame): a slab counts only the part of its thickness inside the
     /// data, and rays that miss the data draw nothing. Fixes the bias at silhouettes where a ray enters or
@@ -102,6 +101,7 @@ class CpuCompositor : public ImageCompositor {
     bool m_inFrame = false;
     std::shared_ptr<const DepthExtent> m_extent;
     std::shared_ptr<const BoundarySurface> m_boundary;
+    OccupancyStats m_occupancy;
     bool m_showBounds = false;
     bool m_showClip = false;
     bool m_complete = false;

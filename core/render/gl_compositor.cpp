@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "render/gl_compositor.h"
 
+#include "data/boundary_surface.h"
 #include "data/error.h"
 
 #include <QOffscreenSurface>
@@ -10,9 +11,12 @@
 #include <QOpenGLVersionFunctionsFactory>
 #include <QSurfaceFormat>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <glm/matrix.hpp>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -34,6 +38,15 @@ struct GlCompositor::Gl {
     int tableSize = 0;
     std::vector<float> vertices; ///< upload scratch: x, y, w * value, w per vertex
     glm::mat4 projection{1.0f};
+
+    // Occupancy: the boundary surface and its depth-peeling targets.
+    QOpenGLShaderProgram boundary;
+    GLuint surfaceVao = 0, surfaceVbo = 0, surfaceIbo = 0;
+    GLsizei surfaceIndices = 0;
+    GLuint peelFbo = 0, peelDepth = 0, layers = 0, query = 0;
+    std::array<GLuint, 2> keys{0, 0};
+    int peelWidth = 0, peelHeight = 0, layerCapacity = 0;
+    OccupancyStats occupancy; ///< the open or last frame's
 };
 
 namespace {
@@ -62,6 +75,14 @@ GlCompositor::~GlCompositor() {
     g.f->glDeleteBuffers(1, &g.lineVbo);
     g.f->glDeleteBuffers(1, &g.tableBuffer);
     g.f->glDeleteTextures(1, &g.tableTexture);
+    g.f->glDeleteVertexArrays(1, &g.surfaceVao);
+    g.f->glDeleteBuffers(1, &g.surfaceVbo);
+    g.f->glDeleteBuffers(1, &g.surfaceIbo);
+    g.f->glDeleteFramebuffers(1, &g.peelFbo);
+    g.f->glDeleteRenderbuffers(1, &g.peelDepth);
+    g.f->glDeleteTextures(1, &g.layers);
+    g.f->glDeleteTextures(2, g.keys.data());
+    g.f->glDeleteQueries(1, &g.query);
 }
 
 void GlCompositor::initialize() {
@@ -74,6 +95,7 @@ void GlCompositor::initialize() {
                     std::to_string(context->format().minorVersion()) + ") is not a 3.3 core context");
     buildProgram(g.slab, ":/shaders/slab.vert", ":/shaders/slab.frag");
     buildProgram(g.lines, ":/shaders/lines.vert", ":/shaders/lines.frag");
+    buildProgram(g.boundary, ":/shaders/boundary.vert", ":/shaders/boundary.frag");
 
     QOpenGLFunctions_3_3_Core& f = *g.f;
     f.glGenVertexArrays(1, &g.vao);
@@ -99,6 +121,17 @@ void GlCompositor::initialize() {
 
     f.glGenBuffers(1, &g.tableBuffer);
     f.glGenTextures(1, &g.tableTexture);
+
+    f.glGenVertexArrays(1, &g.surfaceVao);
+    f.glGenBuffers(1, &g.surfaceVbo);
+    f.glGenBuffers(1, &g.surfaceIbo);
+    f.glBindVertexArray(g.surfaceVao);
+    f.glBindBuffer(GL_ARRAY_BUFFER, g.surfaceVbo);
+    f.glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.surfaceIbo);
+    f.glEnableVertexAttribArray(0);
+    f.glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+    f.glBindVertexArray(0);
+    f.glGenQueries(1, &g.query);
 }
 
 int GlCompositor::maxFramebufferSize() const {
@@ -132,6 +165,19 @@ void GlCompositor::setTransferTable(std::shared_ptr<const TransferTable> table) 
     m_table = std::move(table);
     m_tableDirty = true;
 }
+
+void GlCompositor::setBoundary(std::shared_ptr<const BoundarySurface> surface) {
+    m_boundary = surface && !surface->empty() ? std::move(surface) : nullptr;
+    m_boundaryDirty = true;
+}
+
+void GlCompositor::setMaxBoundaryLayers(int layers) {
+    if (layers < 2 || layers > 256)
+        throw RangeError("boundary layers " + std::to_string(layers) + " outside [2, 256]");
+    m_maxLayers = layers;
+}
+
+OccupancyStats GlCompositor::occupancyStats() const { return m_gl->occupancy; }
 
 void GlCompositor::setWireframes(bool boundingBox, bool clipBox) {
     m_showBounds = boundingBox;
@@ -190,6 +236,12 @@ void GlCompositor::beginFrame(const FrameInfo& frame) {
         m_tableDirty = false;
     }
 
+    const double aspect = double(m_settings.fullWidth()) / double(m_settings.fullHeight());
+    const NearFar depth = frame.camera.nearFar(frame.bounds);
+    g.projection = glm::mat4(m_settings.regionMatrix() *
+                             frame.camera.projectionMatrix(aspect, depth.nearDistance, depth.farDistance));
+    peelBoundary();
+
     f.glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     f.glViewport(0, 0, g.width, g.height);
     f.glDisable(GL_CULL_FACE);
@@ -198,11 +250,6 @@ void GlCompositor::beginFrame(const FrameInfo& frame) {
     f.glClearDepth(1.0);
     f.glDepthMask(GL_TRUE);
     f.glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-
-    const double aspect = double(m_settings.fullWidth()) / double(m_settings.fullHeight());
-    const NearFar depth = frame.camera.nearFar(frame.bounds);
-    g.projection = glm::mat4(m_settings.regionMatrix() *
-                             frame.camera.projectionMatrix(aspect, depth.nearDistance, depth.farDistance));
 
     const bool lines = m_showBounds || (m_showClip && frame.clipBox);
     if (lines) drawWireframes();
@@ -242,7 +289,149 @@ void GlCompositor::bindSlabState() {
     g.slab.setUniformValue("uTable", 0);
     f.glActiveTexture(GL_TEXTURE0);
     f.glBindTexture(GL_TEXTURE_BUFFER, g.tableTexture);
+
+    const OccupancyStats& o = g.occupancy;
+    g.slab.setUniformValue("uOccupancy", o.on);
+    g.slab.setUniformValue("uLayers", 1);
+    g.slab.setUniformValue("uLayerCount", o.layers);
+    g.slab.setUniformValue("uLayerOverflow", o.overflowPixels > 0);
+    const bool clipped = o.on && frame.clipBox.has_value();
+    g.slab.setUniformValue("uClipped", clipped);
+    if (clipped) {
+        // View space -> the clip box's unit cube (a flat box keeps a tiny extent, so the map stays finite).
+        const Bounds& box = *frame.clipBox;
+        const glm::dvec3 size = glm::max(box.max - box.min, glm::dvec3(1e-30));
+        const glm::dmat4 toBox = glm::scale(glm::dmat4(1.0), 1.0 / size) *
+                                 glm::translate(glm::dmat4(1.0), -box.min) * glm::inverse(frame.view);
+        g.slab.setUniformValue("uViewToBox", QMatrix4x4(glm::value_ptr(glm::transpose(glm::mat4(toBox)))));
+    }
+    f.glActiveTexture(GL_TEXTURE1);
+    f.glBindTexture(GL_TEXTURE_2D_ARRAY, o.on ? g.layers : 0);
+    f.glActiveTexture(GL_TEXTURE0);
     f.glBindVertexArray(g.vao);
+}
+
+void GlCompositor::peelBoundary() {
+    Gl& g = *m_gl;
+    QOpenGLFunctions_3_3_Core& f = *g.f;
+    OccupancyStats& o = g.occupancy;
+    o = {};
+    if (!m_boundary) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    const BoundarySurface& surface = *m_boundary;
+    if (m_boundaryDirty) {
+        f.glBindVertexArray(g.surfaceVao);
+        f.glBindBuffer(GL_ARRAY_BUFFER, g.surfaceVbo);
+        f.glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(surface.positions.size() * sizeof(glm::vec3)),
+                       surface.positions.data(), GL_STATIC_DRAW);
+        f.glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(surface.triangles.size() * sizeof(std::uint32_t)),
+                       surface.triangles.data(), GL_STATIC_DRAW);
+        f.glBindVertexArray(0);
+        g.surfaceIndices = GLsizei(surface.triangles.size());
+        m_boundaryDirty = false;
+    }
+    if (g.peelFbo == 0) {
+        f.glGenFramebuffers(1, &g.peelFbo);
+        f.glGenRenderbuffers(1, &g.peelDepth);
+        f.glGenTextures(1, &g.layers);
+        f.glGenTextures(2, g.keys.data());
+    }
+    const int width = m_settings.width, height = m_settings.height;
+    const auto allocateLayers = [&](int capacity) {
+        f.glBindTexture(GL_TEXTURE_2D_ARRAY, g.layers);
+        f.glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_R32F, width, height, capacity, 0, GL_RED, GL_FLOAT, nullptr);
+        f.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        f.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        f.glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+        g.layerCapacity = capacity;
+    };
+    if (g.peelWidth != width || g.peelHeight != height) {
+        for (GLuint key : g.keys) {
+            f.glBindTexture(GL_TEXTURE_2D, key);
+            f.glTexImage2D(GL_TEXTURE_2D, 0, GL_RG32UI, width, height, 0, GL_RG_INTEGER, GL_UNSIGNED_INT, nullptr);
+            f.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+            f.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        }
+        f.glBindTexture(GL_TEXTURE_2D, 0);
+        f.glBindRenderbuffer(GL_RENDERBUFFER, g.peelDepth);
+        f.glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
+        allocateLayers(std::min(4, m_maxLayers + 1));
+        g.peelWidth = width;
+        g.peelHeight = height;
+    }
+
+    // Surface coordinates -> view space relative to the frame's origin, composed in double.
+    const glm::dmat4 toView = glm::translate(glm::dmat4(1.0), -m_frame.origin) * m_frame.view *
+                              glm::translate(glm::dmat4(1.0), surface.origin);
+    f.glBindFramebuffer(GL_FRAMEBUFFER, g.peelFbo);
+    f.glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.peelDepth);
+    const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    f.glDrawBuffers(2, buffers);
+    f.glViewport(0, 0, width, height);
+    f.glDisable(GL_BLEND);
+    f.glDisable(GL_CULL_FACE);
+    f.glDisable(GL_SCISSOR_TEST);
+    f.glEnable(GL_DEPTH_TEST);
+    f.glDepthFunc(GL_LESS);
+    f.glDepthMask(GL_TRUE);
+    f.glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    g.boundary.bind();
+    g.boundary.setUniformValue("uProjection", QMatrix4x4(glm::value_ptr(glm::transpose(g.projection))));
+    g.boundary.setUniformValue("uToView", QMatrix4x4(glm::value_ptr(glm::transpose(glm::mat4(toView)))));
+    g.boundary.setUniformValue("uOrigin", float(m_frame.origin.x), float(m_frame.origin.y), float(m_frame.origin.z));
+    g.boundary.setUniformValue("uPrevious", 1);
+    f.glBindVertexArray(g.surfaceVao);
+
+    // Pass k peels layer k; a pass that draws nothing ends it. Pass m_maxLayers only finds the pixels with more
+    // layers than the cap (they keep the whole slab). The layers grow on demand, peeling again from the start.
+    for (int k = 0;; ++k) {
+        if (k >= g.layerCapacity) {
+            allocateLayers(std::min(2 * g.layerCapacity, m_maxLayers + 1));
+            k = 0;
+        }
+        const GLuint key = g.keys[std::size_t(k % 2)], previous = g.keys[std::size_t(1 - k % 2)];
+        f.glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, g.layers, 0, k);
+        f.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, key, 0);
+        if (k == 0 && f.glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            throw Error("cannot make the " + std::to_string(width) + "x" + std::to_string(height) +
+                        " depth-peeling framebuffer of the occupancy");
+        const GLfloat noLayer[4] = {1e30f, 0.0f, 0.0f, 0.0f}, farthest = 1.0f;
+        const GLuint noKey[4] = {0xffffffffu, 0xffffffffu, 0u, 0u};
+        f.glClearBufferfv(GL_COLOR, 0, noLayer);
+        f.glClearBufferuiv(GL_COLOR, 1, noKey);
+        f.glClearBufferfv(GL_DEPTH, 0, &farthest);
+        f.glActiveTexture(GL_TEXTURE1);
+        f.glBindTexture(GL_TEXTURE_2D, previous);
+        g.boundary.setUniformValue("uFirst", k == 0);
+        f.glBeginQuery(GL_ANY_SAMPLES_PASSED, g.query);
+        f.glDrawElements(GL_TRIANGLES, g.surfaceIndices, GL_UNSIGNED_INT, nullptr);
+        f.glEndQuery(GL_ANY_SAMPLES_PASSED);
+        GLuint any = 0;
+        f.glGetQueryObjectuiv(g.query, GL_QUERY_RESULT, &any);
+        if (!any) {
+            o.layers = k;
+            break;
+        }
+        if (k == m_maxLayers) {
+            o.layers = k;
+            // The pixels this pass drew to have more layers than the cap.
+            std::vector<GLuint> keys(std::size_t(width) * std::size_t(height) * 2);
+            f.glReadBuffer(GL_COLOR_ATTACHMENT1);
+            f.glPixelStorei(GL_PACK_ALIGNMENT, 4);
+            f.glReadPixels(0, 0, width, height, GL_RG_INTEGER, GL_UNSIGNED_INT, keys.data());
+            for (std::size_t i = 0; i < keys.size(); i += 2)
+                o.overflowPixels += keys[i] != 0xffffffffu;
+            break;
+        }
+    }
+    f.glBindTexture(GL_TEXTURE_2D, 0);
+    f.glActiveTexture(GL_TEXTURE0);
+    f.glBindVertexArray(0);
+    g.boundary.release();
+    f.glDrawBuffers(1, buffers);
+    f.glDisable(GL_DEPTH_TEST);
+    o.on = true;
+    o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void GlCompositor::resumeFrame() {
@@ -325,6 +514,10 @@ void GlCompositor::consumeSlab(const MeshedSlab& slab) {
                       slab.triangles.data());
     g.slab.setUniformValue("uPlaneZ", float(slab.planeZ));
     g.slab.setUniformValue("uThickness", float(slab.thickness));
+    if (g.occupancy.on) {
+        g.slab.setUniformValue("uZNear", float(m_frame.origin.z + slab.zNear));
+        g.slab.setUniformValue("uZFar", float(m_frame.origin.z + slab.zFar));
+    }
     f.glDrawElements(GL_TRIANGLES, GLsizei(slab.triangles.size()), GL_UNSIGNED_INT, nullptr);
     m_trianglesDrawn += slab.triangles.size() / 3;
 }

@@ -40,6 +40,16 @@ class GlCompositor : public ImageCompositor {
     void setTransferTable(std::shared_ptr<const TransferTable> table) override;
     /// Draw the data's bounding box and/or the clip box (when the frame has one) as wireframes.
     void setWireframes(bool boundingBox, bool clipBox) override;
+    /// Occupancy, as CpuCompositor::setBoundary: each frame peels the surface's layers (view-space depths,
+    /// nearest first, ordered by window depth and then by triangle so that coincident faces stay two layers)
+    /// into a float texture array, and each slab fragment counts only its depth inside the data. At most
+    /// maxBoundaryLayers() layers per pixel; a pixel with more keeps the whole slab (the paper's method), and
+    /// occupancyStats().overflowPixels counts them. Uploaded at the next beginFrame.
+    void setBoundary(std::shared_ptr<const BoundarySurface> surface) override;
+    OccupancyStats occupancyStats() const override;
+    /// The layer cap, [2, 256] (default 32); throws RangeError outside.
+    void setMaxBoundaryLayers(int layers);
+    int maxBoundaryLayers() const { return m_maxLayers; }
 
     void beginFrame(const FrameInfo& frame) override;
     void consumeSlab(const MeshedSlab& slab) override;
@@ -74,6 +84,7 @@ class GlCompositor : public ImageCompositor {
     struct Gl;
     void drawWireframes();
     void bindSlabState();
+    void peelBoundary();
     std::unique_ptr<Gl> m_gl;
     CompositorSettings m_settings;
     std::shared_ptr<const TransferTable> m_table;
@@ -85,6 +96,9 @@ class GlCompositor : public ImageCompositor {
     std::shared_ptr<const TransferTable> m_frameTable; ///< the table the open frame was begun with
     bool m_frameLines = false;                         ///< the open frame drew wireframes (depth test on)
     bool m_frameOpen = false;
+    std::shared_ptr<const BoundarySurface> m_boundary;
+    bool m_boundaryDirty = false;
+    int m_maxLayers = 32;
 };
 
 /// An offscreen OpenGL 3.3 core context made current on the calling thread, for headless rendering (the CLI,

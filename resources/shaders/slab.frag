@@ -11,8 +11,53 @@ uniform int uTableSize;
 uniform float uSigmaScale;
 uniform float uThickness;
 uniform bool uPerspective;
+// Occupancy (GlCompositor::setBoundary): the slab counts only the part of its depth range inside the data.
+uniform bool uOccupancy;
+uniform sampler2DArray uLayers; // per pixel, the view-space depths of the boundary's layers, nearest first
+uniform int uLayerCount;        // layers peeled; a pixel's unused ones hold kNoLayer
+uniform bool uLayerOverflow;    // a pixel whose layer uLayerCount is used has more: it keeps the whole slab
+uniform float uZNear;           // the slab's depth range, view space
+uniform float uZFar;
+uniform bool uClipped;          // intersect with the clip box as well
+uniform mat4 uViewToBox;        // view space -> the clip box's unit cube
 
 out vec4 fragColor;
+
+const float kNoLayer = 1e30;
+
+float layerAt(int k) { return texelFetch(uLayers, ivec3(ivec2(gl_FragCoord.xy), k), 0).r; }
+
+// The fraction of the slab's thickness that lies inside the data (and the clip box) along this pixel's ray, as
+// CpuCompositor computes it: the crossings pair up from the far end as exit, entry; an odd count leaves the
+// nearest exit without an entry (the ray starts inside).
+float insideFraction() {
+    float zNear = uZNear, zFar = uZFar;
+    if (uClipped) {
+        vec3 o = uPerspective ? vec3(0.0) : vec3(vViewPosition.xy, 0.0);
+        vec3 d = uPerspective ? vViewPosition : vec3(0.0, 0.0, -1.0);
+        vec3 ob = (uViewToBox * vec4(o, 1.0)).xyz, db = (uViewToBox * vec4(d, 0.0)).xyz;
+        vec3 ta = (vec3(0.0) - ob) / db, tb = (vec3(1.0) - ob) / db;
+        vec3 lo = min(ta, tb), hi = max(ta, tb);
+        float t0 = max(lo.x, max(lo.y, lo.z)), t1 = min(hi.x, min(hi.y, hi.z));
+        if (!(t0 <= t1)) return 0.0;
+        float za = o.z + t0 * d.z, zb = o.z + t1 * d.z;
+        zNear = min(zNear, max(za, zb));
+        zFar = max(zFar, min(za, zb));
+    }
+    if (!(zNear > zFar)) return 0.0;
+    if (uLayerOverflow && layerAt(uLayerCount) < kNoLayer) return min(1.0, (zNear - zFar) / uThickness);
+    int k = uLayerCount;
+    while (k > 0 && layerAt(k - 1) >= kNoLayer) --k;
+    float inside = 0.0;
+    while (k > 0) {
+        float exitZ = layerAt(--k);
+        if (exitZ >= zNear) break; // every interval nearer than this one starts in front of the slab
+        float entryZ = k > 0 ? layerAt(--k) : kNoLayer;
+        float a = max(zFar, exitZ), b = min(zNear, entryZ);
+        if (b > a) inside += b - a;
+    }
+    return min(1.0, inside / uThickness);
+}
 
 // TransferTable::lookup(): the continuous coordinate, then linear interpolation between two samples.
 vec4 lookup(float value) {
@@ -31,15 +76,25 @@ float slabAlpha(float opacity, float pathLength) {
 }
 
 void main() {
+    float fraction = 1.0;
+    if (uOccupancy) {
+        fraction = insideFraction();
+        if (fraction <= 0.0) discard;
+    }
     if (uPerVertex) {
         fragColor = vColor;
+        // The same extinction over the shorter path: alpha' = 1 - (1 - alpha)^fraction.
+        if (fraction < 1.0 && vColor.a > 0.0) {
+            float a = 1.0 - pow(1.0 - min(vColor.a, 0.999999), fraction);
+            fragColor = vColor * (a / vColor.a);
+        }
         return;
     }
     // The value interpolated over the finite vertices only, the opacity faded by their weight.
     float w = vValue.y;
     if (w <= 0.0) discard;
     vec4 s = lookup(vValue.x / w);
-    float pathLength = uThickness;
+    float pathLength = uThickness * fraction;
     if (uPerspective) pathLength *= length(vViewPosition) / abs(vViewPosition.z);
     float alpha = slabAlpha(s.a, pathLength) * min(w, 1.0);
     fragColor = vec4(s.rgb * alpha, alpha);

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The OpenGL compositor against closed forms and against the CPU compositor. Needs a display (make test runs
 // it under xvfb-run with QT_QPA_PLATFORM=xcb); exits 77 (skipped) when no OpenGL 3.3 context can be made.
+#include "data/boundary_surface.h"
 #include "demo/demo_scenes.h"
 #include "io/volume_reader.h"
 #include "pipeline/frame_pipeline.h"
 #include "render/cpu_compositor.h"
 #include "render/gl_compositor.h"
+#include "test_blocks.h"
 
 #include <QGuiApplication>
 #include <QOpenGLContext>
@@ -16,7 +18,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <random>
+#include <vector>
 
 namespace slabcast {
 namespace {
@@ -364,6 +368,121 @@ TEST_F(GlCompositorTest, WireframesAgreeWithTheCpuCompositor) {
         }
     EXPECT_GT(count, g.pixelCount() / 2);
     EXPECT_LT(std::sqrt(sum / (4.0 * double(count))), 1e-3);
+}
+
+
+// Occupancy: the GL compositor's depth peeling gives the CPU compositor's exact crossing lists, so both draw
+// the same picture of shapes whose slab meshes cover what is not data (a ring's hole, a notch, the gap between
+// two blocks, a clip box), in both projections and classifications.
+struct OccupancyCase {
+    const char* name;
+    std::shared_ptr<const Volume> volume;
+    Camera camera;
+    std::optional<Bounds> clipBox;
+};
+
+ImageDifference occupancyGlAgainstCpu(GlCompositor& gl, const OccupancyCase& c, Classification classification,
+                                      OccupancyStats* glStats = nullptr) {
+    const auto table = std::make_shared<const TransferTable>(test::constantTf(0.8));
+    FramePipeline pipeline;
+    PipelineSettings ps;
+    ps.boundary = BoundaryMode::Nearest;
+    ps.clipBox = c.clipBox;
+    pipeline.setSettings(ps);
+    pipeline.setVolume(c.volume);
+    pipeline.setTransferTable(table);
+    CompositorSettings cs;
+    cs.width = 120;
+    cs.height = 96;
+    cs.classification = classification;
+    CpuCompositor cpu(cs);
+    cpu.setTransferTable(table);
+    gl.setSettings(cs);
+    gl.setTransferTable(table);
+    const auto surface = std::make_shared<const BoundarySurface>(boundaryOf(*c.volume));
+    cpu.setBoundary(surface);
+    gl.setBoundary(surface);
+    pipeline.render(c.camera, cpu);
+    pipeline.render(c.camera, gl);
+    if (glStats) *glStats = gl.occupancyStats();
+    const ImageRgba g = gl.image();
+    EXPECT_GT(meanAlpha(g), 0.02) << c.name << ": the test scene must draw something";
+    const ImageDifference d = difference(g, cpu.image());
+    std::printf("  occupancy GL vs CPU, %s (class %d): RMSE %.2e, max %.2e, %d layers\n", c.name,
+                int(classification), d.rmse, d.max, gl.occupancyStats().layers);
+    gl.setBoundary(nullptr);
+    return d;
+}
+
+std::vector<OccupancyCase> occupancyCases() {
+    const auto none = [](int, int, int) { return false; };
+    const auto ring = test::block(4, glm::dvec3(3.0, 3.0, 1.0), [](int i, int j, int) { return i == 1 && j == 1; });
+    const auto twoBlocks = test::block(6, glm::dvec3(5.0, 1.0, 1.0), [](int i, int, int) { return i >= 1 && i <= 3; });
+    const auto lShape = test::block(5, glm::dvec3(2.0), [](int i, int j, int) { return i >= 2 && j >= 2; });
+    const auto cube = test::block(7, glm::dvec3(2.0), none);
+    Bounds box;
+    box.extend(glm::dvec3(-1.0, 0.3, -1.0));
+    box.extend(glm::dvec3(3.0, 3.0, 1.0));
+    return {
+        {"ring along its axis, orthographic", ring,
+         Camera::axisView(ring->bounds(), ViewAxis::MinusZ, Projection::Orthographic), {}},
+        {"ring along its axis, perspective", ring,
+         Camera::axisView(ring->bounds(), ViewAxis::MinusZ, Projection::Perspective), {}},
+        {"ring, isometric", ring, Camera::isometric(ring->bounds(), Projection::Perspective), {}},
+        {"two blocks, one behind the other", twoBlocks,
+         Camera::axisView(twoBlocks->bounds(), ViewAxis::MinusX, Projection::Orthographic), {}},
+        {"L shape, into the notch", lShape, Camera::isometric(lShape->bounds(), Projection::Perspective), {}},
+        {"clipped block, perspective", cube, Camera::isometric(cube->bounds(), Projection::Perspective), box},
+        {"clipped block, orthographic", cube, Camera::isometric(cube->bounds(), Projection::Orthographic), box},
+    };
+}
+
+TEST_F(GlCompositorTest, OccupancyMatchesTheCpuCompositorOnShapes) {
+    for (const OccupancyCase& c : occupancyCases())
+        for (Classification classification : {Classification::PerFragment, Classification::PerVertex}) {
+            OccupancyStats stats;
+            const ImageDifference d = occupancyGlAgainstCpu(*m_gl, c, classification, &stats);
+            EXPECT_TRUE(stats.on) << c.name;
+            EXPECT_EQ(stats.overflowPixels, 0u) << c.name;
+            EXPECT_LT(d.rmse, 5e-4) << c.name;
+            EXPECT_LT(d.max, 0.05) << c.name;
+        }
+}
+
+TEST_F(GlCompositorTest, OccupancyBeyondTheLayerCapKeepsWholeSlabsAndCountsThePixels) {
+    const OccupancyCase ring = occupancyCases()[2]; // isometric: rays through the ring cross it four times
+    OccupancyStats stats;
+    occupancyGlAgainstCpu(*m_gl, ring, Classification::PerFragment, &stats);
+    EXPECT_EQ(stats.layers, 4);
+    EXPECT_EQ(stats.overflowPixels, 0u);
+    EXPECT_THROW(m_gl->setMaxBoundaryLayers(1), RangeError);
+    m_gl->setMaxBoundaryLayers(2);
+    const ImageDifference capped = occupancyGlAgainstCpu(*m_gl, ring, Classification::PerFragment, &stats);
+    EXPECT_EQ(stats.layers, 2);
+    EXPECT_GT(stats.overflowPixels, 100u);
+    EXPECT_GT(capped.max, 0.05) << "the pixels beyond the cap keep whole slabs";
+    m_gl->setMaxBoundaryLayers(32);
+}
+
+TEST_F(GlCompositorTest, OccupancyMatchesTheCpuCompositorOnBluntfinAndAPointCloud) {
+    DemoOptions demo;
+    demo.points = 20000;
+    const auto cloud = std::make_shared<const Volume>(generateDemoScene(demo));
+    std::vector<OccupancyCase> cases = {
+        {"demo point cloud (convex hull)", cloud, Camera::isometric(cloud->bounds(), Projection::Perspective), {}}};
+    const std::filesystem::path path = std::filesystem::path(SLABCAST_SHARED_DATA) / "bluntfin/bluntfin_tets.vtu";
+    if (std::filesystem::exists(path)) {
+        const auto bluntfin = std::make_shared<const Volume>(readVolume(path));
+        cases.push_back({"bluntfin tetrahedra", bluntfin, Camera::isometric(bluntfin->bounds(), Projection::Perspective),
+                         {}});
+    } else {
+        std::printf("  real data not found: %s\n", path.c_str());
+    }
+    for (const OccupancyCase& c : cases) {
+        const ImageDifference d = occupancyGlAgainstCpu(*m_gl, c, Classification::PerFragment);
+        EXPECT_LT(d.rmse, 5e-4) << c.name;
+        EXPECT_LT(d.max, 0.05) << c.name;
+    }
 }
 
 } // namespace
