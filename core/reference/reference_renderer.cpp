@@ -30,7 +30,7 @@ constexpr std::int64_t kSubpixels = std::int64_t{1} << kSubpixelBits;
 constexpr double kMaxScreen = 1073741824.0; // 2^30 pixels
 constexpr double kTauStep = 0.5;            // optical depth per quadrature sub-piece
 constexpr double kTauStop = 60.0;           // exp(-60) ~ 1e-26: nothing behind counts
-constexpr double kLogTolerance = 1e-7;      // normalized-coordinate deviation from linear, log scales
+constexpr double kLogRatio = 2.0;           // largest value ratio per quadrature sub-piece, log scales
 
 // 8-point Gauss-Legendre on [-1, 1].
 constexpr double kNodes[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
@@ -93,22 +93,80 @@ class Classifier {
             const double va = i == 0 ? v0 : v0 + (v1 - v0) * (xa / length);
             const double vb = i + 2 == n ? v1 : v0 + (v1 - v0) * (xb / length);
             if (m_log)
-                logPiece(va, vb, m_tf.normalize(va), m_tf.normalize(vb), xb - xa, acc, 0);
+                logPiece(va, vb, xb - xa, acc);
             else
                 linearPiece(m_tf.normalize(va), m_tf.normalize(vb), xb - xa, acc);
         }
     }
 
   private:
-    void logPiece(double va, double vb, double ta, double tb, double h, Accumulator& acc, int depth) const {
-        const double vm = 0.5 * (va + vb);
-        const double tm = m_tf.normalize(vm);
-        if (depth >= 40 || std::abs(tm - 0.5 * (ta + tb)) <= kLogTolerance) {
-            linearPiece(ta, tb, h, acc);
+    // A piece between two breaks of a log scale: the value v is linear in distance, t = log(v / min) / log(max
+    // / min), and c and sigma are linear in t, so with lambda(x) = log(v(x) / v(0)) both are linear in lambda.
+    // sigma = s0 + beta lambda integrates in closed form (tau(x) = s0 x + beta x M(u), u = v(x) / v(0) - 1,
+    // M(u) = (1 + u) log(1 + u) / u - 1), and the colour integral uses 8-point Gauss-Legendre on sub-pieces
+    // over which v changes by a factor of at most kLogRatio (the integrand's nearest singularity, v = 0, is
+    // then 3 half-widths away: relative error ~ 5.8^-16, below 1e-12) and tau grows by at most kTauStep.
+    // Earlier versions halved the piece until t was linear in distance to 1e-7: hundreds of pieces per
+    // interval, and an error of up to 6e-8 (see README.md).
+    void logPiece(double va, double vb, double h, Accumulator& acc) const {
+        const double ta = m_tf.normalize(va), tb = m_tf.normalize(vb);
+        const double span = std::log(vb / va); // both ends inside the range, so positive values
+        if (ta == tb || !(std::abs(span) > 0.0) || !std::isfinite(span)) {
+            linearPiece(ta, tb, h, acc); // clamped (constant) or a single value
             return;
         }
-        logPiece(va, vm, ta, tm, 0.5 * h, acc, depth + 1);
-        if (!acc.done) logPiece(vm, vb, tm, tb, 0.5 * h, acc, depth + 1);
+        glm::dvec3 ca, cb;
+        double sa, sb;
+        classify(ta, tb, ca, cb, sa, sb);
+        if (!(sa > 0.0) && !(sb > 0.0)) return;
+        const double beta = (sb - sa) / span;
+        const glm::dvec3 gamma = (cb - ca) / span;
+        const double dv = (vb - va) / h; // value per unit distance
+        // Sub-pieces: geometric in v (kLogRatio), then uniform in distance for the optical depth.
+        const std::int64_t geometric =
+            std::max<std::int64_t>(1, std::int64_t(std::ceil(std::abs(span) / std::log(kLogRatio))));
+        double x0 = 0.0, v0 = va;
+        for (std::int64_t g = 1; g <= geometric && !acc.done; ++g) {
+            const double v1 = g == geometric ? vb : va * std::exp(span * double(g) / double(geometric));
+            const double x1 = g == geometric ? h : (v1 - va) / dv;
+            const double l0 = std::log(v0 / va), l1 = std::log(v1 / va);
+            const double sigmaMax = std::max(sa + beta * l0, sa + beta * l1);
+            const double steps = std::ceil(sigmaMax * (x1 - x0) / kTauStep);
+            const std::int64_t m = std::max<std::int64_t>(1, std::int64_t(std::min(steps, 1e15)));
+            for (std::int64_t j = 0; j < m && !acc.done; ++j) {
+                const double xs = x0 + (x1 - x0) * (double(j) / double(m));
+                const double xe = j + 1 == m ? x1 : x0 + (x1 - x0) * (double(j + 1) / double(m));
+                const double vs = j == 0 ? v0 : va + dv * xs;
+                logSubPiece(vs, dv, xe - xs, sa + beta * std::log(vs / va), beta,
+                            ca + gamma * std::log(vs / va), gamma, acc);
+            }
+            x0 = x1;
+            v0 = v1;
+        }
+    }
+
+    // M(u) = (1 + u) log(1 + u) / u - 1, the mean of log(1 + u') over u' in [0, u] (series near 0).
+    static double meanLog1p(double u) {
+        if (std::abs(u) < 1e-3) return u * (0.5 + u * (-1.0 / 6.0 + u * (1.0 / 12.0 - u / 20.0)));
+        return ((1.0 + u) * std::log1p(u) - u) / u;
+    }
+
+    // Over [0, w]: v = vs + dv x, sigma = s0 + beta log(v / vs), c = c0 + gamma log(v / vs).
+    void logSubPiece(double vs, double dv, double w, double s0, double beta, const glm::dvec3& c0,
+                     const glm::dvec3& gamma, Accumulator& acc) const {
+        if (!(w > 0.0)) return;
+        const double q = dv / vs; // v / vs = 1 + q x
+        glm::dvec3 sum(0.0);
+        for (int k = 0; k < 8; ++k) {
+            const double x = w * 0.5 * (1.0 + kNodes[k]);
+            const double lambda = std::log1p(q * x);
+            const double sigma = std::max(0.0, s0 + beta * lambda);
+            const double tau = s0 * x + beta * x * meanLog1p(q * x);
+            sum += kWeights[k] * sigma * std::exp(-tau) * (c0 + gamma * lambda);
+        }
+        acc.rgb += std::exp(-acc.tau) * 0.5 * w * sum;
+        acc.tau += s0 * w + beta * w * meanLog1p(q * w);
+        if (acc.tau > kTauStop) acc.done = true;
     }
 
     // Linear interpolation on the control-point segment that holds tMid, evaluated at t.

@@ -44,9 +44,10 @@ struct ReferenceStats {
 /// alpha = 1 - exp(-total tau); the colour integral of c sigma exp(-tau) uses 8-point Gauss-Legendre on
 /// sub-pieces over which tau grows by at most 0.5 (integrand: quadratic times exp of a quadratic of range
 /// <= 0.5, relative error below 1e-13). A log-scale transfer function is piecewise linear in log(value), not
-/// in value: its pieces are halved until the normalized coordinate deviates from linear by less than 1e-7 at
-/// every midpoint. Overlapping intervals (a mesh with overlapping cells) are integrated one after the other
-/// in the order of their entry depth.
+/// in value: inside a piece c and sigma are linear in log(v(x)), tau has a closed form (an x log x term) and
+/// the colour integral uses the same quadrature on sub-pieces over which the value changes by at most a factor
+/// of 2 (relative error below 1e-12). Overlapping intervals (a mesh with overlapping cells) are integrated one
+/// after the other in the order of their entry depth.
 ///
 /// Parallel over 32 x 32 tiles (oneTBB), each pixel written by one task from intervals sorted by a total
 /// order: bitwise identical images for any thread count. Per-pixel interval lists exist for one tile per

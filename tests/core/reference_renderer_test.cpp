@@ -144,6 +144,28 @@ glm::dvec4 riemann(const TransferFunction& tf, double v0, double v1, double leng
     return glm::dvec4(c, -std::expm1(-tau));
 }
 
+// As riemann(), with steps uniform in log(value) (v0, v1 > 0) and Richardson-extrapolated from `steps` and
+// 2 * steps: accurate to ~1e-12 for a log-scale transfer function, whose pieces are smooth in log(value).
+glm::dvec4 riemannLogSteps(const TransferFunction& tf, double v0, double v1, double length, int steps) {
+    const double l0 = std::log(v0), l1 = std::log(v1);
+    const auto xAt = [&](double s) { return (std::exp(l0 + (l1 - l0) * s) - v0) / (v1 - v0) * length; };
+    glm::dvec3 c(0.0);
+    double tau = 0.0, xa = 0.0;
+    for (int i = 0; i < steps; ++i) {
+        const double xb = i + 1 == steps ? length : xAt(double(i + 1) / steps);
+        const double v = v0 + (v1 - v0) * (0.5 * (xa + xb) / length);
+        const double t = tf.normalize(v);
+        const double sigma = tf.opacityAt(t) / tf.unitDistance;
+        c += std::exp(-tau) * -std::expm1(-sigma * (xb - xa)) * tf.colorAt(t);
+        tau += sigma * (xb - xa);
+        xa = xb;
+    }
+    return glm::dvec4(c, -std::expm1(-tau));
+}
+glm::dvec4 riemannLog(const TransferFunction& tf, double v0, double v1, double length, int steps = 200000) {
+    return (4.0 * riemannLogSteps(tf, v0, v1, length, 2 * steps) - riemannLogSteps(tf, v0, v1, length, steps)) / 3.0;
+}
+
 double maxAbs(const glm::dvec4& a, const glm::dvec4& b) {
     double m = 0.0;
     for (int k = 0; k < 4; ++k) m = std::max(m, std::abs(a[k] - b[k]));
@@ -327,6 +349,78 @@ TEST(ReferenceRenderer, LinearFieldAlongTheViewAxisMatchesARiemannSum) {
     EXPECT_LT(err, 1e-6);
     EXPECT_GT(expected.w, 0.3);
     std::printf("linear field along the axis: max |error| against 1e6-step Riemann %.3g\n", err);
+}
+
+// Issue 17: a log scale took 15 to 100 times as long as a linear one, because every piece was halved until
+// t was linear in distance to 1e-7. The closed-form optical depth and the quadrature over log-geometric
+// sub-pieces must give what that algorithm gave, to its own tolerance, and agree with a fine log-step sum to
+// 1e-11 (the old one was off by up to 6e-8).
+TEST(ReferenceRenderer, Issue17LogScaleMatchesTheFormerHalvingAndAFineLogStepSum) {
+    TransferFunction log = TransferFunction::ramp(1e-3, 1e2, 1.0);
+    log.scale = ScalarScale::Log;
+    log.opacities = {{0.0, 0.0}, {0.3, 1.0}, {0.6, 0.2}, {1.0, 0.7}};
+    log.colors = {{0.0, {0, 0, 0}}, {0.5, {1, 0.5, 0}}, {1.0, {1, 1, 1}}};
+    // The default ramp over the halos scene's temperature (4 decades), as slabcast-cli makes it.
+    TransferFunction wide = TransferFunction::ramp(1386.947509765625, 19678084.0, 1.0);
+    wide.scale = ScalarScale::Log;
+    wide.colors = {{0.0, {0.230, 0.299, 0.754}}, {0.5, {0.865, 0.865, 0.865}}, {1.0, {0.706, 0.016, 0.150}}};
+    wide.opacities = {{0.0, 0.0}, {1.0, 1.0}};
+    wide.unitDistance = 0.17298130774427226;
+    // `before`: integrateSegment() of the halving algorithm (commit a11a167), printed with %.17g.
+    const struct {
+        const char* name;
+        const TransferFunction& tf;
+        double v0, v1, length;
+        glm::dvec4 before;
+    } cases[] = {
+        {"below the range to near the top", log, 1e-4, 80.0, 1.5,
+         {0.57477982980854336, 0.51250578033178107, 0.45023173085501905, 0.57551323109425068}},
+        {"reversed", log, 50.0, 0.02, 0.7, {0.30606932948776322, 0.2674325760450541, 0.2287958226023433, 0.30638260045971094}},
+        {"narrow", log, 0.5, 0.52, 0.3, {0.1012885463632965, 0.054844797238918962, 0.0084010481145414123, 0.10128854636329648}},
+        {"thick (tau ~ 7.5)", log, 0.01, 10.0, 20.0,
+         {0.93425626395047767, 0.5558182966348012, 0.17738032931912262, 0.99943342108495781}},
+        {"nearly constant", log, 3.0, 3.0000001, 1.0,
+         {0.27332817661395409, 0.19007904285829302, 0.1068299091026319, 0.27332817661395403}},
+        {"one decade", log, 0.2, 2.0, 2.0, {0.43179154831631616, 0.24914353682449941, 0.066495525332683547, 0.43427570333681259}},
+        {"temperature, 2.7 decades", wide, 2000.0, 1e6, 0.05,
+         {0.12735012296210646, 0.10432750439258981, 0.11018153885222001, 0.1555805213269752}},
+        {"temperature, narrow", wide, 1e4, 1.2e4, 0.01,
+         {0.0062807238703287442, 0.0067671025724654749, 0.009974382419888848, 0.012435627425810631}},
+        {"temperature, falling", wide, 1.5e7, 1500.0, 0.3,
+         {0.57106386868088399, 0.13063639321641843, 0.21629239628802466, 0.77771744471926152}}};
+    double worstBefore = 0.0, worstFine = 0.0;
+    for (const auto& c : cases) {
+        const glm::dvec4 now = ReferenceRenderer::integrateSegment(c.tf, c.v0, c.v1, c.length);
+        const double before = maxAbs(now, c.before), fine = maxAbs(now, riemannLog(c.tf, c.v0, c.v1, c.length));
+        EXPECT_LT(before, 1e-7) << c.name;
+        EXPECT_LT(fine, 1e-11) << c.name;
+        worstBefore = std::max(worstBefore, before);
+        worstFine = std::max(worstFine, fine);
+    }
+    std::printf("log scale: max |change| against the halving algorithm %.3g, against a fine log-step sum %.3g\n",
+                worstBefore, worstFine);
+}
+
+TEST(ReferenceRenderer, LogScaleFieldAlongTheViewAxisMatchesAFineLogStepSum) {
+    // value = z over [0.01, 2]: every pixel's intervals together run from 2 down to 0.01.
+    const TetMesh mesh = TetMesh::fromVolume(hexGrid({2, 2, 5}, {-1, -1, 0.01}, {1, 1, 2}, alongZ), 0);
+    TransferFunction tf = TransferFunction::ramp(0.02, 2.0, 0.9);
+    tf.scale = ScalarScale::Log;
+    tf.colors = {{0.0, {0, 0, 1}}, {0.4, {0, 1, 0}}, {1.0, {1, 0, 0}}};
+    tf.opacities = {{0.0, 0.1}, {0.5, 0.9}, {1.0, 0.3}};
+    tf.unitDistance = 0.6;
+    Camera camera;
+    camera.eye = {0, 0, 5};
+    camera.centre = {0, 0, 1};
+    camera.projection = Projection::Orthographic;
+    camera.parallelScale = 2.0;
+    const ImageRgba image = ReferenceRenderer::render(mesh, camera, tf, sized(32, 32));
+    const glm::dvec4 expected = riemannLog(tf, 2.0, 0.01, 1.99);
+    double err = 0.0;
+    for (int row = 9; row < 23; ++row)
+        for (int col = 9; col < 23; ++col) err = std::max(err, maxAbs(glm::dvec4(image.at(col, row)), expected));
+    EXPECT_LT(err, 1e-6); // the image is float
+    EXPECT_GT(expected.w, 0.3);
 }
 
 TEST(ReferenceRenderer, StepTransferFunctionCountsOnlyTheOpaquePart) {
