@@ -19,12 +19,18 @@ namespace {
 // PNG-style magic: a non-ASCII byte, the name, CR LF, ^Z, LF — catches text-mode and 7-bit transfers.
 constexpr unsigned char kMagic[8] = {0x89, 'S', 'L', 'H', '\r', '\n', 0x1a, '\n'};
 constexpr unsigned char kBlockMagic[4] = {'S', 'L', 'B', 'K'};
+constexpr unsigned char kBoundaryMagic[4] = {'S', 'L', 'B', 'S'};
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 constexpr std::uint32_t kMaxLevels = 64;
 constexpr std::uint32_t kMaxFields = 1024;
 constexpr std::uint32_t kMaxName = 4096;
 constexpr std::uint64_t kMaxHeaderBytes = 16u << 20;
 constexpr std::uint64_t kBlockFraming = 4 + 4 + 8 + 4; // magic, index, count, CRC
+// The boundary-surface block: magic, source, origin, vertex and triangle counts, three counters; then the
+// vertices and the triangles; then the CRC.
+constexpr std::uint64_t kBoundaryFixed = 4 + 4 + 24 + 8 + 8 + 3 * 8;
+constexpr std::uint64_t kBoundaryFraming = kBoundaryFixed + 4;
+constexpr std::uint32_t kMaxBoundarySource = std::uint32_t(BoundarySurface::Source::ConvexHull);
 
 std::uint32_t crc(const void* data, std::size_t n, std::uint32_t seed = 0) {
     const auto* p = static_cast<const Bytef*>(data);
@@ -69,15 +75,27 @@ std::uint64_t HierarchyHeader::blockBytes(std::size_t b) const {
     return kBlockFraming + points * (12 + 4 * std::uint64_t(fields.size()));
 }
 
+std::uint64_t HierarchyHeader::blockOffset(std::size_t b) const {
+    std::uint64_t offset = headerBytes + boundaryBytes;
+    for (std::size_t k = 0; k < b; ++k)
+        offset += blockBytes(k);
+    return offset;
+}
+
 std::uint64_t HierarchyHeader::totalBytes() const {
-    std::uint64_t total = headerBytes;
-    for (std::size_t b = 0; b < levelPoints.size(); ++b)
-        total += blockBytes(b);
-    return total;
+    return blockOffset(levelPoints.size());
 }
 
 std::string hierarchyBytes(const Hierarchy& h, const HierarchySource& source) {
     if (!h.isValid()) throw Error("hierarchyBytes: the hierarchy is not a chain of prefixes");
+    const BoundarySurface none;
+    const BoundarySurface& surface = h.boundary ? *h.boundary : none;
+    if (surface.triangles.size() % 3 != 0 ||
+        surface.positions.size() > std::numeric_limits<std::uint32_t>::max() ||
+        std::any_of(surface.triangles.begin(), surface.triangles.end(),
+                    [&](std::uint32_t i) { return i >= surface.positions.size(); }))
+        throw Error(
+            "hierarchyBytes: the boundary surface's triangles are not indices of its vertices in threes");
     const Volume& finest = *h.levels[0];
     Writer w;
     w.putRaw(kMagic, sizeof kMagic);
@@ -112,6 +130,21 @@ std::string hierarchyBytes(const Hierarchy& h, const HierarchySource& source) {
     std::memcpy(w.bytes.data() + headerSizeAt, &headerBytes, sizeof headerBytes);
     w.put(crc(w.bytes.data(), w.bytes.size()));
 
+    // The boundary surface, before the levels: a viewer draws the coarsest level with the data's shape.
+    const std::size_t surfaceStart = w.bytes.size();
+    w.putRaw(kBoundaryMagic, sizeof kBoundaryMagic);
+    w.put(std::uint32_t(surface.source));
+    for (int c = 0; c < 3; ++c)
+        w.put(surface.origin[c]);
+    w.put(std::uint64_t(surface.positions.size()));
+    w.put(std::uint64_t(surface.triangleCount()));
+    w.put(std::uint64_t(surface.quadFaces));
+    w.put(std::uint64_t(surface.duplicateCells));
+    w.put(std::uint64_t(surface.degenerateFaces));
+    w.putRaw(surface.positions.data(), surface.positions.size() * sizeof(glm::vec3));
+    w.putRaw(surface.triangles.data(), surface.triangles.size() * sizeof(std::uint32_t));
+    w.put(crc(w.bytes.data() + surfaceStart, w.bytes.size() - surfaceStart));
+
     for (std::size_t b = 0; b < levels; ++b) {
         const std::size_t k = levels - 1 - b; // the level whose new points this block holds
         const std::size_t begin = k + 1 < levels ? h.levelCounts[k + 1] : 0, end = h.levelCounts[k];
@@ -136,8 +169,11 @@ struct HierarchyStreamReader::Impl {
     std::optional<std::uint64_t> knownSize;
     std::uint64_t consumed = 0;  ///< bytes fed so far
     std::string pending;         ///< bytes of the header or the current block not yet complete
-    bool haveHeader = false;
+    bool headerParsed = false;   ///< the header proper
+    bool haveHeader = false;     ///< the header and (version 2) the boundary block's counts: hasHeader()
+    bool boundaryDone = false;   ///< the boundary block is complete, or there is none (version 1)
     HierarchyHeader header;
+    std::shared_ptr<const BoundarySurface> boundary;
     std::size_t blocksDone = 0;
     // The finest level's arrays so far (points of the completed blocks, in file order).
     std::vector<glm::vec3> positions;
@@ -232,31 +268,132 @@ struct HierarchyStreamReader::Impl {
         if (at != headerBytes - 4) fail(at, "header has " + std::to_string(headerBytes - 4 - at) + " unexpected bytes");
         if (!std::isfinite(h.origin.x) || !std::isfinite(h.origin.y) || !std::isfinite(h.origin.z))
             fail(24 + 8 * levels, "origin is not finite");
-        if (knownSize && h.totalBytes() != *knownSize && h.totalBytes() < *knownSize)
-            fail(*knownSize, "the file has " + std::to_string(*knownSize - h.totalBytes()) + " bytes after the last block");
-        requireMemoryFor(h);
+        // Version 2's total is known with the surface block's counts (parseBoundary checks it there).
+        if (version == 1) requireNoTrailingBytes(h);
+        if (auto shortfall = memoryShortfall(levelMemoryBytes(h), "for " + levelsWhat(h)))
+            fail(24 + 8 + 8 * (h.levelCount() - 1), *shortfall);
         header = std::move(h);
         values.assign(header.fields.size(), {});
-        haveHeader = true;
+        headerParsed = true;
+        haveHeader = boundaryDone = version == 1;
         pending.erase(0, headerBytes);
         return true;
     }
 
+    // A file longer than its header (and surface) say is refused at once; a shorter one is truncated, which
+    // finish() reports.
+    void requireNoTrailingBytes(const HierarchyHeader& h) const {
+        if (knownSize && h.totalBytes() < *knownSize)
+            fail(*knownSize, "the file has " + std::to_string(*knownSize - h.totalBytes()) +
+                                 " bytes after the last block");
+    }
+
     // Every level keeps its own Volume (a copy of the prefix; the finest takes the arrays), and the largest
-    // block waits whole in `pending` before it is decoded: refuse a header whose levels cannot all be held,
-    // naming the finest level's count.
-    void requireMemoryFor(const HierarchyHeader& h) const {
+    // block waits whole in `pending` before it is decoded: a header whose levels cannot all be held is
+    // refused, naming the finest level's count.
+    static std::uint64_t levelMemoryBytes(const HierarchyHeader& h) {
         const std::uint64_t perPoint = 12 + 4 * std::uint64_t(h.fields.size());
         std::uint64_t needed = 0, largestBlock = 0;
         for (std::size_t k = 0; k < h.levelCount(); ++k) {
             needed = saturatingAdd(needed, saturatingMultiply(h.levelPoints[k], perPoint));
             largestBlock = std::max(largestBlock, h.blockBytes(k));
         }
-        const std::uint64_t finest = h.levelPoints.back();
-        const std::string what = "for " + std::to_string(h.levelCount()) + " levels of up to " + formatCount(finest) +
-                                 " points with " + std::to_string(h.fields.size()) + " fields";
-        if (auto shortfall = memoryShortfall(saturatingAdd(needed, largestBlock), what))
-            fail(24 + 8 + 8 * (h.levelCount() - 1), *shortfall);
+        return saturatingAdd(needed, largestBlock);
+    }
+    static std::string levelsWhat(const HierarchyHeader& h) {
+        return std::to_string(h.levelCount()) + " levels of up to " + formatCount(h.levelPoints.back()) +
+               " points with " + std::to_string(h.fields.size()) + " fields";
+    }
+
+    // The boundary-surface block (version 2) at the front of `pending`: its counts as soon as its fixed part
+    // is in (checked against the file and the memory before anything of their size is allocated), its data
+    // when complete. Returns false while incomplete.
+    bool parseBoundary() {
+        const std::uint64_t blockOffset = consumed - pending.size();
+        if (!haveHeader) {
+            if (pending.size() >= 4 && std::memcmp(pending.data(), kBoundaryMagic, 4) != 0)
+                fail(blockOffset, "expected the boundary-surface block (magic SLBS)");
+            if (pending.size() < kBoundaryFixed) return false;
+            std::uint32_t source;
+            glm::dvec3 origin;
+            std::uint64_t vertices, triangles;
+            std::memcpy(&source, pending.data() + 4, 4);
+            std::memcpy(&origin, pending.data() + 8, 24);
+            std::memcpy(&vertices, pending.data() + 32, 8);
+            std::memcpy(&triangles, pending.data() + 40, 8);
+            if (source > kMaxBoundarySource)
+                fail(blockOffset + 4, "boundary-surface source " + std::to_string(source) +
+                                          " is not 0 (none), 1 (cells) or 2 (convex hull)");
+            if (!std::isfinite(origin.x) || !std::isfinite(origin.y) || !std::isfinite(origin.z))
+                fail(blockOffset + 8, "boundary-surface origin is not finite");
+            if (source == 0 && (vertices != 0 || triangles != 0))
+                fail(blockOffset + 32, "boundary surface of source none with " + formatCount(vertices) +
+                                           " vertices and " + formatCount(triangles) +
+                                           " triangles (expected none)");
+            if (vertices > std::numeric_limits<std::uint32_t>::max())
+                fail(blockOffset + 32, "boundary surface of " + formatCount(vertices) +
+                                           " vertices (at most 2^32 - 1: its indices are u32)");
+            const std::uint64_t dataBytes =
+                saturatingAdd(saturatingMultiply(vertices, 12), saturatingMultiply(triangles, 12));
+            const std::uint64_t size = saturatingAdd(kBoundaryFraming, dataBytes);
+            const std::string counts =
+                formatCount(vertices) + " vertices and " + formatCount(triangles) + " triangles";
+            if (knownSize && saturatingAdd(blockOffset, size) > *knownSize)
+                fail(blockOffset + 32, "boundary surface of " + counts + " needs " + std::to_string(size) +
+                                           " bytes; the file has " +
+                                           std::to_string(*knownSize - blockOffset) + " after the header");
+            // While the block is decoded it waits whole in `pending` beside the surface's arrays; the levels
+            // come after it is freed, beside the arrays.
+            if (auto shortfall =
+                    memoryShortfall(saturatingAdd(dataBytes, std::max(size, levelMemoryBytes(header))),
+                                    "for the boundary surface (" + counts + ") and " + levelsWhat(header)))
+                fail(blockOffset + 32, *shortfall);
+            header.boundaryBytes = size;
+            header.boundaryVertices = vertices;
+            header.boundaryTriangles = triangles;
+            requireNoTrailingBytes(header);
+            haveHeader = true;
+        }
+        if (pending.size() < header.boundaryBytes) return false;
+        const std::uint64_t size = header.boundaryBytes;
+        std::uint32_t stored;
+        std::memcpy(&stored, pending.data() + size - 4, 4);
+        if (crc(pending.data(), size - 4) != stored)
+            fail(blockOffset + size - 4, "boundary-surface block: checksum (CRC-32) fails");
+        auto surface = std::make_shared<BoundarySurface>();
+        std::uint32_t source;
+        std::uint64_t counters[3];
+        std::memcpy(&source, pending.data() + 4, 4);
+        std::memcpy(&surface->origin, pending.data() + 8, 24);
+        std::memcpy(counters, pending.data() + 48, 24);
+        surface->source = BoundarySurface::Source(source);
+        surface->quadFaces = std::size_t(counters[0]);
+        surface->duplicateCells = std::size_t(counters[1]);
+        surface->degenerateFaces = std::size_t(counters[2]);
+        const std::size_t vertices = std::size_t(header.boundaryVertices);
+        const std::size_t indices = 3 * std::size_t(header.boundaryTriangles);
+        const char* data = pending.data() + kBoundaryFixed;
+        surface->positions.resize(vertices);
+        std::memcpy(surface->positions.data(), data, vertices * sizeof(glm::vec3));
+        surface->triangles.resize(indices);
+        std::memcpy(surface->triangles.data(), data + vertices * sizeof(glm::vec3),
+                    indices * sizeof(std::uint32_t));
+        for (std::size_t i = 0; i < vertices; ++i) {
+            const glm::vec3& p = surface->positions[i];
+            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+                fail(blockOffset + kBoundaryFixed + 12 * i,
+                     "boundary-surface vertex " + std::to_string(i) + " with a non-finite coordinate");
+        }
+        const std::uint64_t indicesAt = blockOffset + kBoundaryFixed + 12 * std::uint64_t(vertices);
+        for (std::size_t i = 0; i < indices; ++i)
+            if (surface->triangles[i] >= vertices)
+                fail(indicesAt + 4 * i, "boundary-surface triangle " + std::to_string(i / 3) +
+                                            ": vertex index " + std::to_string(surface->triangles[i]) +
+                                            " outside the " + formatCount(vertices) + " vertices");
+        boundary = std::move(surface);
+        boundaryDone = true;
+        pending.erase(0, size);
+        return true;
     }
 
     // Decodes the block at the front of `pending` when complete. Returns false while incomplete.
@@ -334,7 +471,8 @@ std::size_t HierarchyStreamReader::feed(std::span<const std::byte> bytes) {
     d.pending.append(reinterpret_cast<const char*>(bytes.data()), bytes.size());
     d.consumed += bytes.size();
     const std::size_t before = d.blocksDone;
-    if (!d.haveHeader && !d.parseHeader()) return 0;
+    if (!d.headerParsed && !d.parseHeader()) return 0;
+    if (!d.boundaryDone && !d.parseBoundary()) return 0;
     while (d.blocksDone < d.header.levelCount() && d.parseBlock()) {
     }
     if (d.blocksDone == d.header.levelCount() && !d.pending.empty())
@@ -343,6 +481,12 @@ std::size_t HierarchyStreamReader::feed(std::span<const std::byte> bytes) {
 }
 
 bool HierarchyStreamReader::hasHeader() const { return m_impl->haveHeader; }
+bool HierarchyStreamReader::hasBoundary() const {
+    return m_impl->boundary != nullptr;
+}
+std::shared_ptr<const BoundarySurface> HierarchyStreamReader::boundary() const {
+    return m_impl->boundary;
+}
 const HierarchyHeader& HierarchyStreamReader::header() const { return m_impl->header; }
 std::size_t HierarchyStreamReader::levelsComplete() const { return m_impl->blocksDone; }
 bool HierarchyStreamReader::complete() const {
@@ -359,7 +503,10 @@ std::shared_ptr<const Volume> HierarchyStreamReader::level(std::size_t coarseInd
 
 std::string HierarchyStreamReader::finish() {
     const Impl& d = *m_impl;
-    if (!d.haveHeader) d.fail(d.consumed, "the file ends inside the header: nothing to show");
+    if (!d.headerParsed) d.fail(d.consumed, "the file ends inside the header: nothing to show");
+    if (!d.boundaryDone)
+        d.fail(d.consumed,
+               "the file ends inside the boundary-surface block, before the first level: nothing to show");
     if (d.blocksDone == 0) d.fail(d.consumed, "the file ends before the first (coarsest) level is complete");
     if (complete()) return {};
     std::string missing;
@@ -373,6 +520,7 @@ Hierarchy HierarchyStreamReader::hierarchy() const {
     std::vector<std::shared_ptr<const Volume>> finestFirst(m_impl->levels.rbegin(), m_impl->levels.rend());
     Hierarchy h = hierarchyFromLevels(std::move(finestFirst));
     h.duplicatesMerged = m_impl->haveHeader ? m_impl->header.duplicatesMerged : 0;
+    h.boundary = m_impl->boundary;
     return h;
 }
 

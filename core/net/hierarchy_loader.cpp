@@ -20,6 +20,7 @@ namespace slabcast {
 
 HierarchyLoader::HierarchyLoader(QObject* parent) : QObject(parent) {
     qRegisterMetaType<std::shared_ptr<const slabcast::Volume>>();
+    qRegisterMetaType<std::shared_ptr<const slabcast::BoundarySurface>>();
 }
 
 HierarchyLoader::~HierarchyLoader() {
@@ -34,6 +35,7 @@ void HierarchyLoader::load(const QString& pathOrUrl) {
     if (m_loading) cancel();
     m_loading = true;
     m_headerSent = false;
+    m_boundarySent = false;
     ++m_generation;
     const QUrl url(pathOrUrl);
     if (url.scheme() == "http" || url.scheme() == "https")
@@ -69,9 +71,15 @@ void HierarchyLoader::emitNewLevels(std::size_t before) {
     std::vector<std::shared_ptr<const Volume>> fresh;
     for (std::size_t b = before; b < m_reader->levelsComplete(); ++b)
         fresh.push_back(m_reader->level(b));
+    const std::shared_ptr<const BoundarySurface> surface = m_boundarySent ? nullptr : m_reader->boundary();
     if (!m_headerSent && m_reader->hasHeader()) {
         m_headerSent = true;
         Q_EMIT headerReady(int(m_reader->header().levelCount()), qint64(m_reader->header().totalBytes()));
+        if (m_generation != generation) return;
+    }
+    if (surface) {
+        m_boundarySent = true;
+        Q_EMIT boundaryReady(surface);
         if (m_generation != generation) return;
     }
     for (std::size_t k = 0; k < fresh.size(); ++k) {
@@ -109,7 +117,7 @@ void HierarchyLoader::loadFile(const QString& path) {
         const qint64 total = file.size();
         HierarchyStreamReader reader(path.toStdString(), std::uint64_t(total));
         std::vector<char> chunk(std::size_t{1} << 20);
-        bool headerSent = false;
+        bool headerSent = false, boundarySent = false;
         try {
             while (!cancelled->load()) {
                 const qint64 got = file.read(chunk.data(), qint64(chunk.size()));
@@ -121,6 +129,11 @@ void HierarchyLoader::loadFile(const QString& path) {
                     const int levels = int(reader.header().levelCount());
                     const qint64 bytes = qint64(reader.header().totalBytes());
                     post([levels, bytes](HierarchyLoader& l) { Q_EMIT l.headerReady(levels, bytes); });
+                }
+                if (!boundarySent && reader.hasBoundary()) {
+                    boundarySent = true;
+                    auto surface = reader.boundary();
+                    post([surface](HierarchyLoader& l) { Q_EMIT l.boundaryReady(surface); });
                 }
                 for (std::size_t b = before; b < reader.levelsComplete(); ++b) {
                     auto level = reader.level(b);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include "data/boundary_surface.h"
 #include "data/volume.h"
 
 #include <QFuture>
@@ -18,8 +19,11 @@ namespace slabcast {
 class HierarchyStreamReader;
 
 /// Loads a `.slabh` hierarchy progressively from a local file or an http:// or https:// URL (the paper's
-/// thin-band case): levelReady() is emitted for the coarsest level as soon as its block has arrived, and for
-/// each finer level the moment its block is complete, so a viewer draws long before the transfer ends.
+/// thin-band case): boundaryReady() is emitted as soon as the data's boundary surface has arrived (it comes
+/// first in the file), levelReady() for the coarsest level as soon as its block has arrived, and for each
+/// finer level the moment its block is complete, so a viewer draws long before the transfer ends, and draws
+/// the coarsest level with the data's shape. The order is headerReady, boundaryReady (version-2 files only),
+/// levelReady coarsest first, finished; nothing follows finished.
 /// Files are read on a worker thread; network replies are parsed as they arrive. Signals are delivered on
 /// the thread that owns the loader.
 class HierarchyLoader : public QObject {
@@ -40,6 +44,9 @@ class HierarchyLoader : public QObject {
   Q_SIGNALS:
     /// The header arrived: `levels` levels, `totalBytes` in the complete file.
     void headerReady(int levels, qint64 totalBytes);
+    /// The data's boundary surface is complete, before any levelReady(). `surface` may be empty (source None:
+    /// the file says there is none). Not emitted for a version-1 file, which stores no surface.
+    void boundaryReady(std::shared_ptr<const slabcast::BoundarySurface> surface);
     /// Level `coarseIndex` (0 = coarsest) is complete; `level` is its own finalized Volume.
     void levelReady(int coarseIndex, std::shared_ptr<const slabcast::Volume> level);
     void progress(qint64 received, qint64 total);
@@ -61,6 +68,7 @@ class HierarchyLoader : public QObject {
     std::shared_ptr<std::atomic<bool>> m_cancelFile;
     QFuture<void> m_fileTask; ///< the file reader; the destructor waits for it (it posts to this object)
     bool m_headerSent = false;
+    bool m_boundarySent = false;
     bool m_loading = false;
     int m_stallTimeoutMs = 30000;
     quint64 m_generation = 0; ///< ignores signals of a superseded file load
@@ -69,3 +77,4 @@ class HierarchyLoader : public QObject {
 } // namespace slabcast
 
 Q_DECLARE_METATYPE(std::shared_ptr<const slabcast::Volume>)
+Q_DECLARE_METATYPE(std::shared_ptr<const slabcast::BoundarySurface>)

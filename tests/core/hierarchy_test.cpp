@@ -3,14 +3,20 @@
 #include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/hierarchy_file.h"
+#include "hierarchy_v1.h"
 #include "test_support.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstring>
+#include <limits>
 #include <numeric>
+#include <optional>
 #include <random>
+#include <span>
+#include <string_view>
 
 namespace slabcast {
 namespace {
@@ -240,10 +246,11 @@ TEST(HierarchyFile, TruncationKeepsTheCompleteLevels) {
     HierarchyStreamReader probe("probe");
     probe.feed({reinterpret_cast<const std::byte*>(bytes.data()), bytes.size()});
     const HierarchyHeader header = probe.header();
-    // Block boundaries, and the middle of every block.
-    std::vector<std::uint64_t> ends{header.headerBytes};
+    // Block boundaries, and the middle of every block (the level blocks start after the boundary surface).
+    std::vector<std::uint64_t> ends{header.blockOffset(0)};
     for (std::size_t b = 0; b < header.levelCount(); ++b)
         ends.push_back(ends.back() + header.blockBytes(b));
+    ASSERT_EQ(ends.back(), bytes.size());
     for (std::size_t b = 0; b + 1 < ends.size(); ++b) {
         for (const std::uint64_t cut : {ends[b], (ends[b] + ends[b + 1]) / 2, ends[b + 1] - 1}) {
             HierarchyStreamReader r("cut.slabh", cut);
@@ -267,6 +274,37 @@ TEST(HierarchyFile, TruncationKeepsTheCompleteLevels) {
     HierarchyStreamReader header10("h");
     header10.feed({reinterpret_cast<const std::byte*>(bytes.data()), 10});
     EXPECT_THROW(header10.finish(), IoError);
+    // Cut inside the boundary surface, which comes before the first level: nothing to show.
+    ASSERT_GT(header.boundaryBytes, 1000u);
+    for (const std::uint64_t cut :
+         {header.headerBytes, header.headerBytes + 40, header.headerBytes + 76, header.blockOffset(0) - 1}) {
+        HierarchyStreamReader r("cut.slabh");
+        r.feed({reinterpret_cast<const std::byte*>(bytes.data()), cut});
+        EXPECT_FALSE(r.hasBoundary());
+        try {
+            r.finish();
+            ADD_FAILURE() << "finished without a level, cut at " << cut;
+        } catch (const IoError& e) {
+            const std::string m = e.what();
+            EXPECT_NE(m.find("the file ends inside the boundary-surface block, before the first level"),
+                      std::string::npos)
+                << m;
+        }
+        // With the file's size known, the surface's counts already say that it cannot be complete.
+        if (cut >= header.headerBytes + 72) {
+            HierarchyStreamReader sized("cut.slabh", cut);
+            try {
+                sized.feed({reinterpret_cast<const std::byte*>(bytes.data()), cut});
+                ADD_FAILURE() << "accepted a surface longer than the file, cut at " << cut;
+            } catch (const IoError& e) {
+                EXPECT_NE(std::string(e.what()).find("cut.slabh: at byte " +
+                                                     std::to_string(header.headerBytes + 32) +
+                                                     ": boundary surface of "),
+                          std::string::npos)
+                    << e.what();
+            }
+        }
+    }
 }
 
 std::string errorOf(const std::string& bytes) {
@@ -285,19 +323,20 @@ TEST(HierarchyFile, CorruptionIsNamed) {
     const std::string good = hierarchyBytes(h, {});
     HierarchyStreamReader probe("probe");
     probe.feed({reinterpret_cast<const std::byte*>(good.data()), good.size()});
-    const std::uint64_t headerBytes = probe.header().headerBytes;
+    const std::uint64_t firstBlock = probe.header().blockOffset(0);
 
     std::string bad = good;
     bad[0] = 'X';
     EXPECT_NE(errorOf(bad).find("wrong magic"), std::string::npos);
     bad = good;
-    bad[8] = 2; // version 2
-    EXPECT_NE(errorOf(bad).find("newer than this Slabcast reads"), std::string::npos);
+    bad[8] = 3; // version 3
+    EXPECT_NE(errorOf(bad).find("format version 3 is newer than this Slabcast reads (2)"), std::string::npos)
+        << errorOf(bad);
     bad = good;
     bad[40] ^= 1; // inside the header
     EXPECT_NE(errorOf(bad).find("header checksum"), std::string::npos);
     bad = good;
-    bad[headerBytes + 30] ^= 1; // inside block 0
+    bad[firstBlock + 30] ^= 1; // inside block 0
     EXPECT_NE(errorOf(bad).find("block 0"), std::string::npos);
     EXPECT_NE(errorOf(bad).find("checksum"), std::string::npos);
     bad = good;
@@ -311,6 +350,255 @@ TEST(HierarchyFile, CorruptionIsNamed) {
     std::memcpy(bad.data() + 16, &huge, 8);
     EXPECT_NE(errorOf(bad).find("header size"), std::string::npos);
     EXPECT_THROW(readHierarchy("/nonexistent.slabh"), IoError);
+}
+
+// Format version 2 (issue 17): the data's boundary surface, between the header and the first level.
+
+using test::asBytes;
+using test::headerOf;
+using test::resealCrc;
+using test::version1Bytes;
+
+/// An n x n x n block of unit hexahedra with a field: a volume with cells.
+Volume hexahedronBlock(int n) {
+    std::vector<glm::dvec3> p;
+    for (int k = 0; k <= n; ++k)
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i)
+                p.emplace_back(10.0 + i, -5.0 + j, 0.5 * k);
+    Volume v;
+    v.setPositions(p);
+    std::vector<float> f(p.size());
+    std::iota(f.begin(), f.end(), 0.0f);
+    v.addField("f", std::move(f));
+    const auto id = [&](int i, int j, int k) { return std::uint32_t((k * (n + 1) + j) * (n + 1) + i); };
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+                v.cells.add(CellType::Hexahedron, std::array<std::uint32_t, 8>{
+                                                      id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k),
+                                                      id(i, j + 1, k), id(i, j, k + 1), id(i + 1, j, k + 1),
+                                                      id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
+    v.finalize();
+    return v;
+}
+
+void expectSameSurface(const BoundarySurface& a, const BoundarySurface& b) {
+    EXPECT_EQ(a.source, b.source);
+    EXPECT_EQ(a.origin, b.origin);
+    ASSERT_EQ(a.positions.size(), b.positions.size());
+    EXPECT_EQ(0, std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(glm::vec3)));
+    EXPECT_EQ(a.triangles, b.triangles);
+    EXPECT_EQ(a.quadFaces, b.quadFaces);
+    EXPECT_EQ(a.duplicateCells, b.duplicateCells);
+    EXPECT_EQ(a.degenerateFaces, b.degenerateFaces);
+}
+
+TEST(HierarchyFile, BoundarySurfaceRoundTripsBitExact) {
+    HierarchyOptions o;
+    o.minPoints = 50;
+    o.threads = 1;
+    const Hierarchy cells = buildHierarchy(hexahedronBlock(8), o);
+    const Hierarchy cloud = smallHierarchy();
+    ASSERT_TRUE(cells.boundary && cloud.boundary);
+    EXPECT_EQ(cells.boundary->source, BoundarySurface::Source::Cells);
+    EXPECT_EQ(cells.boundary->quadFaces, 6u * 64u);
+    EXPECT_EQ(cloud.boundary->source, BoundarySurface::Source::ConvexHull);
+    for (const Hierarchy* h : {&cells, &cloud}) {
+        ASSERT_FALSE(h->boundary->empty());
+        const std::filesystem::path path = scratchDir() / "surface.slabh";
+        writeHierarchy(path, *h, {"in.vtu", 0, 0});
+        const Hierarchy back = readHierarchy(path);
+        EXPECT_TRUE(back.warnings.empty());
+        expectSameLevels(*h, back, h->levelCount());
+        ASSERT_TRUE(back.boundary);
+        expectSameSurface(*h->boundary, *back.boundary);
+        const HierarchyHeader header = headerOf(hierarchyBytes(*h, {"in.vtu", 0, 0}));
+        EXPECT_EQ(header.version, 2u);
+        EXPECT_EQ(header.boundaryVertices, h->boundary->positions.size());
+        EXPECT_EQ(header.boundaryTriangles, h->boundary->triangleCount());
+        EXPECT_EQ(header.boundaryBytes, 76 + 12 * header.boundaryVertices + 12 * header.boundaryTriangles);
+        EXPECT_EQ(header.totalBytes(), std::filesystem::file_size(path));
+    }
+    // No surface (a hierarchy wrapped from levels) is written as an empty one of source None, and read as
+    // that.
+    Hierarchy bare = cloud;
+    bare.boundary.reset();
+    const std::string bytes = hierarchyBytes(bare, {});
+    EXPECT_EQ(headerOf(bytes).boundaryBytes, 76u);
+    HierarchyStreamReader reader("bare", bytes.size());
+    reader.feed(asBytes(bytes));
+    EXPECT_EQ(reader.finish(), "");
+    ASSERT_TRUE(reader.hasBoundary());
+    EXPECT_EQ(reader.boundary()->source, BoundarySurface::Source::None);
+    EXPECT_TRUE(reader.boundary()->empty());
+    EXPECT_TRUE(reader.hierarchy().boundary);
+    // A surface that is not one is not written.
+    auto broken = std::make_shared<BoundarySurface>(*cloud.boundary);
+    broken->triangles.back() = std::uint32_t(broken->positions.size());
+    bare.boundary = broken;
+    EXPECT_THROW(hierarchyBytes(bare, {}), Error);
+}
+
+TEST(HierarchyFile, BoundarySurfaceArrivesBeforeTheFirstLevel) {
+    const Hierarchy h = smallHierarchy();
+    const std::string bytes = hierarchyBytes(h, {});
+    const HierarchyHeader header = headerOf(bytes);
+    HierarchyStreamReader reader("stream", bytes.size());
+    for (std::size_t i = 0; i < bytes.size(); ++i) {
+        reader.feed(asBytes(std::string_view(bytes).substr(i, 1)));
+        const std::uint64_t fed = i + 1;
+        // The header is known with the surface's counts (its total size then too), the surface when its block
+        // is complete, and the first level only after that.
+        EXPECT_EQ(reader.hasHeader(), fed >= header.headerBytes + 72) << fed;
+        ASSERT_EQ(reader.hasBoundary(), fed >= header.blockOffset(0)) << fed;
+        ASSERT_EQ(reader.levelsComplete() > 0, fed >= header.blockOffset(1)) << fed;
+        if (fed == header.blockOffset(0)) {
+            EXPECT_EQ(reader.levelsComplete(), 0u);
+            expectSameSurface(*h.boundary, *reader.boundary());
+            EXPECT_EQ(reader.header().totalBytes(), bytes.size());
+        }
+    }
+    EXPECT_TRUE(reader.complete());
+    EXPECT_EQ(reader.boundary(), reader.hierarchy().boundary);
+}
+
+TEST(HierarchyFile, Version1FileOpensWithoutASurface) {
+    const Hierarchy h = smallHierarchy();
+    const std::string v1 = version1Bytes(hierarchyBytes(h, {"halos.vtu", 1234, 0xdeadbeef}));
+    const std::filesystem::path path = scratchDir() / "v1.slabh";
+    test::writeFile(path, v1);
+    EXPECT_TRUE(looksLikeHierarchy(path));
+    std::size_t levels = 0;
+    const Hierarchy back =
+        readHierarchy(path, [&](std::size_t, const std::shared_ptr<const Volume>&) { ++levels; });
+    EXPECT_EQ(levels, h.levelCount());
+    EXPECT_TRUE(back.warnings.empty());
+    expectSameLevels(h, back, h.levelCount());
+    EXPECT_FALSE(back.boundary) << "a version-1 file has no surface";
+    HierarchyStreamReader reader("v1", v1.size());
+    reader.feed(asBytes(v1));
+    EXPECT_EQ(reader.header().version, 1u);
+    EXPECT_EQ(reader.header().boundaryBytes, 0u);
+    EXPECT_EQ(reader.header().totalBytes(), v1.size());
+    EXPECT_EQ(reader.header().sourceCrc32, 0xdeadbeefu);
+    EXPECT_FALSE(reader.hasBoundary());
+    EXPECT_FALSE(reader.boundary());
+    // Truncation and trailing bytes still work as they did in version 1.
+    HierarchyStreamReader cut("v1cut", v1.size() - 1);
+    cut.feed(asBytes(std::string_view(v1).substr(0, v1.size() - 1)));
+    EXPECT_NE(cut.finish().find("truncated"), std::string::npos);
+    EXPECT_NE(errorOf(v1 + "x").find("after the last block"), std::string::npos);
+}
+
+TEST(HierarchyFile, CorruptBoundarySurfaceIsRefused) {
+    const Hierarchy h = smallHierarchy();
+    const std::string good = hierarchyBytes(h, {});
+    const HierarchyHeader header = headerOf(good);
+    const std::uint64_t at = header.headerBytes, end = header.blockOffset(0);
+    const auto offset = [](std::uint64_t byte) {
+        return "bad.slabh: at byte " + std::to_string(byte) + ": ";
+    };
+
+    std::string bad = good;
+    bad[at + 100] ^= 1; // a vertex
+    EXPECT_NE(errorOf(bad).find(offset(end - 4) + "boundary-surface block: checksum (CRC-32) fails"),
+              std::string::npos)
+        << errorOf(bad);
+    bad = good;
+    bad[at] = 'X';
+    EXPECT_NE(errorOf(bad).find(offset(at) + "expected the boundary-surface block (magic SLBS)"),
+              std::string::npos)
+        << errorOf(bad);
+    bad = good;
+    bad[at + 4] = 7;
+    EXPECT_NE(errorOf(bad).find(offset(at + 4) + "boundary-surface source 7 is not 0 (none), 1 (cells) or 2"),
+              std::string::npos)
+        << errorOf(bad);
+
+    // A vertex index outside the vertices, the CRC-32 resealed so that only the index is wrong.
+    bad = good;
+    const std::uint64_t lastIndex = end - 8;
+    const auto outside = std::uint32_t(header.boundaryVertices);
+    std::memcpy(bad.data() + lastIndex, &outside, 4);
+    resealCrc(bad, at, end);
+    EXPECT_NE(errorOf(bad).find(offset(lastIndex) + "boundary-surface triangle " +
+                                std::to_string(header.boundaryTriangles - 1) + ": vertex index " +
+                                std::to_string(outside) + " outside the " + std::to_string(outside) +
+                                " vertices"),
+              std::string::npos)
+        << errorOf(bad);
+    // A vertex that is not finite.
+    bad = good;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(bad.data() + at + 72 + 12 * 3 + 4, &nan, 4);
+    resealCrc(bad, at, end);
+    EXPECT_NE(
+        errorOf(bad).find(offset(at + 72 + 36) + "boundary-surface vertex 3 with a non-finite coordinate"),
+        std::string::npos)
+        << errorOf(bad);
+    // An empty surface of source None that claims vertices.
+    bad = good;
+    bad[at + 4] = 0;
+    EXPECT_NE(errorOf(bad).find("boundary surface of source none with"), std::string::npos) << errorOf(bad);
+}
+
+// Absurd counts are refused from the block's first 72 bytes, before anything of their size is allocated: by
+// the file's size when it is known, by the memory otherwise (an HTTP reply without a Content-Length).
+TEST(HierarchyFile, AbsurdBoundaryCountsAreRefusedBeforeAllocating) {
+    const Hierarchy h = smallHierarchy();
+    const std::string good = hierarchyBytes(h, {});
+    const HierarchyHeader header = headerOf(good);
+    const std::uint64_t at = header.headerBytes;
+    const auto framing = [&](const std::string& bytes) { return std::string_view(bytes).substr(0, at + 72); };
+    const auto refusal = [&](const std::string& bytes, std::optional<std::uint64_t> size) {
+        try {
+            HierarchyStreamReader r("huge.slabh", size);
+            r.feed(asBytes(framing(bytes)));
+        } catch (const IoError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    const std::uint64_t trillion = 1000000000000ull;
+    std::string bad = good;
+    std::memcpy(bad.data() + at + 32, &trillion, 8); // 10^12 vertices
+    std::string m = refusal(bad, good.size());
+    EXPECT_NE(m.find("huge.slabh: at byte " + std::to_string(at + 32) +
+                     ": boundary surface of 1,000,000,000,000 vertices (at most 2^32 - 1"),
+              std::string::npos)
+        << m;
+    m = refusal(bad, std::nullopt);
+    EXPECT_NE(m.find("1,000,000,000,000 vertices (at most 2^32 - 1"), std::string::npos) << m;
+
+    bad = good;
+    std::memcpy(bad.data() + at + 40, &trillion, 8); // 10^12 triangles
+    m = refusal(bad, good.size());
+    EXPECT_NE(m.find("huge.slabh: at byte " + std::to_string(at + 32) + ": boundary surface of "),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("1,000,000,000,000 triangles needs 12000000"), std::string::npos) << m;
+    EXPECT_NE(m.find("the file has " + std::to_string(good.size() - at) + " after the header"),
+              std::string::npos)
+        << m;
+    {
+        test::MemoryLimit limit(std::uint64_t{1} << 30);
+        m = refusal(bad, std::nullopt);
+    }
+    EXPECT_NE(m.find("huge.slabh: at byte " + std::to_string(at + 32) +
+                     ": not enough memory for the boundary surface ("),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("1,000,000,000,000 triangles) and " + std::to_string(h.levelCount()) + " levels"),
+              std::string::npos)
+        << m;
+    // Both counts at 2^64 - 1: nothing overflows into a small size.
+    bad = good;
+    const std::uint64_t most = ~std::uint64_t{0};
+    std::memcpy(bad.data() + at + 40, &most, 8);
+    EXPECT_NE(refusal(bad, good.size()).find("boundary surface of "), std::string::npos);
+    test::MemoryLimit limit(std::uint64_t{1} << 30);
+    EXPECT_NE(refusal(bad, std::nullopt).find("not enough memory"), std::string::npos);
 }
 
 } // namespace

@@ -4,8 +4,9 @@
 #include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/hierarchy_file.h"
-#include "net/hierarchy_loader.h"
+#include "hierarchy_v1.h"
 #include "loopback_server.h"
+#include "net/hierarchy_loader.h"
 #include "test_support.h"
 
 #include <QCoreApplication>
@@ -16,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <random>
@@ -59,13 +61,12 @@ void spinUntil(Done&& done, int timeoutMs = kWaitMs) {
 
 /// The bytes of the fixture's file up to the end of block `b` (0 = coarsest): what levels 0..b need.
 qint64 blockEnd(std::size_t b) {
-    const std::string& bytes = fixture().bytes;
-    HierarchyStreamReader probe("probe");
-    probe.feed({reinterpret_cast<const std::byte*>(bytes.data()), bytes.size()});
-    std::uint64_t end = probe.header().headerBytes;
-    for (std::size_t k = 0; k <= b; ++k)
-        end += probe.header().blockBytes(k);
-    return qint64(end);
+    return qint64(test::headerOf(fixture().bytes).blockOffset(b + 1));
+}
+
+/// The bytes of the fixture's file up to the end of the boundary surface (the start of the first level).
+qint64 boundaryEnd() {
+    return qint64(test::headerOf(fixture().bytes).blockOffset(0));
 }
 
 /// The levels that the first `bytes` bytes of the fixture's file hold complete.
@@ -76,6 +77,8 @@ std::size_t levelsIn(qint64 bytes) {
 }
 
 struct Recorder {
+    std::vector<std::string> events; ///< "header", "boundary", "level 0", ..., "finished"
+    std::shared_ptr<const BoundarySurface> boundary;
     std::vector<int> levels;
     std::vector<std::size_t> points;
     std::vector<qint64> serverSentAtLevel;
@@ -85,12 +88,22 @@ struct Recorder {
 
 /// Records the loader's levels and end into `r` until disconnected.
 void record(HierarchyLoader& loader, Recorder& r, const LoopbackServer* server = nullptr) {
-    QObject::connect(&loader, &HierarchyLoader::levelReady, [&r, server](int k, std::shared_ptr<const Volume> v) {
-        r.levels.push_back(k);
-        r.points.push_back(v->pointCount());
-        r.serverSentAtLevel.push_back(server ? server->sent() : 0);
-    });
+    QObject::connect(&loader, &HierarchyLoader::headerReady,
+                     [&r](int, qint64) { r.events.push_back("header"); });
+    QObject::connect(&loader, &HierarchyLoader::boundaryReady,
+                     [&r](std::shared_ptr<const BoundarySurface> s) {
+                         r.events.push_back("boundary");
+                         r.boundary = std::move(s);
+                     });
+    QObject::connect(&loader, &HierarchyLoader::levelReady,
+                     [&r, server](int k, std::shared_ptr<const Volume> v) {
+                         r.events.push_back("level " + std::to_string(k));
+                         r.levels.push_back(k);
+                         r.points.push_back(v->pointCount());
+                         r.serverSentAtLevel.push_back(server ? server->sent() : 0);
+                     });
     QObject::connect(&loader, &HierarchyLoader::finished, [&r](bool complete, const QString& message) {
+        r.events.push_back("finished");
         r.done = true;
         r.complete = complete;
         r.message = message;
@@ -119,6 +132,68 @@ TEST(HierarchyLoader, FileLevelsArriveCoarsestFirst) {
         EXPECT_EQ(r.levels[b], int(b));
         EXPECT_EQ(r.points[b], f.hierarchy.levelCounts[f.hierarchy.levelCount() - 1 - b]);
     }
+}
+
+/// header, boundary (when `withBoundary`), every level coarsest first, finished: nothing else, in that order.
+std::vector<std::string> expectedEvents(bool withBoundary) {
+    std::vector<std::string> e{"header"};
+    if (withBoundary) e.push_back("boundary");
+    for (std::size_t b = 0; b < fixture().hierarchy.levelCount(); ++b)
+        e.push_back("level " + std::to_string(b));
+    e.push_back("finished");
+    return e;
+}
+
+void expectFixtureSurface(const std::shared_ptr<const BoundarySurface>& s) {
+    const BoundarySurface& want = *fixture().hierarchy.boundary;
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->source, want.source);
+    ASSERT_EQ(s->positions.size(), want.positions.size());
+    EXPECT_EQ(0, std::memcmp(s->positions.data(), want.positions.data(),
+                             want.positions.size() * sizeof(glm::vec3)));
+    EXPECT_EQ(s->triangles, want.triangles);
+}
+
+// Issue 17: the boundary surface comes before the first level, from a file and over HTTP; a version-1 file
+// has none, and its levels come as before.
+TEST(HierarchyLoader, BoundarySurfaceArrivesBeforeTheFirstLevel) {
+    const Fixture& f = fixture();
+    ASSERT_TRUE(f.hierarchy.boundary && !f.hierarchy.boundary->empty());
+    const auto path = test::scratchDir() / "h.slabh";
+    test::writeFile(path, f.bytes);
+    HierarchyLoader loader;
+    const Recorder file = run(loader, QString::fromStdString(path.string()));
+    EXPECT_TRUE(file.complete) << file.message.toStdString();
+    EXPECT_EQ(file.events, expectedEvents(true));
+    expectFixtureSurface(file.boundary);
+
+    // The server holds the body where the surface ends: the surface must arrive while it waits, no level.
+    LoopbackServer server(QByteArray::fromStdString(f.bytes), 16384, 2);
+    server.pauseAt(boundaryEnd());
+    Recorder http;
+    record(loader, http, &server);
+    loader.load(server.url());
+    spinUntil([&] { return http.boundary || http.done; });
+    ASSERT_TRUE(http.boundary) << http.message.toStdString();
+    EXPECT_TRUE(http.levels.empty());
+    EXPECT_FALSE(http.done);
+    expectFixtureSurface(http.boundary);
+    server.release();
+    spinUntil([&] { return http.done; });
+    loader.disconnect();
+    EXPECT_TRUE(http.complete) << http.message.toStdString();
+    EXPECT_EQ(http.events, expectedEvents(true));
+
+    const std::string v1 = test::version1Bytes(f.bytes);
+    const auto v1Path = test::scratchDir() / "v1.slabh";
+    test::writeFile(v1Path, v1);
+    const Recorder oldFile = run(loader, QString::fromStdString(v1Path.string()));
+    EXPECT_TRUE(oldFile.complete) << oldFile.message.toStdString();
+    EXPECT_EQ(oldFile.events, expectedEvents(false));
+    LoopbackServer oldServer(QByteArray::fromStdString(v1), 65536, 2);
+    const Recorder oldHttp = run(loader, oldServer.url(), &oldServer);
+    EXPECT_TRUE(oldHttp.complete) << oldHttp.message.toStdString();
+    EXPECT_EQ(oldHttp.events, expectedEvents(false));
 }
 
 // The server holds the body where the coarsest block ends, then where the finest block begins: each level
@@ -268,6 +343,40 @@ TEST(HierarchyLoader, CancelFromInsideLevelReady) {
     }
 }
 
+// A slot that cancels from inside boundaryReady (before any level): no level follows, from either source.
+TEST(HierarchyLoader, CancelFromInsideBoundaryReady) {
+    const Fixture& f = fixture();
+    const auto path = test::scratchDir() / "h.slabh";
+    test::writeFile(path, f.bytes);
+    LoopbackServer server(QByteArray::fromStdString(f.bytes), 1 << 20, 5); // all levels in one read
+    for (const QString& source : {server.url(), QString::fromStdString(path.string())}) {
+        HierarchyLoader loader;
+        int surfaces = 0, levels = 0;
+        bool done = false;
+        QString message;
+        QObject::connect(&loader, &HierarchyLoader::boundaryReady,
+                         [&](std::shared_ptr<const BoundarySurface>) {
+                             ++surfaces;
+                             loader.cancel();
+                         });
+        QObject::connect(&loader, &HierarchyLoader::levelReady,
+                         [&](int, std::shared_ptr<const Volume>) { ++levels; });
+        QObject::connect(&loader, &HierarchyLoader::finished, [&](bool, const QString& m) {
+            done = true;
+            message = m;
+        });
+        loader.load(source);
+        spinUntil([&] { return done; });
+        // What the reader thread posted after the surface must be dropped too.
+        spinUntil([] { return QThreadPool::globalInstance()->activeThreadCount() == 0; });
+        QCoreApplication::processEvents(QEventLoop::AllEvents);
+        EXPECT_TRUE(done);
+        EXPECT_EQ(surfaces, 1) << source.toStdString();
+        EXPECT_EQ(levels, 0) << source.toStdString();
+        EXPECT_EQ(message.toStdString(), "cancelled");
+    }
+}
+
 /// Threads of this process (Linux: /proc/self/task).
 std::size_t threadCount() {
     std::size_t n = 0;
@@ -300,7 +409,7 @@ TEST(HierarchyLoader, Issue10CancelAtOneHundredRandomMoments) {
         bool complete = false;
         QString message;
         int levelsAfterCancel = 0;
-        int othersAfterCancel = 0; // headerReady, progress
+        int othersAfterCancel = 0; // headerReady, boundaryReady, progress
         bool cancelled = false;
         qint64 nanoseconds = 0;
     };
@@ -331,6 +440,10 @@ TEST(HierarchyLoader, Issue10CancelAtOneHundredRandomMoments) {
         const auto d = QObject::connect(&loader, &HierarchyLoader::progress, [&](qint64, qint64) {
             if (r.cancelled) ++r.othersAfterCancel;
         });
+        const auto e = QObject::connect(&loader, &HierarchyLoader::boundaryReady,
+                                        [&](std::shared_ptr<const BoundarySurface>) {
+                                            if (r.cancelled) ++r.othersAfterCancel;
+                                        });
         timer.start();
         loader.load(source);
         while (r.finished == 0 && (delayNs < 0 || timer.nsecsElapsed() < delayNs) && timer.elapsed() < kWaitMs)
@@ -344,7 +457,7 @@ TEST(HierarchyLoader, Issue10CancelAtOneHundredRandomMoments) {
         spinUntil([] { return QThreadPool::globalInstance()->activeThreadCount() == 0; });
         QCoreApplication::sendPostedEvents();
         QCoreApplication::processEvents(QEventLoop::AllEvents);
-        for (const auto& connection : {a, b, c, d})
+        for (const auto& connection : {a, b, c, d, e})
             QObject::disconnect(connection);
         return r;
     };
