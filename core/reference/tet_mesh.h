@@ -35,8 +35,9 @@ struct TetMesh {
     /// agree on a shared quadrilateral face: the renderer intersects every tet on its own and does not
     /// walk adjacency, so a non-conforming split only matters for non-planar faces (a gap or overlap as
     /// thin as the face's warp). Tets with zero volume or a non-finite vertex value are dropped and counted
-    /// (non-finite values are transparent, as NaN is in the previewer). Throws RangeError for a field index
-    /// outside [0, fields).
+    /// (non-finite values are transparent, as NaN is in the previewer). Every CellType is split; cells the
+    /// readers do not keep (VTK pentagonal and hexagonal prisms and polyhedra are counted as skipped, Gmsh
+    /// polyhedra refused) never reach it. Throws RangeError for a field index outside [0, fields).
     static TetMesh fromVolume(const Volume& volume, std::size_t field);
 };
 

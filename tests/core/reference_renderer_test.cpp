@@ -23,6 +23,8 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <span>
+#include <string>
 #include <vector>
 
 namespace slabcast {
@@ -465,6 +467,273 @@ TEST(ReferenceRenderer, RaysThroughSharedEdgesAndVerticesNeitherCrackNorDouble) 
             }
         EXPECT_EQ(fullCount, 7 * 7);
     }
+}
+
+// ---- Every cell kind against closed forms (issue 17) ----
+
+// One cell of each kind the readers keep, corners in VTK order, with its faces (for the analytic chord) and
+// volume, on reference corners in [0, 1]^3.
+struct CellCase {
+    CellType type;
+    std::vector<glm::dvec3> corners;
+    std::vector<std::vector<int>> faces;
+    double volume;
+};
+std::vector<CellCase> cellCases() {
+    const glm::dvec3 c000(0, 0, 0), c100(1, 0, 0), c110(1, 1, 0), c010(0, 1, 0), c001(0, 0, 1), c101(1, 0, 1),
+        c111(1, 1, 1), c011(0, 1, 1);
+    return {
+        {CellType::Tetra, {c000, c100, c010, c001}, {{0, 1, 2}, {0, 1, 3}, {1, 2, 3}, {0, 2, 3}}, 1.0 / 6.0},
+        {CellType::Pyramid, {c000, c100, c110, c010, {0.4, 0.6, 1.0}}, {{0, 1, 2, 3}, {0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}},
+         1.0 / 3.0},
+        {CellType::Wedge, {c000, c100, c010, c001, c101, c011},
+         {{0, 1, 2}, {3, 4, 5}, {0, 1, 4, 3}, {1, 2, 5, 4}, {2, 0, 3, 5}}, 0.5},
+        {CellType::Hexahedron, {c000, c100, c110, c010, c001, c101, c111, c011},
+         {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}}, 1.0},
+        {CellType::Voxel, {c000, c100, c010, c110, c001, c101, c011, c111},
+         {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {1, 3, 7, 5}, {3, 2, 6, 7}, {2, 0, 4, 6}}, 1.0},
+    };
+}
+
+std::vector<std::vector<int>> facesOf(CellType type) {
+    for (const CellCase& c : cellCases())
+        if (c.type == type) return c.faces;
+    return {};
+}
+
+// An affine map p -> kShear p + kShift (shear, scale and rotation): planar faces stay planar, a linear field
+// stays linear.
+const glm::dmat3 kShear(glm::dvec3(1.2, 0.1, -0.15), glm::dvec3(0.3, 1.1, 0.2), glm::dvec3(-0.2, 0.25, 1.1));
+const glm::dvec3 kShift(0.3, -0.1, 0.2);
+glm::dvec3 affine(const glm::dvec3& p) { return kShear * p + kShift; }
+
+// A single cell over affine(corners) with field value(reference corner).
+Volume singleCell(const CellCase& c, double (*value)(const glm::dvec3&)) {
+    Volume v;
+    std::vector<glm::dvec3> points;
+    std::vector<float> values;
+    std::vector<std::uint32_t> ids;
+    for (const auto& p : c.corners) {
+        ids.push_back(std::uint32_t(points.size()));
+        points.push_back(affine(p));
+        values.push_back(float(value(p)));
+    }
+    v.setPositions(points);
+    v.addField("f", values);
+    v.cells.add(c.type, ids);
+    v.finalize();
+    return v;
+}
+
+// Where the line a + s (b - a) is inside the convex cell with `corners` (absolute) and `faces`: clipped
+// against every face plane. `margin` the smallest distance, at entry or exit, to a face plane other than the
+// one crossed there (an edge or vertex hit: either side is right).
+bool clipConvex(std::span<const glm::dvec3> corners, const std::vector<std::vector<int>>& faces, const Ray& ray,
+                double& s0, double& s1, double* margin = nullptr) {
+    glm::dvec3 centre(0.0);
+    for (const glm::dvec3& q : corners) centre += q;
+    centre /= double(corners.size());
+    const glm::dvec3 d = ray.b - ray.a;
+    std::vector<glm::dvec3> normals;
+    std::vector<double> offsets;
+    for (const auto& f : faces) {
+        const glm::dvec3 p0 = corners[std::size_t(f[0])], p1 = corners[std::size_t(f[1])], p2 = corners[std::size_t(f[2])];
+        glm::dvec3 n = glm::normalize(glm::cross(p1 - p0, p2 - p0));
+        if (glm::dot(n, centre - p0) > 0) n = -n; // outward
+        normals.push_back(n);
+        offsets.push_back(glm::dot(n, p0));
+    }
+    s0 = -1e30, s1 = 1e30;
+    std::size_t in = 0, out = 0;
+    for (std::size_t k = 0; k < normals.size(); ++k) {
+        const double dn = glm::dot(normals[k], d), gap = offsets[k] - glm::dot(normals[k], ray.a); // n.(a + s d) <= o
+        if (dn == 0.0) {
+            if (gap < 0) return false;
+            if (margin) *margin = std::min(*margin, gap);
+            continue;
+        }
+        const double s = gap / dn;
+        if (dn < 0 && s > s0) s0 = s, in = k;
+        if (dn > 0 && s < s1) s1 = s, out = k;
+    }
+    if (!(s1 > s0)) return false;
+    if (margin)
+        for (std::size_t k = 0; k < normals.size(); ++k)
+            for (const auto& [s, crossed] : {std::pair{s0, in}, std::pair{s1, out}})
+                if (k != crossed)
+                    *margin = std::min(*margin, offsets[k] - glm::dot(normals[k], ray.a + s * d));
+    return true;
+}
+
+double slanted(const glm::dvec3& p) { return 0.1 + 0.5 * p.x + 0.25 * p.y + 0.15 * p.z; }
+
+std::vector<Camera> someViews() {
+    std::vector<Camera> views;
+    Bounds box;
+    box.extend(affine({0, 0, 0}));
+    box.extend(affine({1, 1, 1}));
+    for (ViewAxis axis : {ViewAxis::PlusX, ViewAxis::MinusY, ViewAxis::PlusZ})
+        views.push_back(Camera::axisView(box, axis, Projection::Orthographic));
+    Camera oblique;
+    oblique.eye = {3.1, 2.2, -2.3};
+    oblique.centre = box.centre();
+    oblique.up = {0, 0, 1};
+    oblique.viewAngle = 30.0;
+    views.push_back(oblique);
+    oblique.eye = {-1.7, 3.4, 2.9};
+    oblique.projection = Projection::Orthographic;
+    oblique.parallelScale = 1.0;
+    views.push_back(oblique);
+    return views;
+}
+
+TEST(ReferenceRenderer, Issue17EveryCellKindFillsItsVolumeExactly) {
+    for (const CellCase& c : cellCases()) {
+        const Volume v = singleCell(c, slanted);
+        const TetMesh mesh = TetMesh::fromVolume(v, 0);
+        double sum = 0.0;
+        for (const auto& t : mesh.tets)
+            sum += std::abs(orientedVolume6(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]],
+                                            mesh.positions[t[3]])) / 6.0;
+        EXPECT_NEAR(sum, c.volume * glm::determinant(kShear), 1e-6) << cellTypeName(c.type); // float positions
+        EXPECT_EQ(mesh.flatTets, 0u) << cellTypeName(c.type);
+    }
+}
+
+TEST(ReferenceRenderer, Issue17EveryCellKindMatchesTheClosedFormFromEveryView) {
+    // Constant field: alpha = 1 - exp(-sigma chord). Linear field: the tets reproduce it, so the ray's value
+    // is linear from entry to exit and the pixel is one segment integral (itself checked against Riemann
+    // sums above).
+    TransferFunction ramp = TransferFunction::ramp(0.0, 1.0, 0.9);
+    ramp.colors = {{0.0, {0, 0, 1}}, {0.4, {0, 1, 0}}, {1.0, {1, 0, 0}}};
+    ramp.opacities = {{0.0, 0.2}, {0.6, 0.9}, {1.0, 0.5}};
+    ramp.unitDistance = 0.4;
+    const TransferFunction constant = constantTf({0.2, 0.6, 1.0}, 0.7, 0.5);
+    const CompositorSettings settings = sized(40, 36);
+    double worst = 0.0;
+    for (const CellCase& c : cellCases()) {
+        for (bool linear : {false, true}) {
+            const Volume v = singleCell(c, linear ? slanted : constantHalf);
+            std::vector<glm::dvec3> corners; // as stored (float offsets from the origin)
+            for (std::size_t i = 0; i < v.pointCount(); ++i) corners.push_back(v.absolutePosition(i));
+            const TetMesh mesh = TetMesh::fromVolume(v, 0);
+            const TransferFunction& tf = linear ? ramp : constant;
+            int view = 0;
+            for (const Camera& camera : someViews()) {
+                const ImageRgba image = ReferenceRenderer::render(mesh, camera, tf, settings);
+                int inside = 0;
+                double err = 0.0;
+                for (int row = 0; row < settings.height; ++row)
+                    for (int col = 0; col < settings.width; ++col) {
+                        const Ray ray = pixelRay(camera, settings, col, row);
+                        double margin = 1e30, s0 = 0.0, s1 = 0.0;
+                        const bool hit = clipConvex(corners, c.faces, ray, s0, s1, &margin);
+                        if (margin < 1e-6) continue; // grazes an edge: either side is right
+                        glm::dvec4 expected(0.0);
+                        if (hit) {
+                            const glm::dvec3 d = ray.b - ray.a;
+                            const double length = (s1 - s0) * glm::length(d);
+                            // The field at a point of the cell: the reference field at its preimage.
+                            const auto field = [&](const glm::dvec3& q) {
+                                return linear ? slanted(glm::inverse(kShear) * (q - kShift)) : 0.5;
+                            };
+                            expected = ReferenceRenderer::integrateSegment(tf, field(ray.a + s0 * d), field(ray.a + s1 * d),
+                                                                           length);
+                            if (!linear) EXPECT_NEAR(expected.w, -std::expm1(-1.4 * length), 1e-14);
+                            ++inside;
+                        }
+                        err = std::max(err, maxAbs(glm::dvec4(image.at(col, row)), expected));
+                    }
+                EXPECT_GT(inside, 40) << cellTypeName(c.type) << " view " << view;
+                EXPECT_LT(err, 2e-6) << cellTypeName(c.type) << (linear ? " linear" : " constant") << " view " << view;
+                worst = std::max(worst, err);
+                ++view;
+            }
+        }
+    }
+    std::printf("single cells of every kind, constant and linear fields, 5 views: max |error| %.3g\n", worst);
+}
+
+TEST(ReferenceRenderer, Issue17CellsSharingAQuadFaceLeaveNoCrack) {
+    // Two cells on either side of the square x = 1, (y, z) in [0, 1]^2, split along different diagonals of
+    // it (the splits are not conforming). Rays along the face (x = 1 exactly, looking down z) must count
+    // exactly one side; rays through it (looking along x, on its diagonals too) both.
+    const auto p = [](double x, double y, double z) { return glm::dvec3(x, y, z); };
+    struct Side {
+        CellType type;
+        std::vector<glm::dvec3> corners;
+    };
+    // Left cells (x in [0, 1]) and right cells (x in [1, 2]); every one spans z in [0, 1] on the face.
+    const std::vector<Side> left = {
+        {CellType::Hexahedron, {p(0, 0, 0), p(1, 0, 0), p(1, 1, 0), p(0, 1, 0), p(0, 0, 1), p(1, 0, 1), p(1, 1, 1), p(0, 1, 1)}},
+        {CellType::Wedge, {p(0, 0, 0), p(1, 0, 0), p(1, 1, 0), p(0, 0, 1), p(1, 0, 1), p(1, 1, 1)}},
+        {CellType::Pyramid, {p(1, 0, 0), p(1, 1, 0), p(1, 1, 1), p(1, 0, 1), p(0, 0.5, 0.5)}},
+    };
+    const std::vector<Side> right = {
+        // corner 0 at (1, 1, 0): the 0-6 split puts this face's diagonal elsewhere than the left hexahedron's
+        {CellType::Hexahedron, {p(1, 1, 0), p(2, 1, 0), p(2, 0, 0), p(1, 0, 0), p(1, 1, 1), p(2, 1, 1), p(2, 0, 1), p(1, 0, 1)}},
+        {CellType::Voxel, {p(1, 0, 0), p(2, 0, 0), p(1, 1, 0), p(2, 1, 0), p(1, 0, 1), p(2, 0, 1), p(1, 1, 1), p(2, 1, 1)}},
+        {CellType::Wedge, {p(1, 0, 0), p(2, 0, 0), p(1, 1, 0), p(1, 0, 1), p(2, 0, 1), p(1, 1, 1)}},
+        {CellType::Pyramid, {p(1, 1, 0), p(1, 1, 1), p(1, 0, 1), p(1, 0, 0), p(2, 0.5, 0.5)}},
+    };
+    const double sigma = 0.5;
+    for (const Side& a : left)
+        for (const Side& b : right) {
+            Volume v;
+            std::vector<glm::dvec3> points = a.corners;
+            points.insert(points.end(), b.corners.begin(), b.corners.end());
+            v.setPositions(points);
+            v.addField("f", std::vector<float>(points.size(), 0.5f));
+            std::vector<std::uint32_t> ia(a.corners.size()), ib(b.corners.size());
+            for (std::size_t i = 0; i < ia.size(); ++i) ia[i] = std::uint32_t(i);
+            for (std::size_t i = 0; i < ib.size(); ++i) ib[i] = std::uint32_t(ia.size() + i);
+            v.cells.add(a.type, ia);
+            v.cells.add(b.type, ib);
+            v.finalize();
+            const TetMesh mesh = TetMesh::fromVolume(v, 0);
+            const std::string name = std::string(cellTypeName(a.type)) + " | " + std::string(cellTypeName(b.type));
+            const TransferFunction tf = constantTf({1, 1, 1}, sigma, 1.0);
+            // Along the face, looking down z: pixel centres at x = 0.5 k, y = 0.125 + 0.25 j.
+            Camera down;
+            down.projection = Projection::Orthographic;
+            down.centre = {1.0, 0.5, 0.5};
+            down.eye = {1.0, 0.5, 10.0};
+            down.parallelScale = 1.0; // 8 x 8 pixels of 0.25: centres at x = 0.125 + ..., shifted below
+            down.centre.x = 1.0 - 0.125; // a column of centres exactly on x = 1
+            down.eye.x = down.centre.x;
+            const ImageRgba along = ReferenceRenderer::render(mesh, down, tf, sized(8, 8));
+            const float one = float(-std::expm1(-sigma * 1.0));
+            for (int row = 0; row < 8; ++row) {
+                const double y = 0.5 + 1.0 - 0.25 * (row + 0.5);
+                if (!(y > 0.0 && y < 1.0)) continue;
+                EXPECT_NEAR(along.at(4, row).w, one, 1e-6) << name << ": ray along the face at y = " << y;
+            }
+            // Through the face, looking along -x, pixel centres on a grid that holds both face diagonals.
+            Camera side;
+            side.projection = Projection::Orthographic;
+            side.centre = {1.0, 0.5, 0.5};
+            side.eye = {10.0, 0.5, 0.5};
+            side.up = {0, 0, 1};
+            side.parallelScale = 0.5; // 8 x 8 pixels of 0.125 over the face
+            const ImageRgba through = ReferenceRenderer::render(mesh, side, tf, sized(8, 8));
+            int covered = 0;
+            for (int row = 0; row < 8; ++row)
+                for (int col = 0; col < 8; ++col) {
+                    // Expected: the sum of the two cells' chords along the ray.
+                    const Ray ray = pixelRay(side, sized(8, 8), col, row);
+                    double length = 0.0, margin = 1e30;
+                    for (const Side* cell : {&a, &b}) {
+                        double s0 = 0.0, s1 = 0.0;
+                        if (clipConvex(cell->corners, facesOf(cell->type), ray, s0, s1, &margin))
+                            length += (s1 - s0) * glm::length(ray.b - ray.a);
+                    }
+                    if (margin < 1e-9) continue; // along an outer edge of a cell
+                    EXPECT_NEAR(through.at(col, row).w, -std::expm1(-sigma * length), 1e-6)
+                        << name << " pixel " << col << "," << row;
+                    covered += length > 0.0;
+                }
+            EXPECT_GE(covered, 32) << name;
+        }
 }
 
 TEST(ReferenceRenderer, NonConvexMeshCountsEveryPiece) {
