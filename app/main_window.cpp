@@ -41,6 +41,7 @@
 #include <QTimer>
 #include <QUndoStack>
 #include <QtConcurrent/QtConcurrentRun>
+#include <QFuture>
 
 #include <cmath>
 #include <filesystem>
@@ -66,6 +67,9 @@ MainWindow::MainWindow(QWidget* parent)
     });
     connect(m_undo, &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
     createViewport();
+    // The picture on screen is the one a session of these settings exports.
+    m_viewport->setPictureSettings(m_settings.slicing, m_settings.boundary, m_settings.classification);
+    m_viewport->setOccupancy(m_settings.occupancy);
     createDocks();
     createActions();
     createStatusBar();
@@ -73,14 +77,22 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_builder, &QFutureWatcher<HierarchyResult>::finished, this, &MainWindow::hierarchyBuilt);
     connect(m_hierarchySaver, &QFutureWatcher<QString>::finished, this, &MainWindow::hierarchySaveFinished);
     connect(m_slabhLoader, &HierarchyLoader::headerReady, this, [this](int levels, qint64) { m_incomingTotal = levels; });
+    connect(m_slabhLoader, &HierarchyLoader::boundaryReady, this, [this](std::shared_ptr<const BoundarySurface> surface) {
+        // Before the first level: the coarsest level is drawn with the data's shape the moment it arrives.
+        m_incomingBoundary = surface && !surface->empty() ? std::move(surface) : nullptr;
+        if (!m_incoming.empty()) setBoundary(m_incomingBoundary);
+    });
     connect(m_slabhLoader, &HierarchyLoader::levelReady, this,
             [this](int, std::shared_ptr<const Volume> level) {
-                m_incoming.push_back(std::move(level));
+                m_incoming.push_back(level);
                 const bool first = m_incoming.size() == 1;
                 if (first) {
                     ++m_generation;
                     cancelHierarchy();
+                    setBoundary(m_incomingBoundary);
                 }
+                // A version-1 file holds no surface: the hull of the finest level that has arrived.
+                if (!m_incomingBoundary) hullInBackground(level);
                 showData({m_incoming.rbegin(), m_incoming.rend()}, first);
             });
     connect(m_slabhLoader, &HierarchyLoader::finished, this, [this](bool, const QString& message) {
@@ -264,6 +276,16 @@ void MainWindow::createActions() {
     m_boundingBoxAction->setChecked(m_viewport->showBoundingBox());
     m_boundingBoxAction->setToolTip(tr("Draw the data's bounding box as a wireframe"));
     connect(m_boundingBoxAction, &QAction::toggled, m_viewport, &Viewport::setShowBoundingBox);
+    m_occupancyAction = m_viewMenu->addAction(tr("Data &shape (occupancy)"));
+    m_occupancyAction->setCheckable(true);
+    m_occupancyAction->setChecked(m_viewport->occupancy());
+    m_occupancyAction->setToolTip(tr("Each slab counts only the part of its depth inside the data's boundary, so that "
+                                     "silhouettes, holes and separate parts keep their shape; off is the paper's "
+                                     "method"));
+    connect(m_occupancyAction, &QAction::toggled, this, [this](bool on) {
+        m_viewport->setOccupancy(on);
+        m_settings.occupancy = on;
+    });
 }
 
 void MainWindow::restoreLayout() {
@@ -311,6 +333,7 @@ void MainWindow::openFile(const QString& path) {
     if (path.endsWith(".slabh", Qt::CaseInsensitive)) {
         m_incoming.clear();
         m_incomingTotal = 0;
+        m_incomingBoundary.reset();
         statusBar()->showMessage(tr("Loading %1 ...").arg(m_loadingTitle));
         m_slabhLoader->load(path);
         return;
@@ -348,11 +371,31 @@ void MainWindow::startLoading(const QString& title, std::function<Volume()> load
     // Errors are caught on the worker and reported on the GUI thread: nothing is half-loaded.
     m_loader->setFuture(QtConcurrent::run([load = std::move(load)]() -> LoadResult {
         try {
-            return {std::make_shared<Volume>(load()), {}};
+            auto volume = std::make_shared<Volume>(load());
+            // Once per data set, for every level: the first picture already has the data's shape.
+            auto boundary = std::make_shared<const BoundarySurface>(boundaryOf(*volume));
+            return {std::move(volume), std::move(boundary), {}};
         } catch (const std::exception& e) {
-            return {nullptr, QString::fromStdString(e.what())};
+            return {nullptr, nullptr, QString::fromStdString(e.what())};
         }
     }));
+}
+
+void MainWindow::hullInBackground(std::shared_ptr<const Volume> level) {
+    const quint64 generation = m_generation;
+    QtConcurrent::run([level] { return std::make_shared<const BoundarySurface>(convexHullOfPoints(*level)); })
+        .then(this, [this, generation, points = level->pointCount()](std::shared_ptr<const BoundarySurface> hull) {
+            // Only for the data still shown, and never a coarser level's hull over a finer one's.
+            if (generation != m_generation || m_incomingBoundary || points < m_hullPoints) return;
+            setBoundary(std::move(hull));
+            m_hullPoints = points;
+        });
+}
+
+void MainWindow::setBoundary(std::shared_ptr<const BoundarySurface> boundary) {
+    m_hullPoints = 0;
+    m_boundary = std::move(boundary);
+    m_viewport->setBoundary(m_boundary);
 }
 
 void MainWindow::loadFailed(const QString& error) {
@@ -375,6 +418,7 @@ void MainWindow::loadingFinished() {
     }
     ++m_generation;
     cancelHierarchy();
+    setBoundary(std::move(result.boundary));
     showData({std::shared_ptr<const Volume>(std::move(result.volume))}, true);
     statusBar()->showMessage(tr("%1: %2 points").arg(m_loadingTitle).arg(m_levels.front()->pointCount()), 5000);
     Q_EMIT loadFinished(true, QString());
@@ -431,10 +475,12 @@ void MainWindow::buildHierarchyInBackground() {
     m_buildProgress->setFormat(tr("Building levels..."));
     m_buildProgress->show();
     m_buildCancel->show();
-    m_builder->setFuture(QtConcurrent::run([this, volume, stop, generation, hook = m_levelHook]() -> HierarchyResult {
+    m_builder->setFuture(QtConcurrent::run([this, volume, stop, generation, hook = m_levelHook,
+                                            boundary = m_boundary]() -> HierarchyResult {
         try {
             HierarchyOptions options;
             options.stop = stop;
+            options.boundary = boundary;
             // Called on the worker after each level; the window outlives the build (its destructor waits).
             options.progress = [this, &hook](std::size_t level, const LevelReport& report) {
                 const QString text = tr("Level %1 built: %2 points").arg(level).arg(report.points);
@@ -698,6 +744,7 @@ void MainWindow::exportFrameInteractive() {
     scene.pipeline.clipBox = session.clipBox;
     scene.compositor.classification = session.classification;
     scene.compositor.background = session.background;
+    if (session.occupancy) scene.boundary = m_boundary;
     scene.dataName = m_dataPath.toStdString();
     try {
         m_exportJob->start(std::move(scene), dialog.request());
@@ -837,6 +884,9 @@ void MainWindow::applySession(const Session& session, const QString& path) {
         problems << QString::fromStdString(e.what());
     }
     m_viewport->setBackground(session.background);
+    m_occupancyAction->setChecked(session.occupancy); // toggled: the viewport and m_settings follow
+    m_viewport->setOccupancy(session.occupancy);
+    m_viewport->setPictureSettings(session.slicing, session.boundary, session.classification);
     m_settings = session;
     m_applying = false;
     m_lastTf = m_tfDock->transferFunction();

@@ -65,6 +65,10 @@ public:
     QUndoStack* undoStack() const { return m_undo; }
     /// View > Bounding box (checkable, on by default): the data's bounding box drawn as a wireframe.
     QAction* boundingBoxAction() const { return m_boundingBoxAction; }
+    /// View > Data shape (occupancy): checked, each slab counts only its depth inside the data's boundary.
+    QAction* occupancyAction() const { return m_occupancyAction; }
+    /// The boundary surface of the data shown (null before any data, or while a hierarchy file's is unknown).
+    const std::shared_ptr<const BoundarySurface>& boundary() const { return m_boundary; }
 
     /// Where the hierarchy built for the plain data file shown is offered to be saved: beside the data,
     /// NAME.slabh (NAME: the file name without its last suffix); empty for a demo scene or a `.slabh`.
@@ -125,6 +129,9 @@ private:
     void createStatusBar();
     void startLoading(const QString& title, std::function<Volume()> load);
     void loadingFinished();
+    void setBoundary(std::shared_ptr<const BoundarySurface> boundary);
+    /// The convex hull of `level`'s points, computed on a worker and made the boundary when it is done.
+    void hullInBackground(std::shared_ptr<const Volume> level);
     void loadFailed(const QString& error);
     void showData(std::vector<std::shared_ptr<const Volume>> levels, bool newData);
     void buildHierarchyInBackground();
@@ -164,6 +171,7 @@ private:
     /// What a background load gives back: a volume, or the error that stopped it.
     struct LoadResult {
         std::shared_ptr<Volume> volume;
+        std::shared_ptr<const BoundarySurface> boundary;
         QString error;
     };
     struct HierarchyResult {
@@ -182,6 +190,7 @@ private:
     QPushButton* m_buildCancel = nullptr;
     QMenu* m_viewMenu = nullptr;
     QAction* m_boundingBoxAction = nullptr;
+    QAction* m_occupancyAction = nullptr;
     QPushButton* m_saveHierarchyButton = nullptr; ///< in the status bar, shown when a built hierarchy can be saved
     std::shared_ptr<const Hierarchy> m_builtHierarchy; ///< of the plain data file shown, null when none
     QString m_builtHierarchySource; ///< the data file it was built from (absolute)
@@ -196,6 +205,9 @@ private:
     QString m_loadingTitle;
     bool m_interactive = true;
     std::vector<std::shared_ptr<const Volume>> m_levels; ///< finest first
+    std::shared_ptr<const BoundarySurface> m_boundary;   ///< of the data shown, for every level
+    std::shared_ptr<const BoundarySurface> m_incomingBoundary; ///< a hierarchy file's, while it loads
+    std::size_t m_hullPoints = 0; ///< points of the level whose hull m_boundary is (0: not a hull of a level)
     FrameExportJob* m_exportJob = nullptr;
     std::vector<std::shared_ptr<const Volume>> m_incoming; ///< a .slabh load's levels so far, coarsest first
     int m_incomingTotal = 0;

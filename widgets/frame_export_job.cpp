@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "frame_export_job.h"
 
+#include "data/boundary_surface.h"
 #include "data/error.h"
 #include "render/cpu_compositor.h"
 #include "render/frame_attributes.h"
@@ -101,6 +102,7 @@ void FrameExportJob::run(ExportScene scene, ExportRequest request, std::stop_tok
         compositor->setSettings(cs);
         compositor->setTransferTable(table);
         compositor->setWireframes(scene.boundingBoxWireframe, scene.clipBoxWireframe);
+        compositor->setBoundary(scene.boundary);
 
         ExrWriteOptions exr = request.exrOptions();
         exr.attributes = exrFrameAttributes(scene.camera, scene.transferFunction, *volume, scene.field,
@@ -108,6 +110,7 @@ void FrameExportJob::run(ExportScene scene, ExportRequest request, std::stop_tok
         if (!scene.dataName.empty())
             for (auto& [key, value] : exr.attributes)
                 if (key == "slabcast.data") value = scene.dataName;
+        exr.attributes.emplace_back("slabcast.occupancy", occupancyDescription(scene.boundary.get()));
         const FrameExportResult result = exportFrameExr(
             pipeline, *compositor, scene.camera, request.width, request.height, request.path, exr, request.tiling,
             [this](int done, int total) { Q_EMIT progress(done, total); }, stop);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include "data/boundary_surface.h"
 #include "data/volume.h"
 #include "export_frame_dialog.h"
 #include "model/camera.h"
@@ -35,6 +36,8 @@ struct ExportScene {
     CompositorSettings compositor;   ///< classification, background and threads; the size is the request's
     bool boundingBoxWireframe = false;
     bool clipBoxWireframe = false;
+    /// The data's boundary surface for the occupancy (ImageCompositor::setBoundary); null: off.
+    std::shared_ptr<const BoundarySurface> boundary;
     std::string dataName;            ///< slabcast.data attribute; empty: the level's sourcePath
     std::string version;             ///< slabcast.version; empty: QCoreApplication::applicationVersion()
 };

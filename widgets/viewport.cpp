@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "viewport.h"
 
+#include "data/boundary_surface.h"
+
 #include "data/error.h"
 #include "level_dock.h"
 #include "render/gl_compositor.h"
@@ -316,6 +318,7 @@ void Viewport::initializeGL() {
         auto compositor = std::make_unique<GlCompositor>();
         compositor->initialize();
         compositor->setWireframes(m_showBoundingBox, true);
+        compositor->setBoundary(m_occupancy ? m_boundary : nullptr);
         if (m_table) compositor->setTransferTable(m_table);
         auto gl = std::make_unique<GlState>();
         if (!gl->program.addShaderFromSourceCode(QOpenGLShader::Vertex, kVertexShader) ||
@@ -438,6 +441,38 @@ void Viewport::setShowBoundingBox(bool on) {
         doneCurrent();
     }
     m_compositeDirty = true; // the buffered frame is composited again, with or without the box
+    update();
+}
+
+void Viewport::setBoundary(std::shared_ptr<const BoundarySurface> surface) {
+    m_boundary = std::move(surface);
+    applyBoundary();
+}
+
+void Viewport::setOccupancy(bool on) {
+    if (on == m_occupancy) return;
+    m_occupancy = on;
+    applyBoundary();
+}
+
+void Viewport::setPictureSettings(const SlicingParameters& slicing, BoundaryMode boundary,
+                                  Classification classification) {
+    slicing.validate();
+    m_settings.slicing = slicing;
+    m_settings.boundary = boundary;
+    m_classification = classification;
+    m_times.clear(); // other meshes: the old times do not apply
+    m_compositeDirty = true;
+    requestFrame();
+}
+
+void Viewport::applyBoundary() {
+    if (m_compositor) {
+        makeCurrent();
+        m_compositor->setBoundary(m_occupancy ? m_boundary : nullptr);
+        doneCurrent();
+    }
+    m_compositeDirty = true; // the buffered frame is composited again, with or without it
     update();
 }
 
@@ -602,11 +637,12 @@ void Viewport::paintGL() {
     const int ch = (h + divisor - 1) / divisor;
     bool fresh = false;
     try {
-        if (cw != m_gl->width || ch != m_gl->height) {
+        if (cw != m_gl->width || ch != m_gl->height || m_compositor->settings().classification != m_classification) {
             CompositorSettings cs;
             cs.width = cw;
             cs.height = ch;
             cs.background = m_background;
+            cs.classification = m_classification;
             m_compositor->setSettings(cs);
             m_gl->width = cw;
             m_gl->height = ch;
@@ -680,6 +716,10 @@ void Viewport::paintGL() {
     if (frame.stats.complete && !frame.stats.reusedMeshes) m_times[frame.volume] = seconds;
     FrameStats stats = frame.stats;
     stats.consumeSeconds += m_compositeSeconds; // the copy into the buffer (worker) + the GL composite (here)
+    const OccupancyStats occupancy = m_compositor->occupancyStats();
+    stats.occupancyLayers = occupancy.layers;
+    stats.occupancyOverflowPixels = occupancy.overflowPixels;
+    stats.occupancySeconds = occupancy.seconds;
     Q_EMIT frameRendered(m_lastLevel, stats, seconds);
     if (!framePending()) Q_EMIT idle();
 }

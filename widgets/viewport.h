@@ -5,6 +5,7 @@
 #include "model/camera.h"
 #include "model/transfer_function.h"
 #include "pipeline/frame_pipeline.h"
+#include "render/compositor_settings.h"
 
 #include <QMetaType>
 #include <QOpenGLWidget>
@@ -23,6 +24,7 @@ class QTimer;
 namespace slabcast {
 
 class GlCompositor;
+struct BoundarySurface;
 
 /// The 3D view: draws one level of a hierarchy with the slab pipeline and the GL compositor, and lets the
 /// user navigate: left drag rotates (trackball), middle or shift+left drag pans, the wheel zooms (dolly
@@ -88,6 +90,17 @@ class Viewport : public QOpenGLWidget {
     bool showBoundingBox() const { return m_showBoundingBox; }
     /// Linear rgb the frame is drawn over.
     void setBackground(const glm::dvec3& linearRgb);
+    /// The data's boundary surface (the same for every level) and whether the occupancy uses it: each slab
+    /// then counts only its depth inside the data (ImageCompositor::setBoundary), in every frame, navigation
+    /// frames at reduced resolution included. On by default; a null surface turns it off.
+    void setBoundary(std::shared_ptr<const BoundarySurface> surface);
+    void setOccupancy(bool on);
+    bool occupancy() const { return m_occupancy; }
+    /// The slicing, boundary mode and classification frames are drawn with (a session's: the same as its
+    /// exports). Default: PipelineSettings' and per-fragment classification.
+    void setPictureSettings(const SlicingParameters& slicing, BoundaryMode boundary, Classification classification);
+    BoundaryMode boundaryMode() const { return m_settings.boundary; }
+    Classification classification() const { return m_classification; }
 
     const Camera& camera() const { return m_camera; }
     void setCamera(const Camera& camera);
@@ -167,6 +180,7 @@ class Viewport : public QOpenGLWidget {
     /// kCompositeChunkSeconds; true when the frame is done (its image is the compositor's texture()).
     bool compositeChunk();
     void releaseGl();
+    void applyBoundary();
     void contextDestroyed();
     void beginInteraction();
     void endInteraction();
@@ -210,6 +224,9 @@ class Viewport : public QOpenGLWidget {
     double m_budget = 0.033;
     int m_refineCap = 0;
     bool m_showBoundingBox = true;
+    std::shared_ptr<const BoundarySurface> m_boundary;
+    bool m_occupancy = true;
+    Classification m_classification = Classification::PerFragment;
     bool m_interacting = false;
     int m_drawLevel = 0;
     int m_lastLevel = -1;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "cli/cli.h"
 
+#include "data/boundary_surface.h"
+
 #include "cli/options.h"
 #include "cli/accuracy_command.h"
 #include "cli/reference_command.h"
@@ -101,12 +103,15 @@ int build(std::span<const std::string> args, std::ostream& out) {
     options.threads = int(integerOption(p, "--threads", 0, 0, 256));
     ReadOptions read;
     if (auto q = p.value("--q")) read.plot3dSolution = *q;
-    read.keepCells = false;
     const std::string& input = p.positional[0];
     const auto t0 = std::chrono::steady_clock::now();
-    const Volume volume = readVolume(input, read);
+    Volume volume = readVolume(input, read);
+    // The cells give the boundary surface the file stores for the occupancy; the levels are points alone.
+    options.boundary = std::make_shared<const BoundarySurface>(boundaryOf(volume));
+    volume.cells = {};
     const double readSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out << "Read " << input << ": " << withThousands(volume.pointCount()) << " points in " << seconds(readSeconds)
+        << "\nBoundary surface: " << occupancyDescription(options.boundary.get())
         << "\n  level       points    ratio     time   adjacency\n";
     out.flush();
     options.progress = [&](std::size_t level, const LevelReport& r) {

@@ -45,11 +45,12 @@ const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-
       more than 3 decades above 0). --compositor auto picks gl when a display is
       there, cpu otherwise. EXR: premultiplied linear RGBA, half by default;
       PNG: 8-bit sRGB over the background. Frames beyond the GL limit or 256 MiB
-      are rendered in tiles and streamed to the EXR. --occupancy on (CPU
-      compositor): each slab counts only the part of its depth inside the data's
-      boundary (its cells' outer faces, or a point cloud's convex hull), so
-      silhouettes, holes, concavities and separate blocks keep their shape (off
-      by default for now).
+      are rendered in tiles and streamed to the EXR. Occupancy (on unless the
+      session or --occupancy off says otherwise): each slab counts only the part
+      of its depth inside the data's boundary (its cells' outer faces, or a point
+      cloud's convex hull), so silhouettes, holes, concavities and separate
+      blocks keep their shape; off is the paper's method. --boundary defaults to
+      nearest (each slab covers the box's cut; the occupancy trims it to the data).
 )";
 
 namespace {
@@ -93,11 +94,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     const std::string compositorName = p.value("--compositor").value_or("auto");
     if (compositorName != "auto" && compositorName != "gl" && compositorName != "cpu")
         throw UsageError("unknown compositor '" + compositorName + "': expected auto, gl or cpu");
-    const std::string occupancy = p.value("--occupancy").value_or("off");
-    if (occupancy != "on" && occupancy != "off")
-        throw UsageError("unknown occupancy '" + occupancy + "': expected on or off");
-    if (occupancy == "on" && compositorName == "gl")
-        throw UsageError("--occupancy on needs --compositor cpu (the GL compositor has no occupancy pass yet)");
+    const bool occupancy = occupancyOption(p, session);
     CompositorSettings cs;
     cs.width = std::min(width, 1024);
     cs.height = std::min(height, 1024);
@@ -116,10 +113,10 @@ int render(std::span<const std::string> args, std::ostream& out) {
     PipelineSettings ps;
     ps.threads = cs.threads;
     const std::string boundary =
-        p.value("--boundary").value_or(session ? boundaryModeName(session->boundary) : std::string("hull"));
-    if (boundary == "nearest") ps.boundary = BoundaryMode::Nearest;
-    else if (boundary == "transparent") ps.boundary = BoundaryMode::Transparent;
-    else if (boundary != "hull") throw UsageError("unknown boundary '" + boundary + "': expected hull, nearest or transparent");
+        p.value("--boundary").value_or(boundaryModeName(session ? session->boundary : Session{}.boundary));
+    if (boundary != "hull" && boundary != "nearest" && boundary != "transparent")
+        throw UsageError("unknown boundary '" + boundary + "': expected hull, nearest or transparent");
+    ps.boundary = boundaryModeFromName(boundary);
     if (session && !p.value("--max-points-per-slab") && !p.value("--slabs")) {
         ps.slicing = session->slicing;
     } else if (p.value("--max-points-per-slab")) {
@@ -140,10 +137,12 @@ int render(std::span<const std::string> args, std::ostream& out) {
     exr.tiled = p.has("--tiled");
 
     const auto t0 = std::chrono::steady_clock::now();
-    if (session && !std::filesystem::exists(data))
+    const bool demo = data.rfind("demo:", 0) == 0;
+    if (session && !demo && !std::filesystem::exists(data))
         throw IoError(p.positional[0], "its data file " + data + " does not exist (moved?)");
-    // The cells only for the occupancy's boundary surface (the pipeline uses the points alone).
-    const auto volume = std::make_shared<const Volume>(loadData(data, p, level, out, occupancy == "on"));
+    std::shared_ptr<const BoundarySurface> surface;
+    const auto volume =
+        std::make_shared<const Volume>(loadData(data, p, level, out, false, occupancy ? &surface : nullptr));
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::size_t field = fieldIndex(p, *volume, data);
     if (session && !p.value("--field") && !session->field.empty()) {
@@ -169,7 +168,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     std::unique_ptr<ImageCompositor> compositor;
     const bool display = std::getenv("DISPLAY") || std::getenv("WAYLAND_DISPLAY");
     std::string why;
-    if (compositorName == "gl" || (compositorName == "auto" && display && occupancy == "off")) {
+    if (compositorName == "gl" || (compositorName == "auto" && display)) {
         if (!display && compositorName == "gl")
             throw UsageError("--compositor gl needs a display (DISPLAY is not set); use --compositor cpu or xvfb-run");
         gui = std::make_unique<GuiApplication>();
@@ -184,23 +183,14 @@ int render(std::span<const std::string> args, std::ostream& out) {
             why = " (" + context->reason() + ")";
         }
     } else if (compositorName == "auto") {
-        why = occupancy == "on" ? " (occupancy)" : " (no display)";
+        why = " (no display)";
     }
-    std::string occupancyNote;
-    if (!compositor) {
-        auto cpu = std::make_unique<CpuCompositor>();
-        if (occupancy == "on") {
-            auto surface = std::make_shared<const BoundarySurface>(boundaryOf(*volume));
-            occupancyNote = surface->empty() ? "Occupancy: off, the points are coplanar or too few\n"
-                            : surface->source == BoundarySurface::Source::Cells
-                                ? "Occupancy: the boundary of the cells, " + withThousands(surface->triangleCount()) +
-                                      " triangles\n"
-                                : "Occupancy: the convex hull of the points (no cells), " +
-                                      withThousands(surface->triangleCount()) + " triangles\n";
-            cpu->setBoundary(std::move(surface));
-        }
-        compositor = std::move(cpu);
-    }
+    if (!compositor) compositor = std::make_unique<CpuCompositor>();
+    compositor->setBoundary(surface);
+    const std::string occupancyNote =
+        !occupancy ? "off (the paper's method)"
+        : surface && !surface->empty() ? occupancyDescription(surface.get())
+                                       : "off: the points are coplanar or too few to bound a volume";
     compositor->setWireframes(p.has("--bounds-box"), p.has("--clip-box"));
     compositor->setSettings(cs);
     compositor->setTransferTable(table);
@@ -208,11 +198,11 @@ int render(std::span<const std::string> args, std::ostream& out) {
     out << "Rendering " << data << " (field '" << volume->fields[field].name << "', "
         << withThousands(volume->pointCount()) << " points, read in " << ms(loadSeconds) << ") at " << width << "x"
         << height << " with " << compositor->name() << why << "\n"
-        << occupancyNote;
+        << "Occupancy: " << occupancyNote << "\n";
 
     if (auto sessionPath = p.value("--save-session")) {
         Session saved;
-        saved.dataFile = std::filesystem::absolute(data);
+        saved.dataFile = demo ? std::filesystem::path(data) : std::filesystem::absolute(data);
         saved.field = volume->fields[field].name;
         saved.level = {false, int(level), 33.0, 0};
         saved.camera = camera;
@@ -221,6 +211,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
         saved.slicing = ps.slicing;
         saved.boundary = ps.boundary;
         saved.classification = cs.classification;
+        saved.occupancy = occupancy;
         saved.background = cs.background;
         saved.width = width;
         saved.height = height;
@@ -233,6 +224,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     double writeSeconds = 0.0;
     if (extension == ".exr") {
         exr.attributes = exrFrameAttributes(camera, tf, *volume, field, level, compositor->name(), SLABCAST_VERSION);
+        exr.attributes.emplace_back("slabcast.occupancy", occupancyNote);
         result = exportFrameExr(pipeline, *compositor, camera, width, height, outPath, exr);
     } else {
         if (std::int64_t(width) * height > ImageRgba::kMaxImagePixels)

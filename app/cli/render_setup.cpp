@@ -2,6 +2,7 @@
 #include "cli/render_setup.h"
 
 #include "data/error.h"
+#include "data/volume_summary.h"
 #include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy_file.h"
 #include "io/text_scanner.h"
@@ -47,7 +48,8 @@ std::vector<double> numberList(const std::string& option, const std::string& tex
 }
 
 // A hierarchy file gives its level `--level` (0 = finest); any other file only level 0.
-Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std::ostream& out, bool keepCells) {
+Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std::ostream& out, bool keepCells,
+                std::shared_ptr<const BoundarySurface>* boundary) {
     if (data.rfind("demo:", 0) != 0 && looksLikeHierarchy(data)) {
         const Hierarchy h = readHierarchy(data);
         for (const std::string& w : h.warnings)
@@ -56,6 +58,8 @@ Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std
             throw RangeError("--level " + std::to_string(level) + " outside [0, " + std::to_string(h.levelCount() - 1) +
                              "]: " + data + " holds " + std::to_string(h.levelCount()) + " levels");
         Volume v = *h.levels[level];
+        if (boundary)
+            *boundary = h.boundary ? h.boundary : std::make_shared<const BoundarySurface>(convexHullOfPoints(v));
         return v;
     }
     if (level != 0)
@@ -67,12 +71,27 @@ Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std
         DemoOptions d;
         d.scene = *scene;
         d.points = std::size_t(integerOption(p, "--points", 200000, 4, 100000000));
-        return generateDemoScene(d);
+        Volume v = generateDemoScene(d);
+        if (boundary) *boundary = std::make_shared<const BoundarySurface>(boundaryOf(v));
+        return v;
     }
     ReadOptions options;
     if (auto q = p.value("--q")) options.plot3dSolution = *q;
-    options.keepCells = keepCells;
-    return readVolume(data, options);
+    options.keepCells = keepCells || boundary;
+    Volume v = readVolume(data, options);
+    if (boundary) {
+        *boundary = std::make_shared<const BoundarySurface>(boundaryOf(v));
+        if (!keepCells) v.cells = {};
+    }
+    return v;
+}
+
+bool occupancyOption(const Parsed& p, const std::optional<Session>& session) {
+    const auto value = p.value("--occupancy");
+    if (!value) return session ? session->occupancy : true;
+    if (*value != "on" && *value != "off")
+        throw UsageError("unknown occupancy '" + *value + "': expected on or off");
+    return *value == "on";
 }
 
 Camera makeCamera(const Parsed& p, const Bounds& bounds) {

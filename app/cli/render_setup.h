@@ -2,6 +2,7 @@
 #pragma once
 
 #include "cli/options.h"
+#include "data/boundary_surface.h"
 #include "model/session.h"
 #include "data/volume.h"
 #include "model/camera.h"
@@ -10,6 +11,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <ostream>
 #include <optional>
 #include <string>
@@ -25,10 +27,16 @@ std::vector<double> numberList(const std::string& option, const std::string& tex
 
 /// Loads DATA: level `level` (0 = finest) of a .slabh hierarchy, a demo scene "demo:NAME" (its point count
 /// from --points, default 200,000) or a data file (--q for a PLOT3D solution), with the file's cells only
-/// when `keepCells`. Warnings go to `out`. Throws UsageError for an unknown demo scene or a level of a file
-/// that is not a hierarchy, RangeError for a level beyond the hierarchy, IoError for unreadable files.
+/// when `keepCells`. With `boundary`, also the data's boundary surface for the occupancy: a data file's cells'
+/// boundary (or its points' convex hull), a hierarchy's stored surface (a version-1 file has none: the hull of
+/// the level's points), a demo scene's hull. Warnings go to `out`. Throws UsageError for an unknown demo scene
+/// or a level of a file that is not a hierarchy, RangeError for a level beyond the hierarchy, IoError for
+/// unreadable files.
 Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std::ostream& out,
-                bool keepCells = false);
+                bool keepCells = false, std::shared_ptr<const BoundarySurface>* boundary = nullptr);
+
+/// The occupancy of --occupancy on|off, else the session's, else on. Throws UsageError for other values.
+bool occupancyOption(const Parsed& p, const std::optional<Session>& session);
 
 /// The camera of --camera, --view (default iso), --ortho and --parallel-scale for data of `bounds`
 /// (absolute data coordinates). Throws UsageError for malformed options, RangeError for an invalid camera.

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "data/boundary_surface.h"
 
+#include "data/volume_summary.h"
+
 #include "data/memory_budget.h"
 #include "data/volume.h"
 
@@ -62,6 +64,17 @@ struct FaceRecord {
 };
 
 } // namespace
+
+std::string occupancyDescription(const BoundarySurface* surface) {
+    if (!surface || surface->empty()) return "off";
+    const std::string triangles = withThousands(surface->triangleCount()) + " triangles";
+    switch (surface->source) {
+    case BoundarySurface::Source::Cells: return "the boundary of the cells, " + triangles;
+    case BoundarySurface::Source::ConvexHull: return "the convex hull of the points, " + triangles;
+    case BoundarySurface::Source::None: break;
+    }
+    return "off";
+}
 
 std::string_view boundarySourceName(BoundarySurface::Source source) {
     switch (source) {

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -37,6 +38,10 @@ struct BoundarySurface {
     std::size_t triangleCount() const { return triangles.size() / 3; }
     bool empty() const { return triangles.empty(); }
 };
+
+/// What the occupancy uses, for messages and file attributes (slabcast.occupancy): "the boundary of the cells,
+/// 1,234 triangles", "the convex hull of the points, 56 triangles", or "off" for null or an empty surface.
+std::string occupancyDescription(const BoundarySurface* surface);
 
 /// "none", "cells", "convex hull".
 std::string_view boundarySourceName(BoundarySurface::Source source);

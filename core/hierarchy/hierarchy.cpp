@@ -213,7 +213,7 @@ Hierarchy buildHierarchy(const Volume& volume, const HierarchyOptions& options) 
         h.levels.push_back(std::make_shared<const Volume>(std::move(level)));
     }
     if (options.stop.stop_requested()) throw Error("hierarchy build cancelled");
-    h.boundary = std::make_shared<const BoundarySurface>(boundaryOf(volume));
+    h.boundary = options.boundary ? options.boundary : std::make_shared<const BoundarySurface>(boundaryOf(volume));
     return h;
 }
 

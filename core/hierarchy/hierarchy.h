@@ -49,6 +49,9 @@ struct HierarchyOptions {
     int threads = 1;
     std::function<void(std::size_t level, const LevelReport&)> progress; ///< after each level
     std::stop_token stop; ///< checked between levels
+    /// The input's boundary surface when the caller has it already (kept as Hierarchy::boundary); null: the
+    /// build computes it (boundaryOf).
+    std::shared_ptr<const BoundarySurface> boundary;
 
     /// Throws RangeError for minPoints outside [4, 10^9], maxKeptFraction outside (0, 1), maxLevels outside
     /// [1, 64], threads outside [0, 256].

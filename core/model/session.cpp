@@ -99,8 +99,11 @@ class ObjectReader {
     std::set<std::string> m_used;
 };
 
+// "demo:halos" and the like name a built-in demo scene (slabcast-cli render), not a file.
+bool isDemoScene(const std::filesystem::path& data) { return data.generic_string().rfind("demo:", 0) == 0; }
+
 std::string relativeOrAbsolute(const std::filesystem::path& data, const std::filesystem::path& sessionPath) {
-    if (data.empty()) return {};
+    if (data.empty() || isDemoScene(data)) return data.generic_string();
     std::error_code ec;
     const std::filesystem::path folder = std::filesystem::absolute(sessionPath, ec).parent_path();
     const std::filesystem::path absolute = std::filesystem::absolute(data, ec);
@@ -190,6 +193,7 @@ std::string sessionJson(const Session& s, const std::filesystem::path& sessionPa
     QJsonObject render{{"slicing", slicing},
                        {"boundary", QString::fromStdString(boundaryModeName(s.boundary))},
                        {"classification", QString::fromStdString(classificationName(s.classification))},
+                       {"occupancy", s.occupancy},
                        {"background", vec3(s.background)},
                        {"size", QJsonArray{s.width, s.height}}};
     QJsonObject root{{"format", "slabcast-session"}, {"version", kSessionFormatVersion}, {"data", data},
@@ -220,7 +224,9 @@ LoadedSession parseSession(std::string_view json, const std::filesystem::path& s
 
     ObjectReader data = root.object("data");
     const std::filesystem::path file = data.string("file");
-    s.dataFile = file.is_absolute() || file.empty() ? file : (std::filesystem::absolute(sessionPath).parent_path() / file).lexically_normal();
+    s.dataFile = file.is_absolute() || file.empty() || isDemoScene(file)
+                     ? file
+                     : (std::filesystem::absolute(sessionPath).parent_path() / file).lexically_normal();
     s.field = data.string("field", std::string());
     data.unknownKeys(out.warnings);
 
@@ -300,11 +306,12 @@ LoadedSession parseSession(std::string_view json, const std::filesystem::path& s
             sl.unknownKeys(out.warnings);
         }
         try {
-            s.boundary = boundaryModeFromName(render.string("boundary", std::string("hull")));
+            s.boundary = boundaryModeFromName(render.string("boundary", boundaryModeName(Session{}.boundary)));
             s.classification = classificationFromName(render.string("classification", std::string("fragment")));
         } catch (const RangeError& e) {
             throw IoError(sessionPath, std::string("render: ") + e.what());
         }
+        s.occupancy = render.boolean("occupancy", true);
         if (render.has("background")) s.background = render.vector3("background");
         if (render.has("size")) {
             const std::vector<double> size = render.numbers("size", 2);

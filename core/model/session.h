@@ -35,8 +35,13 @@ struct Session {
     TransferFunction transferFunction;
     std::optional<Bounds> clipBox;
     SlicingParameters slicing = defaultSlicing();
-    BoundaryMode boundary = BoundaryMode::Hull;
+    /// Nearest: each slab covers the whole box cut, and the occupancy trims it to the data (the most accurate
+    /// with the occupancy on every data set measured: core/render/occupancy.md).
+    BoundaryMode boundary = BoundaryMode::Nearest;
     Classification classification = Classification::PerFragment;
+    /// Each slab counts only its depth inside the data's boundary surface (ImageCompositor::setBoundary); off
+    /// is the paper's method. Sessions without the key (written before it existed) get it on.
+    bool occupancy = true;
     glm::dvec3 background{0.1, 0.1, 0.1};
     int width = 1024, height = 768; ///< the image size exports default to
 

@@ -114,6 +114,11 @@ struct FrameStats {
     double cullSeconds = 0.0;
     double consumeSeconds = 0.0; ///< inside the consumer, on the calling thread
     double totalSeconds = 0.0;
+    /// Filled by whoever composites the frame (the pipeline does not see the occupancy): the most boundary
+    /// layers of a pixel (GL), pixels beyond the layer cap (they keep whole slabs), the time of the pass.
+    int occupancyLayers = 0;
+    std::size_t occupancyOverflowPixels = 0;
+    double occupancySeconds = 0.0;
 };
 
 /// The slab pipeline of sections 2 and 3 of the paper, for one volume and one field at a time: transform

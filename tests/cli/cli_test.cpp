@@ -141,7 +141,6 @@ TEST(CliRender, BadOptionsExitTwoAndWriteNothing) {
         {"render", (dir / "missing.vtu").string(), "-o", exr},
         {"render", "demo:halos"},
         {"render", "demo:halos", "--occupancy", "maybe", "-o", exr},
-        {"render", "demo:halos", "--occupancy", "on", "--compositor", "gl", "-o", exr},
     };
     for (const auto& args : bad) {
         const Result r = runCli(args);
@@ -153,26 +152,45 @@ TEST(CliRender, BadOptionsExitTwoAndWriteNothing) {
     EXPECT_FALSE(std::filesystem::exists(exr));
 }
 
-// --occupancy on: data with cells gets the boundary of its cells (and a different picture: the slabs trimmed to
-// the data), a point cloud its convex hull.
-TEST(CliRender, OccupancyUsesTheCellsBoundary) {
+// The occupancy is on by default: data with cells gets the boundary of its cells (and a different picture
+// from --occupancy off: the slabs trimmed to the data), a point cloud its convex hull; sessions keep the choice.
+TEST(CliRender, OccupancyIsOnByDefaultAndUsesTheCellsBoundary) {
     const auto dir = test::scratchDir();
     const std::string data = (dir / "tets.vtu").string();
     ASSERT_EQ(runCli({"generate", "--scene", "halos", "--points", "3000", "--tets", "-o", data}).code, 0);
-    const auto render = [&](const std::string& input, const std::string& occupancy, const std::string& out) {
-        return runCli({"render", input, "--compositor", "cpu", "--size", "64x64", "--occupancy", occupancy, "--float",
-                       "-o", (dir / out).string()});
+    const auto render = [&](const std::string& input, std::vector<std::string> options, const std::string& out) {
+        std::vector<std::string> args = {"render", input, "--compositor", "cpu", "--size", "64x64", "--float",
+                                         "-o", (dir / out).string()};
+        args.insert(args.end(), options.begin(), options.end());
+        return runCli(args);
     };
-    const Result on = render(data, "on", "on.exr"), off = render(data, "off", "off.exr");
+    const Result on = render(data, {"--save-session", (dir / "off.slabcast").string(), "--occupancy", "off"},
+                             "off.exr");
     ASSERT_EQ(on.code, 0) << on.err;
-    ASSERT_EQ(off.code, 0) << off.err;
-    EXPECT_NE(on.out.find("Occupancy: the boundary of the cells, "), std::string::npos) << on.out;
-    EXPECT_EQ(off.out.find("Occupancy: "), std::string::npos) << off.out;
+    const Result byDefault = render(data, {}, "on.exr");
+    ASSERT_EQ(byDefault.code, 0) << byDefault.err;
+    EXPECT_NE(byDefault.out.find("Occupancy: the boundary of the cells, "), std::string::npos) << byDefault.out;
+    EXPECT_NE(on.out.find("Occupancy: off (the paper's method)"), std::string::npos) << on.out;
     EXPECT_NE(readExr((dir / "on.exr").string()).pixels(), readExr((dir / "off.exr").string()).pixels());
+    std::map<std::string, std::string> attributes;
+    for (const auto& [k, v] : readExrInfo((dir / "on.exr").string()).attributes) attributes[k] = v;
+    EXPECT_NE(attributes["slabcast.occupancy"].find("the boundary of the cells"), std::string::npos);
+    // The session saved with it off renders with it off.
+    const Result again = render((dir / "off.slabcast").string(), {}, "again.exr");
+    ASSERT_EQ(again.code, 0) << again.err;
+    EXPECT_NE(again.out.find("Occupancy: off"), std::string::npos) << again.out;
+    EXPECT_EQ(readExr((dir / "again.exr").string()).pixels(), readExr((dir / "off.exr").string()).pixels());
+    const std::string demoSession = (dir / "demo.slabcast").string();
     const Result cloud = runCli({"render", "demo:halos", "--points", "3000", "--compositor", "cpu", "--size", "64x64",
-                                 "--occupancy", "on", "-o", (dir / "cloud.exr").string()});
+                                 "--save-session", demoSession, "-o", (dir / "cloud.exr").string()});
     ASSERT_EQ(cloud.code, 0) << cloud.err;
-    EXPECT_NE(cloud.out.find("Occupancy: the convex hull of the points (no cells), "), std::string::npos) << cloud.out;
+    EXPECT_NE(cloud.out.find("Occupancy: the convex hull of the points, "), std::string::npos) << cloud.out;
+    // A demo scene's session names the scene, not a file of that name in the working folder.
+    EXPECT_NE(test::readFileBytes(demoSession).find("\"demo:halos\""), std::string::npos);
+    const Result demoAgain = runCli({"render", demoSession, "--points", "3000", "--compositor", "cpu", "-o",
+                                     (dir / "cloud2.exr").string()});
+    ASSERT_EQ(demoAgain.code, 0) << demoAgain.err;
+    EXPECT_EQ(readExr((dir / "cloud2.exr").string()).pixels(), readExr((dir / "cloud.exr").string()).pixels());
 }
 
 // Under xvfb (make test) the default picks GL; the picture matches the CPU one.
@@ -189,6 +207,12 @@ TEST(CliRender, GlWhenADisplayIsThereMatchingCpu) {
     if (rg.out.find("with cpu") != std::string::npos) GTEST_SKIP() << "no GL context: " << rg.out;
     ASSERT_EQ(rg.code, 0) << rg.err;
     EXPECT_NE(rg.out.find("with gl"), std::string::npos) << rg.out;
+    ASSERT_EQ(runCli(b).code, 0);
+    EXPECT_LT(meanAbsDifference(readExr(gl), readExr(cpu)), 1e-4);
+    // The same without the occupancy (a different picture, the same on both).
+    a.insert(a.end() - 2, {"--occupancy", "off"});
+    b.insert(b.end() - 2, {"--occupancy", "off"});
+    ASSERT_EQ(runCli(a).code, 0);
     ASSERT_EQ(runCli(b).code, 0);
     EXPECT_LT(meanAbsDifference(readExr(gl), readExr(cpu)), 1e-4);
 }

@@ -19,8 +19,9 @@ Session sample(const std::filesystem::path& data) {
     s.dataFile = data;
     s.level = {false, 2, 50.0, 1};
     s.clipBox = Bounds{{0.1, 0.2, 0.3}, {0.7, 0.8, 0.9}};
-    s.boundary = BoundaryMode::Nearest;
+    s.boundary = BoundaryMode::Transparent;
     s.classification = Classification::PerVertex;
+    s.occupancy = false;
     s.background = {0.2, 0.3, 0.4};
     s.width = 640;
     s.height = 480;
@@ -60,6 +61,7 @@ void expectEqual(const Session& a, const Session& b) {
     EXPECT_EQ(a.slicing.targetSlabCount, b.slicing.targetSlabCount);
     EXPECT_EQ(a.boundary, b.boundary);
     EXPECT_EQ(a.classification, b.classification);
+    EXPECT_EQ(a.occupancy, b.occupancy);
     EXPECT_EQ(a.background, b.background);
     EXPECT_EQ(a.width, b.width);
     EXPECT_EQ(a.height, b.height);
@@ -86,6 +88,28 @@ TEST(Session, RoundTripsEveryMemberAndStoresTheDataRelative) {
     Session far = s;
     far.dataFile = "/elsewhere/x.vtu";
     EXPECT_NE(sessionJson(far, path).find("\"/elsewhere/x.vtu\""), std::string::npos);
+    // A built-in demo scene is named as it is, never resolved as a file.
+    Session demo = s;
+    demo.dataFile = "demo:halos";
+    saveSession(path, demo);
+    EXPECT_EQ(loadSession(path).session.dataFile, std::filesystem::path("demo:halos"));
+}
+
+// A session written before the occupancy existed opens with it on (the default), and with the boundary mode it
+// names; a new session has the occupancy on and the nearest boundary mode (the most accurate with it).
+TEST(Session, OccupancyDefaultsOnForOlderSessions) {
+    const auto dir = scratchDir();
+    const auto path = dir / "old.slabcast";
+    std::string json = sessionJson(sample(dir / "halos.vtu"), path);
+    const auto at = json.find("\"occupancy\": false,");
+    ASSERT_NE(at, std::string::npos) << json;
+    json.erase(at, std::string("\"occupancy\": false,").size());
+    const LoadedSession back = parseSession(json, path);
+    EXPECT_TRUE(back.warnings.empty());
+    EXPECT_TRUE(back.session.occupancy);
+    EXPECT_EQ(back.session.boundary, BoundaryMode::Transparent);
+    EXPECT_TRUE(Session{}.occupancy);
+    EXPECT_EQ(Session{}.boundary, BoundaryMode::Nearest);
 }
 
 TEST(Session, UnknownKeysWarnNewerVersionsAreRefused) {
@@ -135,8 +159,11 @@ TEST(Session, BadSessionsNameTheProblem) {
     badEye.insert(eye + 8, "\"x\", ");
     EXPECT_NE(errorOf(badEye).find("camera.eye"), std::string::npos) << errorOf(badEye);
     std::string badMode = good;
-    badMode.replace(badMode.find("\"nearest\""), 9, "\"fuzzy\"");
+    badMode.replace(badMode.find("\"transparent\""), 13, "\"fuzzy\"");
     EXPECT_NE(errorOf(badMode).find("boundary mode 'fuzzy'"), std::string::npos) << errorOf(badMode);
+    std::string badOccupancy = good;
+    badOccupancy.replace(badOccupancy.find("\"occupancy\": false"), 18, "\"occupancy\": 3");
+    EXPECT_NE(errorOf(badOccupancy).find("occupancy"), std::string::npos) << errorOf(badOccupancy);
     std::string badSize = good;
     badSize.replace(badSize.find("640"), 3, "-64");
     EXPECT_NE(errorOf(badSize).find("image size"), std::string::npos) << errorOf(badSize);

@@ -2,6 +2,7 @@
 // File > Export Frame: the job writes the demo scene to EXR with the CPU and GL compositors (GL: xcb under
 // Xvfb, skipped without a display), tiles equal one band, cancel leaves nothing, and the dialog's request
 // follows its widgets.
+#include "data/boundary_surface.h"
 #include "data/error.h"
 #include "demo/demo_scenes.h"
 #include "export_frame_dialog.h"
@@ -56,6 +57,7 @@ ExportScene demoScene() {
     s.pipeline.boundary = session.boundary;
     s.compositor.classification = session.classification;
     s.compositor.background = session.background;
+    if (session.occupancy) s.boundary = std::make_shared<const BoundarySurface>(boundaryOf(*volume));
     s.version = "0.1.0-test";
     return s;
 }
@@ -164,7 +166,9 @@ class ExportFrameTest : public QObject {
             QCOMPARE(info.height, 200);
             QCOMPARE(info.pixelType, ExrPixelType::Float);
             auto a = attributes(r.path);
-            QCOMPARE(a.size(), std::size_t(8));
+            QCOMPARE(a.size(), std::size_t(9));
+            QVERIFY2(a["slabcast.occupancy"].starts_with("the convex hull of the points, "),
+                     a["slabcast.occupancy"].c_str());
             QCOMPARE(a["slabcast.version"], std::string("0.1.0-test"));
             QCOMPARE(a["slabcast.camera"], exrCameraText(scene.camera));
             QCOMPARE(a["slabcast.transferFunction"], scene.transferFunction.name);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Sessions, undo/redo, the title's '*', recent files and the German translation in the workbench, checked
 // on the models the window edits. The viewport is a QOpenGLWidget: xcb under Xvfb (skips without DISPLAY).
+#include "data/boundary_surface.h"
 #include "clip_box_dock.h"
 #include "level_dock.h"
 #include "main_window.h"
@@ -113,6 +114,14 @@ class WorkbenchSessionTest : public QObject {
         window.levelDock()->setBudgetMilliseconds(50);
         window.viewport()->rotateBy(40, -25);
         window.viewport()->zoomBy(0.8);
+        // The occupancy is on from the start, with the points' convex hull (a CSV has no cells); off here.
+        QVERIFY(window.boundary());
+        QCOMPARE(window.boundary()->source, BoundarySurface::Source::ConvexHull);
+        QVERIFY(window.occupancyAction()->isChecked());
+        QVERIFY(window.viewport()->occupancy());
+        QCOMPARE(window.viewport()->boundaryMode(), BoundaryMode::Nearest);
+        window.occupancyAction()->setChecked(false);
+        QVERIFY(!window.viewport()->occupancy());
         const Camera camera = window.viewport()->camera();
         const QString path = m_dir.filePath("state.slabcast");
         const QString error = window.saveSessionAs(path);
@@ -139,6 +148,9 @@ class WorkbenchSessionTest : public QObject {
         QCOMPARE(other.levelDock()->budgetSpinBox()->value(), 50);
         QCOMPARE(other.sessionPath(), QFileInfo(path).absoluteFilePath());
         QVERIFY(!other.hasUnsavedChanges());
+        QVERIFY(!other.occupancyAction()->isChecked());
+        QVERIFY(!other.viewport()->occupancy());
+        QVERIFY(other.boundary()); // kept, for turning it on again
     }
 
     void corruptSessionLeavesTheStateAndNamesTheFile() {
