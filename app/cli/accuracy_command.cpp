@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "cli/accuracy_command.h"
 
+#include "data/boundary_surface.h"
+
 #include "cli/cli.h"
 #include "cli/options.h"
 #include "cli/render_setup.h"
@@ -31,14 +33,15 @@ namespace slabcast::cli {
 const char* const kBenchAccuracyUsage = R"(  bench-accuracy DATA [--views K] [--size WxH] [--levels all|N] [--field F]
          [--tf PRESET.json] [--log] [--unit-distance D] [--min-points N]
          [--slabs 25,50,100,200] [--boundaries hull,nearest,transparent]
-         [--classifications fragment,vertex] [--tilt DEG] [--threads N] [--q SOLUTION.q]
-         [-o PREFIX]
+         [--classifications fragment,vertex] [--occupancy on,off] [--tilt DEG]
+         [--threads N] [--q SOLUTION.q] [-o PREFIX]
       Run time against error. For K views (default 3: iso, +z, +x; perspective)
       renders the exact reference, then every hierarchy level (--levels N: the N
       finest; built in memory, or read from a .slabh) with every target slab
       count, a fixed max points per slab of points/40, each boundary mode and
       classification, with and without thickness correction (without: every
-      slab counts as one unit distance thick, the paper's per-slab opacity), on
+      slab counts as one unit distance thick, the paper's per-slab opacity), with
+      the occupancy on (default; off, or both with --occupancy on,off), on
       the CPU compositor at --size (default 256x256). --tilt turns the axis views
       by DEG degrees (generic views of gridded data). Writes PREFIX.csv and
       PREFIX.svg (RMSE against time, Pareto front); default PREFIX: accuracy.
@@ -131,6 +134,7 @@ struct Run {
     std::string boundary;
     std::string classification;
     bool corrected = true;
+    bool occupancy = true;
     double transform = 0, slice = 0, mesh = 0, cull = 0, pipeline = 0, compositing = 0, frame = 0;
     std::size_t triangles = 0;
     double rmse = 0, maxError = 0, psnrDb = 0, ssim = 0;
@@ -174,14 +178,14 @@ void writeAtomically(const std::filesystem::path& path, const std::string& text)
 /// The CSV columns, in order.
 const char* const kAccuracyCsvHeader =
     "data,field,view,level,points,slicing,target_slabs,max_points_per_slab,slabs,boundary,classification,"
-    "compositor,thickness_correction,transform_ms,slice_ms,mesh_ms,cull_ms,pipeline_ms,compositing_ms,frame_ms,"
+    "compositor,thickness_correction,occupancy,transform_ms,slice_ms,mesh_ms,cull_ms,pipeline_ms,compositing_ms,frame_ms,"
     "triangles,rmse,max_error,psnr_db,ssim,reference_ms";
 
 int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
     const Parsed p = parse(args,
                            {"--views", "--size", "--levels", "--field", "--tf", "--unit-distance", "--min-points",
                             "--slabs", "--boundaries", "--classifications", "--threads", "--q", "--points", "--tilt", "-o",
-                            "--output"},
+                            "--output", "--occupancy"},
                            {"--log"});
     if (p.positional.size() != 1) throw UsageError("bench-accuracy takes one DATA file (or demo:halos)");
     const std::string data = p.positional[0];
@@ -205,6 +209,9 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
                   {"hull", "nearest", "transparent"});
     const std::vector<std::string> classifications = splitList(
         "--classifications", p.value("--classifications").value_or("fragment,vertex"), {"fragment", "vertex"});
+    std::vector<bool> occupancies;
+    for (const std::string& o : splitList("--occupancy", p.value("--occupancy").value_or("on"), {"on", "off"}))
+        occupancies.push_back(o == "on");
     const int threads = int(integerOption(p, "--threads", 0, 0, 256));
     double tilt = 0.0;
     if (auto text = p.value("--tilt")) {
@@ -221,6 +228,7 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
     // The data with its cells (for the reference) and its levels (for the previewer).
     const auto t0 = std::chrono::steady_clock::now();
     std::shared_ptr<const Volume> full;
+    std::shared_ptr<const BoundarySurface> surface; // the data's boundary, the same for every level
     std::vector<std::shared_ptr<const Volume>> levels;
     if (data.rfind("demo:", 0) != 0 && looksLikeHierarchy(data)) {
         const Hierarchy h = readHierarchy(data);
@@ -229,8 +237,9 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
         if (h.levels.empty()) throw RangeError(data + " holds no level");
         full = h.levels[0];
         levels = h.levels;
+        surface = h.boundary ? h.boundary : std::make_shared<const BoundarySurface>(convexHullOfPoints(*full));
     } else {
-        full = std::make_shared<const Volume>(loadData(data, p, 0, out, /*keepCells=*/true));
+        full = std::make_shared<const Volume>(loadData(data, p, 0, out, /*keepCells=*/true, &surface));
         if (maxLevels > 1) {
             HierarchyOptions ho;
             ho.minPoints = minPoints;
@@ -312,53 +321,59 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
                     pipeline.invalidate();
                     FrameStats cold;
                     bool haveCold = false;
-                    for (const std::string& classification : classifications) {
-                        for (bool corrected : {true, false}) {
-                            CompositorSettings c = cs;
-                            c.classification = classification == "vertex" ? Classification::PerVertex
-                                                                          : Classification::PerFragment;
-                            compositor.setSettings(c);
-                            UncorrectedThickness uncorrected(compositor, tf.unitDistance);
-                            SlabConsumer& consumer = corrected ? static_cast<SlabConsumer&>(compositor) : uncorrected;
-                            const auto r0 = std::chrono::steady_clock::now();
-                            const FrameStats st = pipeline.render(camera, consumer);
-                            const double wall = secondsSince(r0);
-                            if (!haveCold) {
-                                cold = st;
-                                haveCold = true;
+                    for (const bool occupancy : occupancies) {
+                        compositor.setBoundary(occupancy ? surface : nullptr);
+                        for (const std::string& classification : classifications) {
+                            for (bool corrected : {true, false}) {
+                                CompositorSettings c = cs;
+                                c.classification = classification == "vertex" ? Classification::PerVertex
+                                                                              : Classification::PerFragment;
+                                compositor.setSettings(c);
+                                UncorrectedThickness uncorrected(compositor, tf.unitDistance);
+                                SlabConsumer& consumer =
+                                    corrected ? static_cast<SlabConsumer&>(compositor) : uncorrected;
+                                const auto r0 = std::chrono::steady_clock::now();
+                                const FrameStats st = pipeline.render(camera, consumer);
+                                const double wall = secondsSince(r0);
+                                if (!haveCold) {
+                                    cold = st;
+                                    haveCold = true;
+                                }
+                                Run run;
+                                run.view = viewName;
+                                run.level = li;
+                                run.points = n;
+                                run.slicing = slicing.targetSlabCount ? "target" : "max-points";
+                                run.targetSlabs = slicing.targetSlabCount.value_or(0);
+                                run.maxPointsPerSlab = effectiveMaxPointsPerSlab(slicing, n);
+                                run.slabs = st.slabs;
+                                run.boundary = boundary;
+                                run.classification = classification;
+                                run.corrected = corrected;
+                                run.occupancy = occupancy;
+                                run.transform = cold.transformSeconds;
+                                run.slice = cold.sliceSeconds;
+                                run.mesh = cold.meshSeconds;
+                                run.cull = cold.cullSeconds;
+                                run.pipeline = cold.totalSeconds - cold.consumeSeconds;
+                                run.compositing = std::max(0.0, wall - (st.totalSeconds - st.consumeSeconds));
+                                run.frame = run.pipeline + run.compositing;
+                                run.triangles = st.triangles;
+                                const ImageRgba& image = compositor.image();
+                                const ImageDifference d = compareImages(image, reference);
+                                run.rmse = d.rmse;
+                                run.maxError = d.maxError;
+                                run.psnrDb = psnr(d.rmse);
+                                run.ssim = ssimLuminance(image, reference);
+                                run.referenceSeconds = refStats.seconds;
+                                runs.push_back(run);
                             }
-                            Run run;
-                            run.view = viewName;
-                            run.level = li;
-                            run.points = n;
-                            run.slicing = slicing.targetSlabCount ? "target" : "max-points";
-                            run.targetSlabs = slicing.targetSlabCount.value_or(0);
-                            run.maxPointsPerSlab = effectiveMaxPointsPerSlab(slicing, n);
-                            run.slabs = st.slabs;
-                            run.boundary = boundary;
-                            run.classification = classification;
-                            run.corrected = corrected;
-                            run.transform = cold.transformSeconds;
-                            run.slice = cold.sliceSeconds;
-                            run.mesh = cold.meshSeconds;
-                            run.cull = cold.cullSeconds;
-                            run.pipeline = cold.totalSeconds - cold.consumeSeconds;
-                            run.compositing = std::max(0.0, wall - (st.totalSeconds - st.consumeSeconds));
-                            run.frame = run.pipeline + run.compositing;
-                            run.triangles = st.triangles;
-                            const ImageRgba& image = compositor.image();
-                            const ImageDifference d = compareImages(image, reference);
-                            run.rmse = d.rmse;
-                            run.maxError = d.maxError;
-                            run.psnrDb = psnr(d.rmse);
-                            run.ssim = ssimLuminance(image, reference);
-                            run.referenceSeconds = refStats.seconds;
-                            runs.push_back(run);
                         }
                     }
                 }
             }
-            out << "  level " << li << " (" << withThousands(n) << " points): " << runs.size() << " runs so far\n";
+            out << "  level " << li << " (" << withThousands(n) << " points): " << runs.size()
+                << " runs so far\n";
         }
     }
 
@@ -369,6 +384,7 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
         csv << csvField(data) << "," << csvField(full->fields[field].name) << "," << r.view << "," << r.level << ","
             << r.points << "," << r.slicing << "," << r.targetSlabs << "," << r.maxPointsPerSlab << "," << r.slabs
             << "," << r.boundary << "," << r.classification << ",cpu," << (r.corrected ? "on" : "off") << ","
+            << (r.occupancy ? "on" : "off") << ","
             << num(1e3 * r.transform) << "," << num(1e3 * r.slice) << "," << num(1e3 * r.mesh) << ","
             << num(1e3 * r.cull) << "," << num(1e3 * r.pipeline) << "," << num(1e3 * r.compositing) << ","
             << num(1e3 * r.frame) << "," << r.triangles << "," << num(r.rmse) << "," << num(r.maxError) << ","
@@ -404,9 +420,10 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
         AccuracyPoint a;
         a.seconds = r.frame;
         a.error = r.rmse;
-        a.series = r.corrected ? r.boundary : "uncorrected (any mode)";
+        a.series = !r.corrected ? "uncorrected (any mode)" : r.occupancy ? r.boundary : r.boundary + ", no occupancy";
         a.label = "level " + std::to_string(r.level) + " (" + std::to_string(r.points) + " points) " + slicingText(r) +
-                  " " + r.boundary + " " + r.classification + (r.corrected ? "" : " uncorrected");
+                  " " + r.boundary + " " + r.classification + (r.corrected ? "" : " uncorrected") +
+                  (r.occupancy ? "" : " no occupancy");
         points.push_back(a);
     }
     PlotOptions po;

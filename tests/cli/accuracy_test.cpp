@@ -73,8 +73,8 @@ TEST(CliBenchAccuracy, SmallGridWritesCsvAndSvg) {
     const auto dir = test::scratchDir();
     const std::string prefix = (dir / "halos").string();
     const Result r = runCli({"bench-accuracy", "demo:halos", "--points", "3000", "--views", "1", "--size", "48x48",
-                             "--slabs", "25,50", "--classifications", "fragment", "--min-points", "1000", "-o",
-                             prefix});
+                             "--slabs", "25,50", "--classifications", "fragment", "--occupancy", "on,off",
+                             "--min-points", "1000", "-o", prefix});
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("Pareto front"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("RMSE uncorrected"), std::string::npos) << r.out;
@@ -87,16 +87,17 @@ TEST(CliBenchAccuracy, SmallGridWritesCsvAndSvg) {
     std::map<std::string, std::size_t> column;
     for (std::size_t i = 0; i < rows[0].size(); ++i)
         column[rows[0][i]] = i;
-    for (const char* name : {"data", "view", "level", "points", "boundary", "classification", "thickness_correction",
+    for (const char* name : {"data", "view", "level", "points", "boundary", "classification", "thickness_correction", "occupancy",
                              "transform_ms", "slice_ms", "mesh_ms", "cull_ms", "compositing_ms", "frame_ms", "rmse",
                              "max_error", "psnr_db", "ssim"})
         EXPECT_TRUE(column.count(name)) << name;
-    std::set<std::string> levels, boundaries, corrections;
+    std::set<std::string> levels, boundaries, corrections, occupancies;
     for (std::size_t i = 1; i < rows.size(); ++i) {
         ASSERT_EQ(rows[i].size(), rows[0].size()) << "row " << i;
         levels.insert(rows[i][column["level"]]);
         boundaries.insert(rows[i][column["boundary"]]);
         corrections.insert(rows[i][column["thickness_correction"]]);
+        occupancies.insert(rows[i][column["occupancy"]]);
         const double rmse = std::stod(rows[i][column["rmse"]]);
         EXPECT_TRUE(std::isfinite(rmse) && rmse >= 0.0 && rmse < 1.0) << rmse;
         EXPECT_GT(std::stod(rows[i][column["frame_ms"]]), 0.0);
@@ -104,8 +105,10 @@ TEST(CliBenchAccuracy, SmallGridWritesCsvAndSvg) {
     EXPECT_GE(levels.size(), 2u) << "3000 points with --min-points 1000 give at least two levels";
     EXPECT_EQ(boundaries, (std::set<std::string>{"hull", "nearest", "transparent"}));
     EXPECT_EQ(corrections, (std::set<std::string>{"on", "off"}));
-    // Per level: (2 target slab counts + the fixed points per slab) x 3 boundaries x 1 classification x 2.
-    EXPECT_EQ(rows.size() - 1, levels.size() * 3 * 3 * 2);
+    EXPECT_EQ(occupancies, (std::set<std::string>{"on", "off"}));
+    // Per level: (2 target slab counts + the fixed points per slab) x 3 boundaries x 2 occupancies x 1
+    // classification x 2 corrections.
+    EXPECT_EQ(rows.size() - 1, levels.size() * 3 * 3 * 2 * 2);
     const std::string svg = test::readFileBytes(prefix + ".svg");
     EXPECT_NE(svg.find("</svg>"), std::string::npos);
     EXPECT_EQ(count(svg, "class=\"marker\""), rows.size() - 1);
@@ -126,6 +129,7 @@ TEST(CliBenchAccuracy, BadOptionsExitTwo) {
         {"bench-accuracy", "demo:halos", "--bogus", "-o", prefix},
         {"bench-accuracy", "demo:halos", "--tilt", "90", "-o", prefix},
         {"bench-accuracy", "demo:halos", "--classifications", "", "-o", prefix},
+        {"bench-accuracy", "demo:halos", "--occupancy", "maybe", "-o", prefix},
         {"bench-accuracy", "demo:nothing", "-o", prefix},
         {"bench-accuracy", "demo:halos", "-o", (dir / "no" / "such" / "folder").string()},
         {"reference", "demo:halos"},
