@@ -45,7 +45,8 @@ struct GlCompositor::Gl {
     GLsizei surfaceIndices = 0;
     GLuint peelFbo = 0, peelDepth = 0, layers = 0, query = 0;
     std::array<GLuint, 2> keys{0, 0};
-    int peelWidth = 0, peelHeight = 0, layerCapacity = 0;
+    int peelWidth = 0, peelHeight = 0;
+    int layerCapacity = 0; ///< layers the array holds: four per array layer (its RGBA channels)
     OccupancyStats occupancy; ///< the open or last frame's
 };
 
@@ -167,13 +168,14 @@ void GlCompositor::setTransferTable(std::shared_ptr<const TransferTable> table) 
 }
 
 void GlCompositor::setBoundary(std::shared_ptr<const BoundarySurface> surface) {
-    m_boundary = surface && !surface->empty() ? std::move(surface) : nullptr;
+    m_boundary = surface && surface->usable() ? std::move(surface) : nullptr;
     m_boundaryDirty = true;
 }
 
 void GlCompositor::setMaxBoundaryLayers(int layers) {
-    if (layers < 2 || layers > 256)
-        throw RangeError("boundary layers " + std::to_string(layers) + " outside [2, 256]");
+    if (layers < 2 || layers > kMaxBoundaryLayers)
+        throw RangeError("boundary layers " + std::to_string(layers) + " outside [2, " +
+                         std::to_string(kMaxBoundaryLayers) + "]");
     m_maxLayers = layers;
 }
 
@@ -337,9 +339,11 @@ void GlCompositor::peelBoundary() {
         f.glGenTextures(2, g.keys.data());
     }
     const int width = m_settings.width, height = m_settings.height;
+    // Four layers per texel (RGBA), so that a slab fragment reads a pixel's first four in one fetch.
     const auto allocateLayers = [&](int capacity) {
+        capacity = (capacity + 3) / 4 * 4;
         f.glBindTexture(GL_TEXTURE_2D_ARRAY, g.layers);
-        f.glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_R32F, width, height, capacity, 0, GL_RED, GL_FLOAT, nullptr);
+        f.glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGBA32F, width, height, capacity / 4, 0, GL_RGBA, GL_FLOAT, nullptr);
         f.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         f.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         f.glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
@@ -390,12 +394,14 @@ void GlCompositor::peelBoundary() {
             k = 0;
         }
         const GLuint key = g.keys[std::size_t(k % 2)], previous = g.keys[std::size_t(1 - k % 2)];
-        f.glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, g.layers, 0, k);
+        // Layer k is channel k % 4 of array layer k / 4: the clear and the draw write that channel alone.
+        f.glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, g.layers, 0, k / 4);
+        f.glColorMaski(0, k % 4 == 0, k % 4 == 1, k % 4 == 2, k % 4 == 3);
         f.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, key, 0);
         if (k == 0 && f.glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             throw Error("cannot make the " + std::to_string(width) + "x" + std::to_string(height) +
                         " depth-peeling framebuffer of the occupancy");
-        const GLfloat noLayer[4] = {1e30f, 0.0f, 0.0f, 0.0f}, farthest = 1.0f;
+        const GLfloat noLayer[4] = {1e30f, 1e30f, 1e30f, 1e30f}, farthest = 1.0f;
         const GLuint noKey[4] = {0xffffffffu, 0xffffffffu, 0u, 0u};
         f.glClearBufferfv(GL_COLOR, 0, noLayer);
         f.glClearBufferuiv(GL_COLOR, 1, noKey);
@@ -424,6 +430,7 @@ void GlCompositor::peelBoundary() {
             break;
         }
     }
+    f.glColorMaski(0, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     f.glBindTexture(GL_TEXTURE_2D, 0);
     f.glActiveTexture(GL_TEXTURE0);
     f.glBindVertexArray(0);

@@ -47,7 +47,8 @@ class GlCompositor : public ImageCompositor {
     /// occupancyStats().overflowPixels counts them. Uploaded at the next beginFrame.
     void setBoundary(std::shared_ptr<const BoundarySurface> surface) override;
     OccupancyStats occupancyStats() const override;
-    /// The layer cap, [2, 256] (default 32); throws RangeError outside.
+    /// The layer cap, [2, kMaxBoundaryLayers] (default 32); throws RangeError outside.
+    static constexpr int kMaxBoundaryLayers = 32;
     void setMaxBoundaryLayers(int layers);
     int maxBoundaryLayers() const { return m_maxLayers; }
 

@@ -7,7 +7,7 @@ in float vViewZ;
 uniform usampler2D uPrevious; // the key of the layer peeled before
 uniform bool uFirst;          // the first pass: nothing peeled yet
 
-layout(location = 0) out float outViewZ;
+layout(location = 0) out vec4 outViewZ; // the write mask keeps the layer's channel
 layout(location = 1) out uvec2 outKey;
 
 void main() {
@@ -17,6 +17,6 @@ void main() {
         uvec2 previous = texelFetch(uPrevious, ivec2(gl_FragCoord.xy), 0).xy;
         if (key.x < previous.x || (key.x == previous.x && key.y <= previous.y)) discard;
     }
-    outViewZ = vViewZ;
+    outViewZ = vec4(vViewZ);
     outKey = key;
 }

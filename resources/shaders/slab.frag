@@ -13,8 +13,9 @@ uniform float uThickness;
 uniform bool uPerspective;
 // Occupancy (GlCompositor::setBoundary): the slab counts only the part of its depth range inside the data.
 uniform bool uOccupancy;
-uniform sampler2DArray uLayers; // per pixel, the view-space depths of the boundary's layers, nearest first
-uniform int uLayerCount;        // layers peeled; a pixel's unused ones hold kNoLayer
+uniform sampler2DArray uLayers; // per pixel, the view-space depths of the boundary's layers, nearest first,
+                                // four per texel (layer k: channel k % 4 of array layer k / 4)
+uniform int uLayerCount;        // layers peeled (a pixel's come first; the one after its last holds kNoLayer)
 uniform bool uLayerOverflow;    // a pixel whose layer uLayerCount is used has more: it keeps the whole slab
 uniform float uZNear;           // the slab's depth range, view space
 uniform float uZFar;
@@ -25,11 +26,17 @@ out vec4 fragColor;
 
 const float kNoLayer = 1e30;
 
-float layerAt(int k) { return texelFetch(uLayers, ivec3(ivec2(gl_FragCoord.xy), k), 0).r; }
+vec4 texelOfLayers(int g) { return texelFetch(uLayers, ivec3(ivec2(gl_FragCoord.xy), g), 0); }
+float pick(vec4 v, int i) { return i == 0 ? v.x : i == 1 ? v.y : i == 2 ? v.z : v.w; }
+// How many of the texel's layers are a pixel's (its layers come first; the one after its last holds kNoLayer).
+int usedIn(vec4 t) {
+    bvec4 used = lessThan(t, vec4(kNoLayer));
+    return !used.x ? 0 : !used.y ? 1 : !used.z ? 2 : !used.w ? 3 : 4;
+}
 
 // The fraction of the slab's thickness that lies inside the data (and the clip box) along this pixel's ray, as
-// CpuCompositor computes it: the crossings pair up from the far end as exit, entry; an odd count leaves the
-// nearest exit without an entry (the ray starts inside).
+// CpuCompositor computes it: the crossings pair up as entry, exit; an odd count leaves the nearest exit without
+// an entry (the ray starts inside).
 float insideFraction() {
     float zNear = uZNear, zFar = uZFar;
     if (uClipped) {
@@ -45,14 +52,46 @@ float insideFraction() {
         zFar = max(zFar, min(za, zb));
     }
     if (!(zNear > zFar)) return 0.0;
-    if (uLayerOverflow && layerAt(uLayerCount) < kNoLayer) return min(1.0, (zNear - zFar) / uThickness);
-    int k = uLayerCount;
-    while (k > 0 && layerAt(k - 1) >= kNoLayer) --k;
+    vec4 first = texelOfLayers(0);
+    int n = usedIn(first);
+    // Layers in later texels only when a pixel has more than four.
+    if (n < 4 || (uLayerCount <= 4 && !uLayerOverflow)) {
+        if (uLayerOverflow && n > uLayerCount) return min(1.0, (zNear - zFar) / uThickness);
+        // The common case, in registers: at most two intervals (entry, exit), the first one starting at the eye
+        // when n is odd (n <= 4 here).
+        bool odd = n % 2 == 1;
+        vec2 entries = odd ? vec2(kNoLayer, first.y) : first.xz;
+        vec2 exits = odd ? first.xz : first.yw;
+        vec2 valid = vec2(n >= 1 ? 1.0 : 0.0, n >= 3 ? 1.0 : 0.0);
+        vec2 lengths = max(vec2(0.0), min(vec2(zNear), entries) - max(vec2(zFar), exits));
+        return min(1.0, dot(valid, lengths) / uThickness);
+    }
+    for (int g = 1; g <= uLayerCount / 4; ++g) {
+        int m = usedIn(texelOfLayers(g));
+        n += m;
+        if (m < 4) break;
+    }
+    if (uLayerOverflow && n > uLayerCount) return min(1.0, (zNear - zFar) / uThickness);
+    n = min(n, uLayerCount);
+    // From the nearest crossing: intervals (entry, exit), the first one starting at the eye when n is odd. Stop
+    // at the first interval that lies behind the slab (the later ones lie further behind).
     float inside = 0.0;
-    while (k > 0) {
-        float exitZ = layerAt(--k);
-        if (exitZ >= zNear) break; // every interval nearer than this one starts in front of the slab
-        float entryZ = k > 0 ? layerAt(--k) : kNoLayer;
+    int k = 0, group = 0;
+    vec4 t = first;
+    bool startsInside = n % 2 == 1;
+    while (k < n) {
+        float entryZ = kNoLayer;
+        if (startsInside) {
+            startsInside = false;
+        } else {
+            if (k / 4 != group) t = texelOfLayers(group = k / 4);
+            entryZ = pick(t, k % 4);
+            ++k;
+        }
+        if (entryZ <= zFar) break;
+        if (k / 4 != group) t = texelOfLayers(group = k / 4);
+        float exitZ = pick(t, k % 4);
+        ++k;
         float a = max(zFar, exitZ), b = min(zNear, entryZ);
         if (b > a) inside += b - a;
     }

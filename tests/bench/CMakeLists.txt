@@ -25,3 +25,6 @@ target_link_libraries(coherence_bench PRIVATE slabcast_core slabcast_test_suppor
 # Issue 9: slabs sized by the transfer function (weighted stop rule) against the count rule, RMSE and time.
 add_executable(tf_slabs_bench tf_slabs_bench.cpp)
 target_link_libraries(tf_slabs_bench PRIVATE slabcast_core slabcast_test_support)
+# Issue 17: what the occupancy (the boundary surface per pixel) costs a new view, CPU and GL.
+add_executable(occupancy_bench occupancy_bench.cpp)
+target_link_libraries(occupancy_bench PRIVATE slabcast_gl slabcast_test_support Qt6::Gui)

@@ -406,7 +406,8 @@ ImageDifference occupancyGlAgainstCpu(GlCompositor& gl, const OccupancyCase& c, 
     pipeline.render(c.camera, gl);
     if (glStats) *glStats = gl.occupancyStats();
     const ImageRgba g = gl.image();
-    EXPECT_GT(meanAlpha(g), 0.02) << c.name << ": the test scene must draw something";
+    EXPECT_GT(meanAlpha(g), 0.02) << c.name << ": the test scene must draw something (mean alpha " << meanAlpha(g)
+                                  << ")";
     const ImageDifference d = difference(g, cpu.image());
     std::printf("  occupancy GL vs CPU, %s (class %d): RMSE %.2e, max %.2e, %d layers\n", c.name,
                 int(classification), d.rmse, d.max, gl.occupancyStats().layers);
@@ -419,6 +420,7 @@ std::vector<OccupancyCase> occupancyCases() {
     const auto ring = test::block(4, glm::dvec3(3.0, 3.0, 1.0), [](int i, int j, int) { return i == 1 && j == 1; });
     const auto twoBlocks = test::block(6, glm::dvec3(5.0, 1.0, 1.0), [](int i, int, int) { return i >= 1 && i <= 3; });
     const auto lShape = test::block(5, glm::dvec3(2.0), [](int i, int j, int) { return i >= 2 && j >= 2; });
+    const auto threeBlocks = test::block(8, glm::dvec3(3.5, 1.0, 1.0), [](int i, int, int) { return i % 3 != 0; });
     const auto cube = test::block(7, glm::dvec3(2.0), none);
     Bounds box;
     box.extend(glm::dvec3(-1.0, 0.3, -1.0));
@@ -431,6 +433,8 @@ std::vector<OccupancyCase> occupancyCases() {
         {"ring, isometric", ring, Camera::isometric(ring->bounds(), Projection::Perspective), {}},
         {"two blocks, one behind the other", twoBlocks,
          Camera::axisView(twoBlocks->bounds(), ViewAxis::MinusX, Projection::Orthographic), {}},
+        {"three blocks, one behind the other (six layers: two texels)", threeBlocks,
+         Camera::axisView(threeBlocks->bounds(), ViewAxis::MinusX, Projection::Perspective), {}},
         {"L shape, into the notch", lShape, Camera::isometric(lShape->bounds(), Projection::Perspective), {}},
         {"clipped block, perspective", cube, Camera::isometric(cube->bounds(), Projection::Perspective), box},
         {"clipped block, orthographic", cube, Camera::isometric(cube->bounds(), Projection::Orthographic), box},
