@@ -79,7 +79,7 @@ MainWindow::MainWindow(QWidget* parent)
     connect(m_slabhLoader, &HierarchyLoader::headerReady, this, [this](int levels, qint64) { m_incomingTotal = levels; });
     connect(m_slabhLoader, &HierarchyLoader::boundaryReady, this, [this](std::shared_ptr<const BoundarySurface> surface) {
         // Before the first level: the coarsest level is drawn with the data's shape the moment it arrives.
-        m_incomingBoundary = surface && !surface->empty() ? std::move(surface) : nullptr;
+        m_incomingBoundary = surface && surface->usable() ? std::move(surface) : nullptr;
         if (!m_incoming.empty()) setBoundary(m_incomingBoundary);
     });
     connect(m_slabhLoader, &HierarchyLoader::levelReady, this,

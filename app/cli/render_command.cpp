@@ -188,9 +188,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     if (!compositor) compositor = std::make_unique<CpuCompositor>();
     compositor->setBoundary(surface);
     const std::string occupancyNote =
-        !occupancy ? "off (the paper's method)"
-        : surface && !surface->empty() ? occupancyDescription(surface.get())
-                                       : "off: the points are coplanar or too few to bound a volume";
+        occupancy ? occupancyDescription(surface.get()) : std::string("off (the paper's method)");
     compositor->setWireframes(p.has("--bounds-box"), p.has("--clip-box"));
     compositor->setSettings(cs);
     compositor->setTransferTable(table);

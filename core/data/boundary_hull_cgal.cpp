@@ -27,6 +27,8 @@ BoundarySurface convexHullOfPoints(const Volume& volume) {
     points.reserve(volume.pointCount());
     for (const glm::vec3& p : volume.positions)
         if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) points.emplace_back(p.x, p.y, p.z);
+    out.origin = volume.origin;
+    out.source = BoundarySurface::Source::NoVolume;
     if (points.size() < 4) return out;
     Mesh hull;
     CGAL::convex_hull_3(points.begin(), points.end(), hull);

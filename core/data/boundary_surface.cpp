@@ -66,11 +66,12 @@ struct FaceRecord {
 } // namespace
 
 std::string occupancyDescription(const BoundarySurface* surface) {
-    if (!surface || surface->empty()) return "off";
+    if (!surface || !surface->usable()) return "off";
     const std::string triangles = withThousands(surface->triangleCount()) + " triangles";
     switch (surface->source) {
     case BoundarySurface::Source::Cells: return "the boundary of the cells, " + triangles;
     case BoundarySurface::Source::ConvexHull: return "the convex hull of the points, " + triangles;
+    case BoundarySurface::Source::NoVolume: return "none: the points span no volume (nothing is drawn)";
     case BoundarySurface::Source::None: break;
     }
     return "off";
@@ -81,6 +82,7 @@ std::string_view boundarySourceName(BoundarySurface::Source source) {
     case BoundarySurface::Source::None: return "none";
     case BoundarySurface::Source::Cells: return "cells";
     case BoundarySurface::Source::ConvexHull: return "convex hull";
+    case BoundarySurface::Source::NoVolume: return "no volume";
     }
     return "none";
 }

@@ -21,6 +21,9 @@ struct BoundarySurface {
         None,  ///< no surface: fewer than one cell, or a point cloud without volume
         Cells,      ///< the faces that belong to exactly one volume cell
         ConvexHull, ///< the convex hull of the points (a point cloud: the domain of its 3D Delaunay)
+        /// A point cloud that spans no volume (coplanar, collinear or fewer than four points): no triangles,
+        /// and nothing is inside, as for the exact reference (its 3D Delaunay has no tetrahedra).
+        NoVolume,
     };
     Source source = Source::None;
     /// The surface's vertices (the data points it uses, in ascending order of their index in the volume),
@@ -37,13 +40,16 @@ struct BoundarySurface {
 
     std::size_t triangleCount() const { return triangles.size() / 3; }
     bool empty() const { return triangles.empty(); }
+    /// The occupancy can use it: it has triangles, or it says that the data span no volume.
+    bool usable() const { return !triangles.empty() || source == Source::NoVolume; }
 };
 
 /// What the occupancy uses, for messages and file attributes (slabcast.occupancy): "the boundary of the cells,
-/// 1,234 triangles", "the convex hull of the points, 56 triangles", or "off" for null or an empty surface.
+/// 1,234 triangles", "the convex hull of the points, 56 triangles", "none: the points span no volume", or "off"
+/// for null or a surface that is not usable().
 std::string occupancyDescription(const BoundarySurface* surface);
 
-/// "none", "cells", "convex hull".
+/// "none", "cells", "convex hull", "no volume".
 std::string_view boundarySourceName(BoundarySurface::Source source);
 
 /// The boundary of `volume`'s cells: every face (with VTK's corner order per cell type) that no other cell
@@ -58,8 +64,8 @@ std::string_view boundarySourceName(BoundarySurface::Source source);
 BoundarySurface boundaryOfCells(const Volume& volume);
 
 /// The convex hull of `volume`'s points, for point clouds (CSV, Enzo leaf cells, cell-centred data): the domain
-/// of their 3D Delaunay tetrahedra, which is what the exact reference renders. Empty (Source::None) for fewer
-/// than four points or points that are coplanar or collinear. CGAL's quickhull, exact predicates;
+/// of their 3D Delaunay tetrahedra, which is what the exact reference renders. Source::NoVolume (no triangles,
+/// nothing inside) for fewer than four points or points that are coplanar or collinear. CGAL's quickhull, exact predicates;
 /// O(n log h) for h hull vertices.
 BoundarySurface convexHullOfPoints(const Volume& volume);
 

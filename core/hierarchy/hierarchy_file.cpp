@@ -30,7 +30,7 @@ constexpr std::uint64_t kBlockFraming = 4 + 4 + 8 + 4; // magic, index, count, C
 // vertices and the triangles; then the CRC.
 constexpr std::uint64_t kBoundaryFixed = 4 + 4 + 24 + 8 + 8 + 3 * 8;
 constexpr std::uint64_t kBoundaryFraming = kBoundaryFixed + 4;
-constexpr std::uint32_t kMaxBoundarySource = std::uint32_t(BoundarySurface::Source::ConvexHull);
+constexpr std::uint32_t kMaxBoundarySource = std::uint32_t(BoundarySurface::Source::NoVolume);
 
 std::uint32_t crc(const void* data, std::size_t n, std::uint32_t seed = 0) {
     const auto* p = static_cast<const Bytef*>(data);
@@ -323,11 +323,12 @@ struct HierarchyStreamReader::Impl {
             std::memcpy(&triangles, pending.data() + 40, 8);
             if (source > kMaxBoundarySource)
                 fail(blockOffset + 4, "boundary-surface source " + std::to_string(source) +
-                                          " is not 0 (none), 1 (cells) or 2 (convex hull)");
+                                          " is not 0 (none), 1 (cells), 2 (convex hull) or 3 (no volume)");
             if (!std::isfinite(origin.x) || !std::isfinite(origin.y) || !std::isfinite(origin.z))
                 fail(blockOffset + 8, "boundary-surface origin is not finite");
-            if (source == 0 && (vertices != 0 || triangles != 0))
-                fail(blockOffset + 32, "boundary surface of source none with " + formatCount(vertices) +
+            if ((source == 0 || source == 3) && (vertices != 0 || triangles != 0))
+                fail(blockOffset + 32, std::string("boundary surface of source ") + (source == 0 ? "none" : "no volume") +
+                                           " with " + formatCount(vertices) +
                                            " vertices and " + formatCount(triangles) +
                                            " triangles (expected none)");
             if (vertices > std::numeric_limits<std::uint32_t>::max())

@@ -765,7 +765,7 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
         }
     }
 
-    d.occupancy = m_boundary && !m_boundary->empty();
+    d.occupancy = m_boundary && m_boundary->usable();
     m_occupancy = {};
     if (d.occupancy) {
         const auto t0 = std::chrono::steady_clock::now();

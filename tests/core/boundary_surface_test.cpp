@@ -274,7 +274,7 @@ TEST(BoundarySurface, PointCloudsGetTheirConvexHull) {
     EXPECT_NEAR(area(s), 6.0, 1e-5);
     EXPECT_EQ(s.origin, v.origin);
 
-    // Coplanar points bound no volume.
+    // Coplanar points bound no volume: nothing is inside (the occupancy draws nothing, as the reference).
     Volume flat;
     std::vector<glm::dvec3> q;
     for (int i = 0; i < 50; ++i) q.emplace_back(test::unit(rng), test::unit(rng), 2.0);
@@ -282,7 +282,10 @@ TEST(BoundarySurface, PointCloudsGetTheirConvexHull) {
     flat.addField("f", std::vector<float>(q.size(), 1.0f));
     flat.finalize(false);
     EXPECT_TRUE(convexHullOfPoints(flat).empty());
-    EXPECT_EQ(convexHullOfPoints(flat).source, BoundarySurface::Source::None);
+    EXPECT_EQ(convexHullOfPoints(flat).source, BoundarySurface::Source::NoVolume);
+    EXPECT_TRUE(convexHullOfPoints(flat).usable());
+    EXPECT_EQ(occupancyDescription(nullptr), "off");
+    EXPECT_FALSE(boundaryOfCells(flat).usable()); // no cells: nothing known, not "nothing inside"
 }
 
 TEST(BoundarySurface, WithCellsBoundaryOfIsTheCells) {

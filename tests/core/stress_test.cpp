@@ -4,6 +4,7 @@
 // finish, give finite premultiplied pixels (0 <= rgb <= alpha + 1e-6, alpha in [0, 1]), and either match an
 // expected image (a closed form or an invariance) within the tolerance stated at the assertion, or throw a
 // clear Error. Each case prints its numbers (alpha, RMSE against the reference) for the report.
+#include "data/boundary_surface.h"
 #include "data/error.h"
 #include "data/volume.h"
 #include "model/camera.h"
@@ -93,7 +94,7 @@ PipelineSettings oneSlab() {
 
 ImageRgba preview(const std::shared_ptr<const Volume>& volume, const TransferFunction& tf, const Camera& camera,
                   BoundaryMode boundary, PipelineSettings settings = oneSlab(), FrameStats* stats = nullptr,
-                  FramePipeline* keep = nullptr) {
+                  FramePipeline* keep = nullptr, std::shared_ptr<const BoundarySurface> surface = nullptr) {
     const auto table = std::make_shared<const TransferTable>(tf);
     FramePipeline local;
     FramePipeline& pipeline = keep ? *keep : local;
@@ -104,6 +105,7 @@ ImageRgba preview(const std::shared_ptr<const Volume>& volume, const TransferFun
     pipeline.setTransferTable(table);
     CpuCompositor cpu(sized());
     cpu.setTransferTable(table);
+    cpu.setBoundary(std::move(surface));
     FrameExportResult result;
     ImageRgba image = renderFrame(pipeline, cpu, camera, kSize, kSize, {}, {}, {}, &result);
     EXPECT_TRUE(result.complete);
@@ -408,11 +410,18 @@ TEST(Stress, AllPointsCoplanar) {
     // Along z (onto the plane) and along x (edge on) the previewer draws nothing. The isometric view sees the
     // plane tilted: its slabs get the plane's view-depth extent as thickness and the triangles fill it.
     const double oblique = expectEmpty("coplanar", v, constantTf(0.8, 0.1), standardViews(v->bounds()), 2);
-    std::printf("[stress] coplanar, isometric: previewer max alpha %.4f (exact: 0)\n", oblique);
-    if (oblique > 1e-6)
-        GTEST_SKIP() << "LIMITATION (method bias, issue 6): a flat cloud seen obliquely is drawn as a solid of "
-                        "its view-depth extent, max alpha "
-                     << oblique;
+    std::printf("[stress] coplanar, isometric, the paper's method: previewer max alpha %.4f (exact: 0)\n", oblique);
+    // With the occupancy (the default) the points' hull says they span no volume: nothing is drawn from any
+    // view, as the reference draws nothing.
+    const auto surface = std::make_shared<const BoundarySurface>(convexHullOfPoints(*v));
+    ASSERT_EQ(surface->source, BoundarySurface::Source::NoVolume);
+    for (const auto& camera : standardViews(v->bounds()))
+        for (Projection projection : {Projection::Orthographic, Projection::Perspective})
+            for (BoundaryMode boundary : {BoundaryMode::Hull, BoundaryMode::Nearest}) {
+                const ImageRgba image =
+                    preview(v, constantTf(0.8, 0.1), camera(projection), boundary, fineSlicing(), nullptr, nullptr, surface);
+                EXPECT_EQ(checkImage(image, "coplanar with occupancy").maxAlpha, 0.0);
+            }
 }
 
 TEST(Stress, AllPointsCollinear) {
