@@ -21,8 +21,6 @@ namespace slabcast {
 
 namespace {
 constexpr double kRadius = 5.0; // pixels: points keep their size whatever the view's scale
-double srgbEncode(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055; }
-double srgbDecode(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
 double barCentre() { return TfCurveScene::kBarTop + 0.5 * TfCurveScene::kBarHeight; }
 } // namespace
 
@@ -84,13 +82,15 @@ TfCurveScene::~TfCurveScene() {
     clear();
 }
 
+// The transfer function's colours are display values, as in ParaView's presets and as the viewport shows
+// them (issue 17): the swatch and the colour dialog show the same values, no sRGB encode.
 QColor TfCurveScene::toDisplayColor(const glm::dvec3& c) {
-    return QColor::fromRgbF(float(srgbEncode(std::clamp(c.x, 0.0, 1.0))), float(srgbEncode(std::clamp(c.y, 0.0, 1.0))),
-                            float(srgbEncode(std::clamp(c.z, 0.0, 1.0))));
+    return QColor::fromRgbF(float(std::clamp(c.x, 0.0, 1.0)), float(std::clamp(c.y, 0.0, 1.0)),
+                            float(std::clamp(c.z, 0.0, 1.0)));
 }
 
 glm::dvec3 TfCurveScene::fromDisplayColor(const QColor& c) {
-    return {srgbDecode(c.redF()), srgbDecode(c.greenF()), srgbDecode(c.blueF())};
+    return {c.redF(), c.greenF(), c.blueF()};
 }
 
 TfCurveScene::PointItem* TfCurveScene::makePoint(bool colorPoint, double t, double opacity, const glm::dvec3& rgb) {

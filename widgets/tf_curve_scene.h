@@ -59,8 +59,9 @@ class TfCurveScene : public QGraphicsScene {
     /// Selects opacity point `index` (as a click does), e.g. before a Delete key press.
     void selectOpacityPoint(int index);
 
-    /// Linear rgb in [0, 1] <-> an sRGB-encoded QColor for display and the colour dialog.
-    static QColor toDisplayColor(const glm::dvec3& linear);
+    /// A transfer-function colour (rgb in [0, 1], clamped) <-> the QColor of its swatch and the colour dialog:
+    /// the same values, no sRGB or other transfer curve (the viewport shows the colour so, as ParaView does).
+    static QColor toDisplayColor(const glm::dvec3& rgb);
     static glm::dvec3 fromDisplayColor(const QColor& color);
 
   Q_SIGNALS:

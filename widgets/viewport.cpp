@@ -40,15 +40,15 @@ void main() {
     vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
     gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
 })";
-// The compositor's frame is linear premultiplied RGBA: put it over the background, then encode as sRGB
-// (the window's framebuffer is 8-bit sRGB without hardware conversion).
+// The compositor's frame is premultiplied RGBA in the transfer function's own colour values: put it over the
+// background and show the result as it is, with no sRGB encode, as ParaView does (it blends colours and the
+// background as display values; issue 17). slabcast-cli render's PNG holds the same values.
 constexpr const char* kFragmentShader = R"(#version 330 core
 uniform sampler2D frame;
 uniform vec3 background;
 uniform int hasFrame;
 uniform vec2 target; // the viewport's size in pixels
 out vec4 colour;
-float encode(float c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055; }
 void main() {
     vec4 c = vec4(0.0);
     if (hasFrame != 0) {
@@ -56,8 +56,7 @@ void main() {
         if (size == ivec2(target)) c = texelFetch(frame, clamp(ivec2(gl_FragCoord.xy), ivec2(0), size - 1), 0);
         else c = texture(frame, gl_FragCoord.xy / target); // a navigation frame at reduced resolution
     }
-    vec3 l = clamp(c.rgb + (1.0 - c.a) * background, 0.0, 1.0);
-    colour = vec4(encode(l.r), encode(l.g), encode(l.b), 1.0);
+    colour = vec4(clamp(c.rgb + (1.0 - c.a) * background, 0.0, 1.0), 1.0);
 })";
 } // namespace
 
@@ -476,8 +475,8 @@ void Viewport::applyBoundary() {
     update();
 }
 
-void Viewport::setBackground(const glm::dvec3& linearRgb) {
-    m_background = linearRgb;
+void Viewport::setBackground(const glm::dvec3& rgb) {
+    m_background = rgb;
     update();
 }
 

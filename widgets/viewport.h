@@ -88,8 +88,8 @@ class Viewport : public QOpenGLWidget {
     /// Whether the data's bounding box is drawn as a wireframe (default on); the clip box always is.
     void setShowBoundingBox(bool on);
     bool showBoundingBox() const { return m_showBoundingBox; }
-    /// Linear rgb the frame is drawn over.
-    void setBackground(const glm::dvec3& linearRgb);
+    /// The rgb in [0, 1] the frame is drawn over, shown as it is (no sRGB encode, as ParaView shows it).
+    void setBackground(const glm::dvec3& rgb);
     /// The data's boundary surface (the same for every level) and whether the occupancy uses it: each slab
     /// then counts only its depth inside the data (ImageCompositor::setBoundary), in every frame, navigation
     /// frames at reduced resolution included. On by default; a null surface turns it off.

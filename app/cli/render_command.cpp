@@ -43,8 +43,10 @@ const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-
       finest) or demo:halos / demo:marschner-lobb (with --points N). The transfer function is a ParaView preset (--tf) or a default
       ramp over the field's range (log scale with --log, or when the field spans
       more than 3 decades above 0). --compositor auto picks gl when a display is
-      there, cpu otherwise. EXR: premultiplied linear RGBA, half by default;
-      PNG: 8-bit sRGB over the background. Frames beyond the GL limit or 256 MiB
+      there, cpu otherwise. EXR: premultiplied RGBA in the transfer function's
+      own colour values, not linearized (attribute slabcast.colorEncoding),
+      half by default; PNG: those values over the background, 8-bit, no sRGB
+      encode, as ParaView shows them. Frames beyond the GL limit or 256 MiB
       are rendered in tiles and streamed to the EXR. Occupancy (on unless the
       session or --occupancy off says otherwise): each slab counts only the part
       of its depth inside the data's boundary (its cells' outer faces, or a point

@@ -22,15 +22,6 @@
 
 namespace slabcast::cli {
 
-namespace {
-
-float srgb(float linear) {
-    const float c = std::clamp(linear, 0.0f, 1.0f);
-    return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-}
-
-} // namespace
-
 std::vector<double> numberList(const std::string& option, const std::string& text, std::size_t count) {
     std::vector<double> out;
     std::stringstream in(text);
@@ -200,13 +191,16 @@ std::pair<int, int> parseSize(const std::string& text) {
 }
 
 void writePng(const std::filesystem::path& path, const ImageRgba& flat) {
+    // The values as they are, no transfer curve: ParaView blends a transfer function's colours and the
+    // background as display values and writes them so (issue 17: an sRGB encode made every colour paler and
+    // the 0.1 background 89/255 where ParaView shows 25/255).
     QImage image(flat.width(), flat.height(), QImage::Format_RGB888);
     for (int row = 0; row < flat.height(); ++row) {
         uchar* line = image.scanLine(row);
         for (int col = 0; col < flat.width(); ++col) {
             const glm::vec4& p = flat.at(col, row);
             for (int c = 0; c < 3; ++c)
-                line[3 * col + c] = uchar(std::lround(255.0f * srgb(p[c])));
+                line[3 * col + c] = uchar(std::lround(255.0f * std::clamp(p[c], 0.0f, 1.0f)));
         }
     }
     QSaveFile file(QString::fromStdString(path.string()));

@@ -65,7 +65,9 @@ FrameArguments frameArguments(const Parsed& p, std::ostream& out);
 /// when it is missing or has another extension.
 std::pair<std::filesystem::path, std::string> imageOutput(const Parsed& p, const std::string& command);
 
-/// Writes the opaque linear image `flat` as an 8-bit sRGB PNG, atomically. Throws IoError naming `path`.
+/// Writes the opaque image `flat` as an 8-bit PNG of its values as they are (clamped to [0, 1], no sRGB or
+/// other transfer curve: the transfer function's colours and the background show as ParaView shows them),
+/// atomically. Throws IoError naming `path`.
 void writePng(const std::filesystem::path& path, const ImageRgba& flat);
 
 /// The camera as text, for EXR attributes.

@@ -49,7 +49,7 @@ struct ExrInfo {
     std::vector<std::pair<std::string, std::string>> attributes;
 };
 
-/// Writes `image` (premultiplied linear RGBA, row 0 at the top) as an EXR file of channels R, G, B, A, data
+/// Writes `image` (premultiplied RGBA, row 0 at the top) as an EXR file of channels R, G, B, A, data
 /// and display window (0, 0) - (width - 1, height - 1), increasing-y line order. Atomic: the data goes to a
 /// temporary file in the same folder, which is flushed to disk and renamed onto `path` only when complete;
 /// on any failure the temporary file is removed and a previous file at `path` is left as it was.
@@ -76,7 +76,7 @@ class ExrStreamWriter {
     int height() const;
     int rowsWritten() const;
 
-    /// Appends whole rows (premultiplied linear RGBA, width() pixels each) below those written so far.
+    /// Appends whole rows (premultiplied RGBA, width() pixels each) below those written so far.
     /// Throws RangeError when the pixels are not whole rows, exceed the rows left, or the writer is finished;
     /// IoError naming the path when writing fails (the writer is then finished and the temporary removed).
     void writeRows(std::span<const glm::vec4> pixels);

@@ -20,7 +20,7 @@ struct CompositorSettings {
     int width = 512;  ///< image width in pixels, [1, 65536]
     int height = 512; ///< image height in pixels, [1, 65536]; width * height at most 2^28
     Classification classification = Classification::PerFragment;
-    glm::dvec3 background{0.0}; ///< linear rgb the image is flattened over
+    glm::dvec3 background{0.0}; ///< rgb the image is flattened over (display values, as the colours)
     int threads = 0;            ///< worker threads, [0, 1024]; 0 = as many as the hardware has
 
     /// A frame larger than one image is rendered region by region: the image is the width x height window

@@ -34,7 +34,8 @@ std::vector<std::pair<std::string, std::string>> exrFrameAttributes(const Camera
             {"slabcast.data", volume.sourcePath},
             {"slabcast.field", volume.fields[field].name},
             {"slabcast.level", std::to_string(level)},
-            {"slabcast.compositor", std::string(compositorName)}};
+            {"slabcast.compositor", std::string(compositorName)},
+            {"slabcast.colorEncoding", kExrColorEncoding}};
 }
 
 } // namespace slabcast

@@ -18,11 +18,21 @@ namespace slabcast {
 /// slabcast-cli render's slabcast.camera attribute).
 std::string exrCameraText(const Camera& camera);
 
+/// The value of a frame's slabcast.colorEncoding attribute: what its R, G, B, A hold. Slabcast composites the
+/// transfer function's colours as they are, as ParaView does (its presets hold display values, and ParaView
+/// blends them and the background without a transfer to linear light): the EXR holds those values,
+/// premultiplied, not linearized. Shown with no display transform, over the background, they are the PNG
+/// slabcast-cli writes and the picture ParaView draws; a viewer that treats them as linear light and
+/// encodes them to sRGB shows them paler.
+inline constexpr const char* kExrColorEncoding =
+    "premultiplied RGBA in the transfer function's own colour values (display values blended as they are, "
+    "as ParaView does), not linearized: show with no display transform";
+
 /// The EXR header attributes a rendered frame carries, in this order: slabcast.version (`version`),
 /// slabcast.camera (exrCameraText), slabcast.transferFunction (its name), slabcast.transferFunctionHash
 /// (transferFunctionHash, 16 hex digits), slabcast.data (`volume.sourcePath`), slabcast.field (the field's
 /// name), slabcast.level (`level`, 0 = finest) and slabcast.compositor (`compositorName`, e.g. "cpu" or
-/// "gl (llvmpipe ...)"). Shared by slabcast-cli render and the workbench's File > Export Frame.
+/// "gl (llvmpipe ...)") and slabcast.colorEncoding (kExrColorEncoding). Shared by slabcast-cli render and the workbench's File > Export Frame.
 /// Throws RangeError when `field` is not a field of `volume`.
 std::vector<std::pair<std::string, std::string>> exrFrameAttributes(const Camera& camera,
                                                                      const TransferFunction& transferFunction,

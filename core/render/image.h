@@ -10,7 +10,8 @@
 
 namespace slabcast {
 
-/// A picture of premultiplied, linear RGBA floats, row 0 at the top, pixels row by row (pixel (col, row) at
+/// A picture of premultiplied RGBA floats (the transfer function's colour values blended as they are, not
+/// linear light: see README "Colour"), row 0 at the top, pixels row by row (pixel (col, row) at
 /// index row * width + col). A default-constructed image is empty (0 x 0); a constructed one has 1 to
 /// kMaxImageSide pixels per side and at most kMaxImagePixels pixels (4 GiB of RGBA floats): larger frames are
 /// rendered and written in tiles.
@@ -39,7 +40,7 @@ class ImageRgba {
     /// Sets every pixel to `value`.
     void fill(glm::vec4 value);
 
-    /// This image composited over an opaque `background` (linear rgb): C + (1 - a) background, alpha 1.
+    /// This image composited over an opaque `background` (rgb): C + (1 - a) background, alpha 1.
     ImageRgba flattenOver(const glm::dvec3& background) const;
 
   private:

@@ -39,7 +39,7 @@ class ImageCompositor : public SlabConsumer {
     /// Null or an empty surface turns it off (the paper's method). Takes effect at the next beginFrame.
     virtual void setBoundary(std::shared_ptr<const BoundarySurface> surface) = 0;
     virtual OccupancyStats occupancyStats() const = 0;
-    /// The last frame's image (premultiplied linear RGBA over transparent black, row 0 at the top) into
+    /// The last frame's image (premultiplied RGBA over transparent black, row 0 at the top) into
     /// `out`, resized as needed.
     virtual void readImage(ImageRgba& out) const = 0;
     /// The largest image side one frame may have; larger frames are rendered region by region.

@@ -4,6 +4,9 @@
 #include "run_cli.h"
 #include "test_support.h"
 
+#include <QImage>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -106,6 +109,52 @@ TEST(CliRender, CpuExrWithAttributesAndPng) {
                              "--ortho", "-o", png});
     ASSERT_EQ(q.code, 0) << q.err;
     EXPECT_EQ(test::readFileBytes(png).substr(1, 3), "PNG");
+}
+
+// Issue 17: the PNG holds the transfer function's colours and the background as ParaView shows them — the
+// values as they are, 8-bit, no sRGB encode (which made the 0.1 background 89/255 where ParaView shows 26) —
+// and the EXR says what it holds.
+TEST(CliRender, PngShowsColoursAndBackgroundAsParaViewDoes) {
+    const auto dir = test::scratchDir();
+    const std::string exr = (dir / "frame.exr").string(), png = (dir / "frame.png").string();
+    const std::vector<std::string> common = {"render", "demo:halos", "--points", "5000", "--compositor", "cpu",
+                                             "--size", "48x40", "--background", "0.1,0.5,0.9"};
+    auto withOutput = [&](const std::vector<std::string>& extra) {
+        std::vector<std::string> a = common;
+        a.insert(a.end(), extra.begin(), extra.end());
+        return a;
+    };
+    const Result e = runCli(withOutput({"--float", "-o", exr}));
+    ASSERT_EQ(e.code, 0) << e.err;
+    const Result q = runCli(withOutput({"-o", png}));
+    ASSERT_EQ(q.code, 0) << q.err;
+    const ExrInfo info = readExrInfo(exr);
+    const std::map<std::string, std::string> attributes(info.attributes.begin(), info.attributes.end());
+    ASSERT_TRUE(attributes.count("slabcast.colorEncoding"));
+    EXPECT_NE(attributes.at("slabcast.colorEncoding").find("not linearized"), std::string::npos);
+
+    const ImageRgba flat = readExr(exr).flattenOver({0.1, 0.5, 0.9});
+    QImage image(QString::fromStdString(png));
+    ASSERT_FALSE(image.isNull());
+    image = image.convertToFormat(QImage::Format_RGB888);
+    ASSERT_EQ(image.width(), flat.width());
+    int background = 0, lit = 0;
+    for (int row = 0; row < flat.height(); ++row)
+        for (int col = 0; col < flat.width(); ++col) {
+            const QRgb got = image.pixel(col, row);
+            const glm::vec4 p = flat.at(col, row);
+            const int want[3] = {int(std::lround(255.0f * std::clamp(p.x, 0.0f, 1.0f))),
+                                 int(std::lround(255.0f * std::clamp(p.y, 0.0f, 1.0f))),
+                                 int(std::lround(255.0f * std::clamp(p.z, 0.0f, 1.0f)))};
+            // Two renders: within a unit of rounding (an sRGB encode would be tens of units off).
+            ASSERT_LE(std::abs(qRed(got) - want[0]), 1) << col << ", " << row;
+            ASSERT_LE(std::abs(qGreen(got) - want[1]), 1) << col << ", " << row;
+            ASSERT_LE(std::abs(qBlue(got) - want[2]), 1) << col << ", " << row;
+            if (got == qRgb(26, 128, 230)) ++background; // 0.1, 0.5, 0.9 as ParaView draws them
+            else ++lit;
+        }
+    EXPECT_GT(background, 0) << "the corners show the background";
+    EXPECT_GT(lit, 0) << "the frame shows the data";
 }
 
 TEST(CliRender, PresetFromParaViewIsUsed) {

@@ -166,7 +166,7 @@ class ExportFrameTest : public QObject {
             QCOMPARE(info.height, 200);
             QCOMPARE(info.pixelType, ExrPixelType::Float);
             auto a = attributes(r.path);
-            QCOMPARE(a.size(), std::size_t(9));
+            QCOMPARE(a.size(), std::size_t(10));
             QVERIFY2(a["slabcast.occupancy"].starts_with("the convex hull of the points, "),
                      a["slabcast.occupancy"].c_str());
             QCOMPARE(a["slabcast.version"], std::string("0.1.0-test"));
@@ -178,6 +178,7 @@ class ExportFrameTest : public QObject {
             QCOMPARE(a["slabcast.level"], std::string("0"));
             QVERIFY2(QString::fromStdString(a["slabcast.compositor"]).startsWith(expectedCompositor),
                      a["slabcast.compositor"].c_str());
+            QCOMPARE(a["slabcast.colorEncoding"], std::string(kExrColorEncoding)); // display values, not linear
         }();
         const ImageRgba image = readExr(r.path);
         return image;

@@ -198,14 +198,14 @@ class MainWindowTest : public QObject {
         const QImage shot(image);
         QVERIFY(!shot.isNull());
         // The viewport is the centre of the window: some pixel of the centre region differs from the
-        // background (linear 0.1, 0.1, 0.12 -> sRGB about 89, 89, 97).
+        // background (0.1, 0.1, 0.12 shown as it is, as ParaView shows it: 26, 26, 31).
         const QRect centre(shot.width() / 2 - 40, shot.height() / 2 - 40, 80, 80);
         const QRgb background = shot.pixel(centre.topLeft());
         int different = 0;
         for (int y = centre.top(); y <= centre.bottom(); ++y)
             for (int x = centre.left(); x <= centre.right(); ++x)
-                if (std::abs(qRed(shot.pixel(x, y)) - 89) + std::abs(qGreen(shot.pixel(x, y)) - 89) +
-                        std::abs(qBlue(shot.pixel(x, y)) - 97) > 12)
+                if (std::abs(qRed(shot.pixel(x, y)) - 26) + std::abs(qGreen(shot.pixel(x, y)) - 26) +
+                        std::abs(qBlue(shot.pixel(x, y)) - 31) > 12)
                     ++different;
         Q_UNUSED(background);
         QVERIFY2(different > 100, qPrintable(QString("%1 pixels differ from the background").arg(different)));

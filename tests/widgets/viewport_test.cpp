@@ -656,7 +656,8 @@ class ViewportTest : public QObject {
 
     // The viewport's picture is slabcast-cli render's picture of the same state: the same pipeline and
     // transfer function through the CPU compositor (what render uses without a display), flattened over the
-    // background and sRGB-encoded as the viewport does, against the viewport's framebuffer.
+    // background, its values as they are (no sRGB encode: as ParaView shows them, issue 17), against the
+    // viewport's framebuffer.
     void screenshotMatchesTheRenderOfTheSameState() {
         Viewport vp;
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
@@ -681,10 +682,7 @@ class ViewportTest : public QObject {
         cpu.setTransferTable(std::make_shared<const TransferTable>(tf));
         cpu.setWireframes(vp.showBoundingBox(), false);
         const ImageRgba image = renderFrame(pipeline, cpu, vp.camera(), cs.width, cs.height).flattenOver(background);
-        const auto encode = [](float c) {
-            c = std::clamp(c, 0.0f, 1.0f);
-            return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-        };
+        const auto encode = [](float c) { return std::clamp(c, 0.0f, 1.0f); };
         double sum = 0.0, max = 0.0;
         std::size_t lit = 0;
         for (int row = 0; row < shot.height(); ++row)
@@ -704,6 +702,10 @@ class ViewportTest : public QObject {
               shot.width(), shot.height(), rmse, max);
         QVERIFY2(lit > 1000, "the screenshot shows the data");
         QVERIFY(rmse < 2.0);
+        // The corner is the background, as ParaView draws 0.1, 0.1, 0.12: 26, 26, 31 (sRGB would be 89, 89, 97).
+        const QRgb corner = shot.pixel(0, 0);
+        QVERIFY2(std::abs(qRed(corner) - 26) <= 1 && std::abs(qGreen(corner) - 26) <= 1 && std::abs(qBlue(corner) - 31) <= 1,
+                 qPrintable(QString("corner %1, %2, %3").arg(qRed(corner)).arg(qGreen(corner)).arg(qBlue(corner))));
     }
 };
 
