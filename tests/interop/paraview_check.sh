@@ -1,16 +1,21 @@
 #!/usr/bin/env bash
-# Interop test: a Slabcast session exported for ParaView, rendered by ParaView 5.11's Projected tetra through
-# the exported pvpython script, against Slabcast's exact reference of the same session.
-# Usage: paraview_check.sh SLABCAST_CLI COMPARE DATA_FILE WORK_DIR TOLERANCE. Exit 77 (skip) without pvpython
-# or the data.
+# Interop test: a Slabcast session exported for ParaView and rendered by ParaView 5.11 through the exported
+# pvpython script, compared two ways: with Slabcast's PNG of the same session, side by side as a user compares
+# them (the slab renderer's own error included), and with Slabcast's exact float reference of the session
+# (the export's error alone).
+# Usage: paraview_check.sh SLABCAST_CLI COMPARE DATA_FILE WORK_DIR PNG_TOLERANCE REFERENCE_TOLERANCE
+# (RMSE over r, g, b in 1/255). Exit 77 (skip) without pvpython or the data.
 set -euo pipefail
-cli=$1 compare=$2 data=$3 work=$4 tolerance=$5
+cli=$1 compare=$2 data=$3 work=$4 png_tolerance=$5 reference_tolerance=$6
 command -v pvpython > /dev/null || { echo "pvpython not installed: skipped"; exit 77; }
 [[ -f "$data" ]] || { echo "data $data not found: skipped"; exit 77; }
 rm -rf "$work" && mkdir -p "$work"
 name=$(basename "${data%.*}")
-"$cli" render "$data" --compositor cpu --size 256x256 --boundary transparent --background 0.1,0.1,0.1 \
-    -o "$work/$name.exr" --save-session "$work/$name.slabcast"
+# The session as a user makes it (every default but the size, the compositor — the CPU compositor's picture
+# equals the GL one's — and the background, written out for the float comparison), and Slabcast's PNG of it.
+background=0.1
+"$cli" render "$data" --compositor cpu --size 256x256 --background $background,$background,$background \
+    -o "$work/$name.png" --save-session "$work/$name.slabcast"
 "$cli" export-presets "$work/$name.slabcast" --to paraview -o "$work"
 "$cli" reference "$work/$name.slabcast" --float -o "$work/${name}_reference.exr"
 run=(pvpython --dr --force-offscreen-rendering "$work/$name.py")
@@ -24,4 +29,9 @@ if ! "${run[@]}"; then
     sleep 2
     "${run[@]}"
 fi
-"$compare" "$work/${name}_paraview.png" "$work/${name}_reference.exr" 0.1 "$tolerance"
+status=0
+echo -n "ParaView's PNG against Slabcast's PNG: "
+"$compare" "$work/${name}_paraview.png" "$work/$name.png" "$background" "$png_tolerance" || status=1
+echo -n "ParaView's PNG against Slabcast's exact reference (float, flattened over $background): "
+"$compare" "$work/${name}_paraview.png" "$work/${name}_reference.exr" "$background" "$reference_tolerance" || status=1
+exit $status
