@@ -742,6 +742,7 @@ void MainWindow::exportFrameInteractive() {
     scene.pipeline.slicing = session.slicing;
     scene.pipeline.boundary = session.boundary;
     scene.pipeline.clipBox = session.clipBox;
+    scene.pipeline.coverSlabDepth = session.occupancy && m_boundary && m_boundary->usable();
     scene.compositor.classification = session.classification;
     scene.compositor.background = session.background;
     if (session.occupancy) scene.boundary = m_boundary;

@@ -466,6 +466,13 @@ void Viewport::setPictureSettings(const SlicingParameters& slicing, BoundaryMode
 }
 
 void Viewport::applyBoundary() {
+    // With the occupancy each slab's mesh covers the box within its whole depth; the occupancy trims it.
+    const bool cover = m_occupancy && m_boundary && m_boundary->usable();
+    if (cover != m_settings.coverSlabDepth) {
+        m_settings.coverSlabDepth = cover;
+        m_times.clear();
+        requestFrame();
+    }
     if (m_compositor) {
         makeCurrent();
         m_compositor->setBoundary(m_occupancy ? m_boundary : nullptr);

@@ -309,19 +309,20 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
 
             for (const SlicingParameters& slicing : slicings) {
                 for (const std::string& boundary : boundaries) {
-                    PipelineSettings ps;
-                    ps.threads = threads;
-                    ps.slicing = slicing;
-                    ps.boundary = boundary == "hull"      ? BoundaryMode::Hull
-                                  : boundary == "nearest" ? BoundaryMode::Nearest
-                                                          : BoundaryMode::Transparent;
-                    pipeline.setSettings(ps);
-                    // The first run of a geometry meshes (cold); the others re-use its meshes. Every run's
-                    // frame time is the cold run's pipeline time plus its own compositing time.
-                    pipeline.invalidate();
-                    FrameStats cold;
-                    bool haveCold = false;
                     for (const bool occupancy : occupancies) {
+                        PipelineSettings ps;
+                        ps.threads = threads;
+                        ps.slicing = slicing;
+                        ps.boundary = boundary == "hull"      ? BoundaryMode::Hull
+                                      : boundary == "nearest" ? BoundaryMode::Nearest
+                                                              : BoundaryMode::Transparent;
+                        ps.coverSlabDepth = occupancy && surface && surface->usable();
+                        pipeline.setSettings(ps);
+                        // The first run of a geometry meshes (cold); the others re-use its meshes. Every run's
+                        // frame time is the cold run's pipeline time plus its own compositing time.
+                        pipeline.invalidate();
+                        FrameStats cold;
+                        bool haveCold = false;
                         compositor.setBoundary(occupancy ? surface : nullptr);
                         for (const std::string& classification : classifications) {
                             for (bool corrected : {true, false}) {

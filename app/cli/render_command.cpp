@@ -160,6 +160,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     const auto table = std::make_shared<const TransferTable>(tf);
 
     FramePipeline pipeline;
+    ps.coverSlabDepth = occupancy && surface && surface->usable(); // the occupancy trims each mesh to the data
     pipeline.setSettings(ps);
     pipeline.setVolume(volume, field);
     pipeline.setTransferTable(table);

@@ -274,7 +274,9 @@ FramePipeline::Record& FramePipeline::newRecord() {
 }
 
 bool FramePipeline::sameGeometry(const GeometryKey& a, const GeometryKey& b) const {
-    if (a.volume != b.volume || a.projection != b.projection || a.boundary != b.boundary) return false;
+    if (a.volume != b.volume || a.projection != b.projection || a.boundary != b.boundary ||
+        a.coverSlabDepth != b.coverSlabDepth)
+        return false;
     if (!sameSlicing(a.slicing, b.slicing) || !sameBounds(a.clipBox, b.clipBox)) return false;
     // Recomputing the view matrix after a pan can change the rotation in its last bits; such a rotation is
     // the same view for every purpose (1e-12 of the data's extent).
@@ -393,6 +395,65 @@ double meanZ(const ViewPoints& p, const Slab& slab) {
 
 } // namespace
 
+namespace {
+
+// The convex hull of `points`, counter-clockwise, without duplicates or collinear vertices (monotone chain).
+std::vector<glm::dvec2> convexHull2d(std::vector<glm::dvec2> points) {
+    std::sort(points.begin(), points.end(), [](const glm::dvec2& a, const glm::dvec2& b) {
+        return a.x < b.x || (a.x == b.x && a.y < b.y);
+    });
+    if (points.size() < 3) return points;
+    const auto cross = [](const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
+        return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+    };
+    std::vector<glm::dvec2> hull(2 * points.size());
+    std::size_t k = 0;
+    for (const glm::dvec2& p : points) { // lower chain
+        while (k >= 2 && cross(hull[k - 2], hull[k - 1], p) <= 0.0) --k;
+        hull[k++] = p;
+    }
+    for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) { // upper chain
+        while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+        hull[k++] = points[i];
+    }
+    hull.resize(k - 1);
+    return hull;
+}
+
+} // namespace
+
+void FramePipeline::boundingPolygon(const Frame& frame, const Record& record, std::vector<glm::vec2>& out) const {
+    out.clear();
+    if (m_settings.boundary == BoundaryMode::Hull || !frame.hasBox) return;
+    if (!m_settings.coverSlabDepth) {
+        for (const glm::dvec2& p : planeBoxPolygon(frame.corners, record.planeZ)) out.emplace_back(p);
+        return;
+    }
+    // The box within [zFar, zNear]: its cuts at both planes and the corners between them, each projected onto
+    // the mid-plane along its view ray (as projectSlab projects the points).
+    const Slab& slab = record.slab;
+    std::vector<glm::dvec3> solid;
+    for (const double z : {slab.zFar, slab.zNear})
+        for (const glm::dvec2& p : planeBoxPolygon(frame.corners, z)) solid.emplace_back(p, z);
+    for (const glm::dvec3& c : frame.corners)
+        if (c.z > slab.zFar && c.z < slab.zNear) solid.push_back(c);
+    std::vector<glm::dvec2> onPlane;
+    const glm::dvec3 o = frame.info.origin;
+    const bool perspective = frame.info.camera.projection == Projection::Perspective;
+    const double plane = o.z + record.planeZ;
+    for (const glm::dvec3& q : solid) {
+        if (!perspective) {
+            onPlane.emplace_back(q.x, q.y);
+            continue;
+        }
+        const double zq = o.z + q.z;
+        if (!(zq < 0.0)) continue; // at or behind the eye (the first slab ends at the near plane)
+        const double s = plane / zq;
+        onPlane.emplace_back((o.x + q.x) * s - o.x, (o.y + q.y) * s - o.y);
+    }
+    for (const glm::dvec2& p : convexHull2d(std::move(onPlane))) out.emplace_back(p);
+}
+
 void FramePipeline::meshSlab(Frame& frame, Record& record) {
     const Slab& slab = record.slab;
     record.planeZ = 0.5 * (slab.zFar + slab.zNear);
@@ -412,11 +473,7 @@ void FramePipeline::meshSlab(Frame& frame, Record& record) {
     MeshScratch& scratch = meshScratch();
     const std::size_t n = slab.size();
     projectSlab(frame, record, scratch.points);
-    scratch.polygon.clear();
-    if (m_settings.boundary != BoundaryMode::Hull && frame.hasBox) {
-        for (const glm::dvec2& p : planeBoxPolygon(frame.corners, record.planeZ))
-            scratch.polygon.emplace_back(p);
-    }
+    boundingPolygon(frame, record, scratch.polygon);
     const std::span<const float> values(m_points.value.data() + slab.begin, n);
     bool done = false;
     if (frame.spatial) {
@@ -453,11 +510,7 @@ void FramePipeline::remeshSlab(Frame& frame, Record& record, bool repair) {
     MeshScratch& scratch = meshScratch();
     const Slab& slab = record.slab;
     projectSlab(frame, record, scratch.points);
-    scratch.polygon.clear();
-    if (m_settings.boundary != BoundaryMode::Hull && frame.hasBox) {
-        for (const glm::dvec2& p : planeBoxPolygon(frame.corners, record.planeZ))
-            scratch.polygon.emplace_back(p);
-    }
+    boundingPolygon(frame, record, scratch.polygon);
     const std::span<const float> values(m_points.value.data() + slab.begin, slab.size());
     const std::span<const std::uint32_t> inIndexOrder; // the points are in spatial order (meshSlab)
     bool done = false;
@@ -514,6 +567,7 @@ FrameStats FramePipeline::render(const Camera& camera, SlabConsumer& consumer, s
     key.eye = camera.eye;
     key.slicing = m_settings.slicing;
     key.boundary = m_settings.boundary;
+    key.coverSlabDepth = m_settings.coverSlabDepth;
     key.clipBox = m_settings.clipBox;
     // A coherent frame's meshes are for navigation: with coherent frames off (the user stopped), re-slice.
     const bool reuse = m_cachedGeometry && sameGeometry(*m_cachedGeometry, key) &&

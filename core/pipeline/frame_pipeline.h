@@ -41,6 +41,13 @@ struct PipelineSettings {
     /// (fewest triangles); `transparent` is as good on data that fills its box (README).
     BoundaryMode boundary = BoundaryMode::Hull;
     std::optional<Bounds> clipBox; ///< absolute data coordinates; points outside are dropped
+    /// Nearest and transparent modes: each slab's bounding polygon covers the part of the box within the
+    /// slab's whole depth, seen along the view rays (the convex hull of the box's cuts at the slab's near and
+    /// far planes and its corners between them, projected onto the mid-plane as the points are), instead of
+    /// the mid-plane's cut alone, so that every ray that crosses the data within the slab meets its mesh. For
+    /// the occupancy (ImageCompositor::setBoundary), which trims the mesh to the data; without it the larger
+    /// polygon would draw the box beyond the data.
+    bool coverSlabDepth = false;
     /// Worker threads for slicing and meshing: 0 = one per hardware thread; 1 = everything on the thread
     /// that calls render(), in order (the serial reference). In [0, 256].
     int threads = 0;
@@ -208,6 +215,7 @@ class FramePipeline {
         glm::dvec3 eye{0.0}; ///< compared for perspective only
         SlicingParameters slicing;
         BoundaryMode boundary = BoundaryMode::Hull;
+        bool coverSlabDepth = false;
         std::optional<Bounds> clipBox;
     };
 
@@ -234,6 +242,9 @@ class FramePipeline {
     std::pair<double, double> placeBox(Frame& frame) const;
     void buildMeshes(Frame& frame, SlabConsumer& consumer, FrameStats& stats);
     void deliverCached(Frame& frame, SlabConsumer& consumer, FrameStats& stats);
+    /// The slab's bounding polygon on its mid-plane for the nearest and transparent modes (empty for hull):
+    /// the box's cut there, or with coverSlabDepth the box within the slab's depth seen along the view rays.
+    void boundingPolygon(const Frame& frame, const Record& record, std::vector<glm::vec2>& out) const;
     void meshSlab(Frame& frame, Record& record);
     void cullSlab(Record& record) const;
     void readValues(Record& record) const;

@@ -197,6 +197,52 @@ TEST(Occupancy, ClipBoxCutsTheDataAsASmallerBlock) {
     }
 }
 
+TEST(Occupancy, SlabsCoveringTheirWholeDepthMissNoRayThatCrossesTheData) {
+    // A block seen obliquely in perspective: a ray that enters it through a side face within a slab's depth but
+    // outside the slab's mid-plane cut gets nothing from that slab; with coverSlabDepth every slab's polygon
+    // covers the box within its depth, and the occupancy trims it to the data.
+    const auto volume = block(6, glm::dvec3(2.0, 1.5, 1.0), [](int, int, int) { return false; });
+    const TransferFunction tf = constantTf(0.8);
+    const auto table = std::make_shared<const TransferTable>(tf);
+    const auto surface = std::make_shared<const BoundarySurface>(boundaryOfCells(*volume));
+    for (Projection projection : {Projection::Perspective, Projection::Orthographic}) {
+        const Camera camera = Camera::isometric(volume->bounds(), projection);
+        CompositorSettings cs;
+        cs.width = cs.height = 96;
+        DepthExtent extent;
+        const ImageRgba reference =
+            ReferenceRenderer::render(TetMesh::fromVolume(*volume, 0), camera, tf, cs, nullptr, &extent);
+        const auto render = [&](bool cover) {
+            FramePipeline pipeline;
+            PipelineSettings ps;
+            ps.boundary = BoundaryMode::Nearest;
+            ps.coverSlabDepth = cover;
+            pipeline.setSettings(ps);
+            pipeline.setVolume(volume);
+            pipeline.setTransferTable(table);
+            CpuCompositor cpu(cs);
+            cpu.setTransferTable(table);
+            cpu.setBoundary(surface);
+            return renderFrame(pipeline, cpu, camera, cs.width, cs.height);
+        };
+        // Pixels whose ray crosses more than a hundredth of the block that the preview leaves a tenth short.
+        const auto shortRays = [&](const ImageRgba& image) {
+            std::size_t n = 0;
+            for (std::size_t i = 0; i < image.pixelCount(); ++i)
+                n += reference.pixels()[i].w > 0.05f && image.pixels()[i].w < 0.9f * reference.pixels()[i].w;
+            return n;
+        };
+        const ImageRgba midPlane = render(false), whole = render(true);
+        const double midError = compareImages(midPlane, reference).rmse, wholeError = compareImages(whole, reference).rmse;
+        std::printf("  %s: rays a tenth short %zu (mid-plane cuts) -> %zu (whole depth); RMSE %.4f -> %.4f\n",
+                    projection == Projection::Perspective ? "perspective" : "orthographic", shortRays(midPlane),
+                    shortRays(whole), midError, wholeError);
+        EXPECT_EQ(drawnWhereTheRayMisses(whole, extent), 0u);
+        EXPECT_LT(shortRays(whole), shortRays(midPlane) / 4 + 1);
+        EXPECT_LT(wholeError, midError);
+    }
+}
+
 TEST(Occupancy, TilesOfAFrameEqualTheWholeFrame) {
     const auto ring = block(4, glm::dvec3(3.0, 3.0, 1.0), [](int i, int j, int) { return i == 1 && j == 1; });
     const Camera camera = Camera::isometric(ring->bounds(), Projection::Perspective);
