@@ -6,6 +6,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -26,6 +27,9 @@ int cornerCount(CellType type) {
     case CellType::Wedge: return 6;
     case CellType::Pyramid: return 5;
     case CellType::Voxel: return 8;
+    case CellType::PentagonalPrism: return 10;
+    case CellType::HexagonalPrism: return 12;
+    case CellType::Polyhedron: return 0;
     }
     return 0;
 }
@@ -37,25 +41,188 @@ std::string_view cellTypeName(CellType type) {
     case CellType::Wedge: return "wedge";
     case CellType::Pyramid: return "pyramid";
     case CellType::Voxel: return "voxel";
+    case CellType::PentagonalPrism: return "pentagonal prism";
+    case CellType::HexagonalPrism: return "hexagonal prism";
+    case CellType::Polyhedron: return "polyhedron";
     }
     return "unknown";
 }
 
 void Cells::add(CellType type, std::span<const std::uint32_t> corners) {
+    assert(type != CellType::Polyhedron);
     types.push_back(type);
     connectivity.insert(connectivity.end(), corners.begin(), corners.end());
     offsets.push_back(connectivity.size());
+    if (!faceOffsets.empty()) faceOffsets.push_back(faceStream.size());
+}
+
+void Cells::addPolyhedron(std::span<const std::uint32_t> points, std::span<const std::uint32_t> faces) {
+    if (faceOffsets.empty()) faceOffsets.assign(types.size() + 1, 0); // the cells so far have no faces
+    types.push_back(CellType::Polyhedron);
+    connectivity.insert(connectivity.end(), points.begin(), points.end());
+    offsets.push_back(connectivity.size());
+    faceStream.insert(faceStream.end(), faces.begin(), faces.end());
+    faceOffsets.push_back(faceStream.size());
+}
+
+void Cells::append(const Cells& other, std::uint32_t base) {
+    std::vector<std::uint32_t> shifted, shiftedFaces;
+    for (std::size_t c = 0; c < other.size(); ++c) {
+        const auto corners = other.corners(c);
+        shifted.assign(corners.begin(), corners.end());
+        for (std::uint32_t& v : shifted) v += base;
+        if (other.types[c] != CellType::Polyhedron) {
+            add(other.types[c], shifted);
+            continue;
+        }
+        // Counts and corners alternate in a face stream: shift the corners only.
+        const auto faces = other.faces(c);
+        shiftedFaces.assign(faces.begin(), faces.end());
+        for (std::size_t k = 0; k < shiftedFaces.size();) {
+            const std::size_t n = shiftedFaces[k];
+            for (std::size_t j = k + 1; j <= k + n && j < shiftedFaces.size(); ++j) shiftedFaces[j] += base;
+            k += 1 + n;
+        }
+        addPolyhedron(shifted, shiftedFaces);
+    }
 }
 
 void Cells::clear() {
     types.clear();
     offsets.assign(1, 0);
     connectivity.clear();
+    faceOffsets.clear();
+    faceStream.clear();
 }
 
 std::size_t Cells::memoryBytes() const {
     return types.capacity() * sizeof(CellType) + offsets.capacity() * sizeof(std::uint64_t) +
-           connectivity.capacity() * sizeof(std::uint32_t);
+           connectivity.capacity() * sizeof(std::uint32_t) + faceOffsets.capacity() * sizeof(std::uint64_t) +
+           faceStream.capacity() * sizeof(std::uint32_t);
+}
+
+std::optional<std::string> checkFaceStream(std::span<const std::uint32_t> stream, std::size_t pointCount) {
+    std::size_t faces = 0;
+    for (std::size_t k = 0; k < stream.size(); ++faces) {
+        const std::uint32_t n = stream[k];
+        const std::string face = "face " + std::to_string(faces) + " at value " + std::to_string(k);
+        if (n < 3) return face + " has " + std::to_string(n) + " corners, expected at least 3";
+        if (n > stream.size() - k - 1)
+            return face + " claims " + std::to_string(n) + " corners, but " + std::to_string(stream.size() - k - 1) +
+                   " values remain";
+        for (std::size_t j = k + 1; j <= k + n; ++j)
+            if (stream[j] >= pointCount)
+                return face + " refers to point " + std::to_string(stream[j]) + ", but there are only " +
+                       std::to_string(pointCount) + " points";
+        k += 1 + n;
+    }
+    if (faces < 4) return std::to_string(faces) + " faces, expected at least 4 for a polyhedron";
+    return std::nullopt;
+}
+
+namespace {
+
+struct TypeName {
+    int id;
+    const char* singular;
+    const char* plural;
+};
+
+// vtkCellType.h: every known type a reader skips.
+constexpr TypeName kVtkSkipped[] = {
+    {0, "empty cell", "empty cells"},
+    {1, "vertex", "vertices"},
+    {2, "poly-vertex", "poly-vertices"},
+    {3, "line", "lines"},
+    {4, "poly-line", "poly-lines"},
+    {5, "triangle", "triangles"},
+    {6, "triangle strip", "triangle strips"},
+    {7, "polygon", "polygons"},
+    {8, "pixel", "pixels"},
+    {9, "quad", "quads"},
+    {21, "quadratic edge", "quadratic edges"},
+    {22, "quadratic triangle", "quadratic triangles"},
+    {23, "quadratic quad", "quadratic quads"},
+    {28, "biquadratic quad", "biquadratic quads"},
+    {30, "quadratic-linear quad", "quadratic-linear quads"},
+    {34, "biquadratic triangle", "biquadratic triangles"},
+    {35, "cubic line", "cubic lines"},
+    {36, "quadratic polygon", "quadratic polygons"},
+    {41, "convex point set", "convex point sets"},
+    {51, "parametric curve", "parametric curves"},
+    {52, "parametric surface", "parametric surfaces"},
+    {53, "parametric tri-surface", "parametric tri-surfaces"},
+    {54, "parametric quad-surface", "parametric quad-surfaces"},
+    {55, "parametric tetra region", "parametric tetra regions"},
+    {56, "parametric hex region", "parametric hex regions"},
+    {60, "higher-order edge", "higher-order edges"},
+    {61, "higher-order triangle", "higher-order triangles"},
+    {62, "higher-order quad", "higher-order quads"},
+    {63, "higher-order polygon", "higher-order polygons"},
+    {64, "higher-order tetrahedron", "higher-order tetrahedra"},
+    {65, "higher-order wedge", "higher-order wedges"},
+    {66, "higher-order pyramid", "higher-order pyramids"},
+    {67, "higher-order hexahedron", "higher-order hexahedra"},
+    {68, "Lagrange curve", "Lagrange curves"},
+    {69, "Lagrange triangle", "Lagrange triangles"},
+    {70, "Lagrange quadrilateral", "Lagrange quadrilaterals"},
+    {75, "Bezier curve", "Bezier curves"},
+    {76, "Bezier triangle", "Bezier triangles"},
+    {77, "Bezier quadrilateral", "Bezier quadrilaterals"},
+};
+
+// Gmsh element types (GmshDefines.h) the Gmsh reader skips, by the shape they have.
+std::pair<const char*, const char*> gmshName(int id) {
+    switch (id) {
+    case 15: return {"point", "points"};
+    case 1: case 8: case 26: case 27: case 28: case 62: case 63: case 64: case 65: case 66:
+        return {"line", "lines"};
+    case 2: case 9: case 20: case 21: case 22: case 23: case 24: case 25: case 42: case 43: case 44: case 45:
+    case 46: case 52: case 53: case 54: case 55: case 56: case 138:
+        return {"triangle", "triangles"};
+    case 3: case 10: case 16: case 36: case 37: case 38: case 39: case 40: case 41: case 47: case 48: case 49:
+    case 50: case 51: case 57: case 58: case 59: case 60: case 61:
+        return {"quadrangle", "quadrangles"};
+    case 140: return {"trihedron", "trihedra"};
+    case 84: case 85: case 86: case 87: case 88: case 89: case 132: return {"order-0 element", "order-0 elements"};
+    default: return {"element", "elements"};
+    }
+}
+
+} // namespace
+
+std::string_view skippedTypeName(SkippedCells::Type type, bool plural) {
+    if (type.scheme == CellTypeScheme::Gmsh) {
+        const auto [one, many] = gmshName(type.id);
+        return plural ? many : one;
+    }
+    for (const TypeName& t : kVtkSkipped)
+        if (t.id == type.id) return plural ? t.plural : t.singular;
+    return plural ? "cells of type" : "cell type";
+}
+
+void SkippedCells::add(CellTypeScheme scheme, int id, std::size_t count) {
+    if (count > 0) byType[Type{scheme, id}] += count;
+}
+
+void SkippedCells::add(const SkippedCells& other) {
+    for (const auto& [type, count] : other.byType) byType[type] += count;
+}
+
+std::size_t SkippedCells::total() const {
+    std::size_t n = 0;
+    for (const auto& [type, count] : byType) n += count;
+    return n;
+}
+
+std::string SkippedCells::describe() const {
+    std::string out;
+    for (const auto& [type, count] : byType) {
+        if (!out.empty()) out += ", ";
+        out += std::to_string(count) + " " + std::string(skippedTypeName(type, count != 1)) + " (" +
+               (type.scheme == CellTypeScheme::Gmsh ? "Gmsh type " : "type ") + std::to_string(type.id) + ")";
+    }
+    return out;
 }
 
 void Volume::setPositions(std::size_t count, const std::function<glm::dvec3(std::size_t)>& get) {
@@ -170,6 +337,10 @@ void Volume::finalize(bool computeSpacingStatistics) {
             if (v >= n)
                 throw Error("cell " + std::to_string(c) + " refers to point " + std::to_string(v) +
                             ", but there are only " + std::to_string(n) + " points");
+    for (std::size_t c = 0; c < cells.size(); ++c)
+        if (cells.types[c] == CellType::Polyhedron)
+            if (auto problem = checkFaceStream(cells.faces(c), n))
+                throw Error("cell " + std::to_string(c) + " (polyhedron): " + *problem);
     for (Field& f : fields) {
         f.stats = computeFieldStats(f.values);
         if (f.stats.nanCount + f.stats.infCount > 0)
@@ -179,8 +350,9 @@ void Volume::finalize(bool computeSpacingStatistics) {
     m_spacing = computeSpacingStatistics ? computeSpacing(positions) : SpacingStats{};
     if (m_spacing.duplicates > 0)
         warnings.push_back(std::to_string(m_spacing.duplicates) + " points duplicate an earlier point exactly");
-    if (skippedCells > 0)
-        warnings.push_back(std::to_string(skippedCells) + " cells that are not volume cells were skipped");
+    if (!skippedCells.empty())
+        warnings.push_back("skipped " + std::to_string(skippedCells.total()) +
+                           " cells that Slabcast does not keep: " + skippedCells.describe());
 }
 
 std::size_t Volume::memoryBytes() const {

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -29,29 +30,90 @@ struct Bounds {
 };
 
 /// The volume cell kinds Slabcast keeps, with VTK's corner-node order. Higher-order cells are kept by
-/// their corner nodes (a quadratic tetrahedron becomes a Tetra of its first four nodes).
-enum class CellType : std::uint8_t { Tetra, Hexahedron, Wedge, Pyramid, Voxel };
+/// their corner nodes (a quadratic tetrahedron becomes a Tetra of its first four nodes). A pentagonal
+/// (hexagonal) prism lists its first ring of 5 (6) corners, then the second ring, corner i + 5 (i + 6)
+/// joined to corner i. A polyhedron lists its points and carries its faces (Cells::faces).
+enum class CellType : std::uint8_t { Tetra, Hexahedron, Wedge, Pyramid, Voxel, PentagonalPrism, HexagonalPrism, Polyhedron };
 
-/// Corner count of a cell type (4, 8, 6, 5, 8).
+/// Corner count of a cell type (4, 8, 6, 5, 8, 10, 12); 0 for a polyhedron, which has any number.
 int cornerCount(CellType type);
-/// "tetra", "hexahedron", "wedge", "pyramid", "voxel".
+/// "tetra", "hexahedron", "wedge", "pyramid", "voxel", "pentagonal prism", "hexagonal prism", "polyhedron".
 std::string_view cellTypeName(CellType type);
 
 /// Cells in compressed rows: cell i uses connectivity[offsets[i] .. offsets[i+1]).
+///
+/// Polyhedra also have faces: cell i's are faceStream[faceOffsets[i] .. faceOffsets[i+1]), each face its
+/// corner count and then its corners (point indices) in cyclic order, [n0, ids..., n1, ids...] (VTK's legacy
+/// face stream without the leading face count). `faceOffsets` stays empty while no cell is a polyhedron (so
+/// meshes without polyhedra pay nothing); from the first polyhedron on it has size() + 1 entries, and every
+/// other cell's range is empty.
 struct Cells {
     std::vector<CellType> types;
     std::vector<std::uint64_t> offsets{0};
     std::vector<std::uint32_t> connectivity;
+    std::vector<std::uint64_t> faceOffsets;
+    std::vector<std::uint32_t> faceStream;
 
     std::size_t size() const { return types.size(); }
     bool empty() const { return types.empty(); }
+    /// Adds a cell of a fixed-corner type (not a polyhedron: see addPolyhedron).
     void add(CellType type, std::span<const std::uint32_t> corners);
+    /// Adds a polyhedron with its points (VTK's connectivity: each point once) and its faces as
+    /// [n0, ids..., n1, ids...]. The face stream is stored as given; readers check it (checkFaceStream).
+    void addPolyhedron(std::span<const std::uint32_t> points, std::span<const std::uint32_t> faces);
+    /// Appends every cell of `other` with its point indices (corners and faces) shifted by `base`.
+    void append(const Cells& other, std::uint32_t base);
     std::span<const std::uint32_t> corners(std::size_t cell) const {
         return {connectivity.data() + offsets[cell], connectivity.data() + offsets[cell + 1]};
+    }
+    /// The face stream of cell `cell`: empty unless it is a polyhedron.
+    std::span<const std::uint32_t> faces(std::size_t cell) const {
+        if (faceOffsets.empty()) return {};
+        return {faceStream.data() + faceOffsets[cell], faceStream.data() + faceOffsets[cell + 1]};
     }
     void clear();
     std::size_t memoryBytes() const;
 };
+
+/// Calls `visit(std::span<const std::uint32_t> corners)` for each face of a face stream [n0, ids..., ...].
+/// The stream must be well formed (checkFaceStream returns nullopt).
+template <class Visit> void forEachFace(std::span<const std::uint32_t> stream, Visit&& visit) {
+    for (std::size_t k = 0; k < stream.size();) {
+        const std::size_t n = stream[k];
+        visit(stream.subspan(k + 1, n));
+        k += 1 + n;
+    }
+}
+
+/// Why a polyhedron's face stream is not usable, or nullopt when it is: at least 4 faces, every face at
+/// least 3 corners, the counts adding up to the stream's length, every corner < `pointCount`. The message
+/// names the value's position in the stream: "face 2 at value 9 claims 5 corners, but 3 values remain".
+std::optional<std::string> checkFaceStream(std::span<const std::uint32_t> stream, std::size_t pointCount);
+
+/// How a file format numbers its cell types, for SkippedCells.
+enum class CellTypeScheme : std::uint8_t { Vtk, Gmsh };
+
+/// Cells of a file that Slabcast does not keep (surface and line cells, vertices, unsupported higher-order or
+/// parametric kinds), counted by the file's cell type.
+struct SkippedCells {
+    struct Type {
+        CellTypeScheme scheme = CellTypeScheme::Vtk;
+        int id = 0;
+        auto operator<=>(const Type&) const = default;
+    };
+    std::map<Type, std::size_t> byType;
+
+    void add(CellTypeScheme scheme, int id, std::size_t count = 1);
+    void add(const SkippedCells& other);
+    std::size_t total() const;
+    bool empty() const { return byType.empty(); }
+    /// "10 triangles (type 5), 2 lines (type 3)"; Gmsh types read "(Gmsh type 2)".
+    std::string describe() const;
+};
+
+/// Singular and plural name of a cell type the readers skip: "triangle"/"triangles", "vertex"/"vertices";
+/// "cell type"/"cells of type" for an id it does not know.
+std::string_view skippedTypeName(SkippedCells::Type type, bool plural);
 
 /// One scalar field over the points. A vector array of a file becomes several fields: "NAME_Magnitude"
 /// and "NAME_X", "NAME_Y", "NAME_Z" (or "NAME_0" ... for other component counts); `array` and
@@ -86,7 +148,7 @@ public:
     std::vector<glm::vec3> positions; ///< relative to origin
     std::vector<Field> fields;
     Cells cells;
-    std::size_t skippedCells = 0; ///< cells of the file that are not volume cells (triangles, lines, ...)
+    SkippedCells skippedCells; ///< cells of the file that Slabcast does not keep, by type
 
     std::size_t pointCount() const { return positions.size(); }
 
@@ -115,8 +177,9 @@ public:
 
     const Field* findField(std::string_view name) const;
 
-    /// Computes every field's statistics and the spacing statistics, and checks the cells' indices.
-    /// Readers call it once, last. Throws Error when a cell refers to a point that does not exist.
+    /// Computes every field's statistics and the spacing statistics, and checks the cells' indices and
+    /// polyhedra's face streams. Readers call it once, last. Throws Error when a cell refers to a point that
+    /// does not exist or a face stream is malformed.
     void finalize();
     /// As finalize(), optionally without the nearest-neighbour spacing statistics (0.6 s per million points),
     /// for hierarchy levels that must be drawable at once.

@@ -96,7 +96,9 @@ std::string describeVolume(const Volume& v) {
         }
         out << ")";
     }
-    if (v.skippedCells > 0) out << ", " << withThousands(v.skippedCells) << " non-volume cells skipped";
+    if (!v.skippedCells.empty())
+        out << "; skipped " << withThousands(v.skippedCells.total())
+            << " cells that Slabcast does not keep: " << v.skippedCells.describe();
     out << "\n";
     const Bounds& b = v.bounds();
     if (!b.isEmpty()) {
@@ -135,14 +137,22 @@ std::string volumeToJson(const Volume& v) {
     out << "  \"path\": " << jsonString(v.sourcePath) << ",\n";
     out << "  \"format\": " << jsonString(v.format) << ",\n";
     out << "  \"points\": " << v.pointCount() << ",\n";
-    out << "  \"cells\": {\"total\": " << v.cells.size() << ", \"skipped\": " << v.skippedCells
+    out << "  \"cells\": {\"total\": " << v.cells.size() << ", \"skipped\": " << v.skippedCells.total()
         << ", \"by_type\": {";
     bool first = true;
     for (auto [type, count] : countByType(v.cells)) {
         out << (first ? "" : ", ") << jsonString(cellTypeName(type)) << ": " << count;
         first = false;
     }
-    out << "}},\n";
+    out << "}, \"skipped_by_type\": [";
+    first = true;
+    for (const auto& [type, count] : v.skippedCells.byType) {
+        out << (first ? "" : ", ") << "{\"scheme\": " << (type.scheme == CellTypeScheme::Gmsh ? "\"gmsh\"" : "\"vtk\"")
+            << ", \"type\": " << type.id << ", \"name\": " << jsonString(skippedTypeName(type, false))
+            << ", \"count\": " << count << "}";
+        first = false;
+    }
+    out << "]},\n";
     out << "  \"bounds\": {\"min\": " << jsonVec(v.bounds().min) << ", \"max\": " << jsonVec(v.bounds().max)
         << "},\n";
     out << "  \"origin\": " << jsonVec(v.origin) << ",\n";

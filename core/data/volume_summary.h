@@ -11,7 +11,8 @@ namespace slabcast {
 /// NaN/Inf counts, memory and warnings. Used by `slabcast-cli info` and the workbench.
 std::string describeVolume(const Volume& volume);
 
-/// The same facts as a JSON object (keys: path, format, points, cells {total, skipped, by_type}, bounds
+/// The same facts as a JSON object (keys: path, format, points, cells {total, skipped, by_type,
+/// skipped_by_type [{scheme ("vtk" or "gmsh"), type, name, count}]}, bounds
 /// {min, max}, origin, spacing {sampled, duplicates, min, median, max}, fields [{name, array, component,
 /// min, max, min_positive, mean, nan, inf}], memory_bytes, warnings). Non-finite numbers are written as null.
 std::string volumeToJson(const Volume& volume);

@@ -340,7 +340,7 @@ private:
     void parseElements2();
     void parseNodeData();
     void addNode(std::uint64_t tag, const glm::dvec3& p);
-    void readElement(const ElementInfo& info, std::uint64_t elementTag);
+    void readElement(std::int64_t type, const ElementInfo& info, std::uint64_t elementTag);
     std::uint32_t nodeIndex(std::uint64_t tag, std::uint64_t elementTag);
 
     const FileBuffer& m_file;
@@ -362,7 +362,7 @@ private:
     std::vector<glm::dvec3> m_points;
     NodeIndex m_index;
     Cells m_cells;
-    std::size_t m_skipped = 0;
+    SkippedCells m_skipped;
     std::vector<NodeField> m_fields;
     std::size_t m_elementDataSections = 0;
     std::vector<std::string> m_warnings;
@@ -533,7 +533,7 @@ std::uint32_t MshParser::nodeIndex(std::uint64_t tag, std::uint64_t elementTag) 
     return index;
 }
 
-void MshParser::readElement(const ElementInfo& info, std::uint64_t elementTag) {
+void MshParser::readElement(std::int64_t type, const ElementInfo& info, std::uint64_t elementTag) {
     std::array<std::uint32_t, 8> corners{};
     const int keep = info.kind == ElementKind::Volume ? cornerCount(info.type) : 0;
     for (int k = 0; k < info.nodes; ++k) {
@@ -541,7 +541,7 @@ void MshParser::readElement(const ElementInfo& info, std::uint64_t elementTag) {
         if (k < keep) corners[static_cast<std::size_t>(k)] = index;
     }
     if (info.kind != ElementKind::Volume) {
-        ++m_skipped;
+        m_skipped.add(CellTypeScheme::Gmsh, static_cast<int>(type));
         return;
     }
     if (info.type == CellType::Wedge) {
@@ -578,7 +578,7 @@ void MshParser::parseElements41() {
         if (seen > total)
             fail("the element blocks list more elements than the " + std::to_string(total) +
                  " of the $Elements header");
-        for (std::uint64_t e = 0; e < n; ++e) readElement(info, size("an element tag"));
+        for (std::uint64_t e = 0; e < n; ++e) readElement(type, info, size("an element tag"));
     }
     if (seen != total)
         failHere("the element blocks list " + std::to_string(seen) + " elements, the $Elements header " +
@@ -598,7 +598,7 @@ void MshParser::parseElements2() {
             fail("Gmsh element type " + std::to_string(type) + " (" + info.what + ") is not supported");
         const std::uint64_t tagCount = size("the number of element tags", 1000);
         for (std::uint64_t k = 0; k < tagCount; ++k) (void)integer("an element tag (physical, elementary, ...)");
-        readElement(info, tag);
+        readElement(type, info, tag);
     }
     expectEnd("Elements");
 }

@@ -447,6 +447,8 @@ private:
 
     std::vector<glm::dvec3> buildPoints();
     void buildUnstructuredCells(std::uint64_t pointCount, Cells& cells, std::vector<std::uint64_t>& kept);
+    void readPolyhedron(std::size_t cell, std::uint64_t pointCount, std::vector<std::uint32_t>& points,
+                        std::vector<std::uint32_t>& faces);
     Cells buildStructuredCells(CellType type) const;
 
     const FileBuffer& m_file;
@@ -489,7 +491,7 @@ private:
     Section m_section = Section::None;
     std::uint64_t m_sectionCount = 0;
     Where m_sectionWhere;
-    std::uint64_t m_skipped = 0;
+    SkippedCells m_skipped;
     std::vector<NamedArray> m_pointArrays, m_cellArrays;
     std::vector<std::string> m_warnings;
 };
@@ -644,6 +646,10 @@ void LegacyVtkParser::readCells(bool polydata, std::string_view keyword) {
 
     if (polydata) {
         m_polyCells += cellCount;
+        // POLYDATA's sections as VTK's general kinds (the file does not say which are single vertices, lines or
+        // triangles).
+        m_skipped.add(CellTypeScheme::Vtk, kw == "VERTICES" ? 1 : kw == "LINES" ? 4 : kw == "POLYGONS" ? 7 : 6,
+                      cellCount);
         m_polySections.push_back(std::to_string(cellCount) + " " + lower(kw));
         return;
     }
@@ -890,7 +896,7 @@ void LegacyVtkParser::buildUnstructuredCells(std::uint64_t pointCount, Cells& ce
     if (m_cellTypes->size() != n)
         failAt(m_cellTypesPlace.header, "CELL_TYPES has " + std::to_string(m_cellTypes->size()) +
                                             " entries, but CELLS has " + std::to_string(n) + " cells");
-    std::uint32_t corners[8];
+    std::vector<std::uint32_t> corners, faces;
     for (std::size_t i = 0; i < n; ++i) {
         const std::int64_t vtkType = (*m_cellTypes)[i];
         const VtkCellInfo info = vtkCellInfo(vtkType);
@@ -898,7 +904,13 @@ void LegacyVtkParser::buildUnstructuredCells(std::uint64_t pointCount, Cells& ce
             failAt(elementWhere(m_cellTypesPlace, i),
                    "cell " + std::to_string(i) + " has unknown VTK cell type " + std::to_string(vtkType));
         if (info.kind == VtkCellKind::Skipped) {
-            ++m_skipped;
+            m_skipped.add(CellTypeScheme::Vtk, static_cast<int>(vtkType));
+            continue;
+        }
+        if (info.type == CellType::Polyhedron) {
+            readPolyhedron(i, pointCount, corners, faces);
+            cells.addPolyhedron(corners, faces);
+            kept.push_back(i);
             continue;
         }
         const int needed = cornerCount(info.type);
@@ -908,6 +920,7 @@ void LegacyVtkParser::buildUnstructuredCells(std::uint64_t pointCount, Cells& ce
                    "cell " + std::to_string(i) + " (VTK type " + std::to_string(vtkType) + ", " +
                        std::string(cellTypeName(info.type)) + ") has " + std::to_string(nodes) +
                        " nodes, expected at least " + std::to_string(needed));
+        corners.resize(static_cast<std::size_t>(needed));
         for (std::uint32_t j = 0; j < nodes; ++j) {
             const std::int64_t v = m_cellValues[m_cellBegin[i] + j];
             if (v < 0 || static_cast<std::uint64_t>(v) >= pointCount)
@@ -917,9 +930,54 @@ void LegacyVtkParser::buildUnstructuredCells(std::uint64_t pointCount, Cells& ce
                            std::to_string(pointCount) + " points");
             if (j < static_cast<std::uint32_t>(needed)) corners[j] = static_cast<std::uint32_t>(v);
         }
-        cells.add(info.type, std::span<const std::uint32_t>(corners, static_cast<std::size_t>(needed)));
+        cells.add(info.type, corners);
         kept.push_back(i);
     }
+}
+
+// VTK's legacy writer stores a polyhedron's faces in its CELLS entry (every version, 5.1's OFFSETS and
+// CONNECTIVITY included): its face count, then each face's corner count and corners. The cell's points are
+// the distinct corners, in the order they first appear.
+void LegacyVtkParser::readPolyhedron(std::size_t cell, std::uint64_t pointCount, std::vector<std::uint32_t>& points,
+                                     std::vector<std::uint32_t>& faces) {
+    points.clear();
+    faces.clear();
+    const std::uint64_t begin = m_cellBegin[cell], size = m_cellSize[cell];
+    const std::string what = "cell " + std::to_string(cell) + " (polyhedron, VTK type 42)";
+    if (size == 0) failAt(elementWhere(m_cellsPlace, begin), what + " has no face count");
+    const std::int64_t count = m_cellValues[begin];
+    if (count < 4 || static_cast<std::uint64_t>(count) > size - 1)
+        failAt(elementWhere(m_cellsPlace, begin), what + " claims " + std::to_string(count) +
+                                                      " faces, expected at least 4 and at most the " +
+                                                      std::to_string(size - 1) + " values of its entry");
+    std::uint64_t k = 1;
+    for (std::int64_t f = 0; f < count; ++f) {
+        if (k >= size)
+            failAt(elementWhere(m_cellsPlace, begin + size - 1),
+                   what + " ends after " + std::to_string(f) + " of its " + std::to_string(count) + " faces");
+        const std::int64_t corners = m_cellValues[begin + k];
+        if (corners < 3 || static_cast<std::uint64_t>(corners) > size - k - 1)
+            failAt(elementWhere(m_cellsPlace, begin + k),
+                   what + ": face " + std::to_string(f) + " claims " + std::to_string(corners) +
+                       " corners, expected at least 3 and at most the " + std::to_string(size - k - 1) +
+                       " values left in the entry");
+        faces.push_back(static_cast<std::uint32_t>(corners));
+        for (std::int64_t j = 1; j <= corners; ++j) {
+            const std::int64_t v = m_cellValues[begin + k + static_cast<std::uint64_t>(j)];
+            if (v < 0 || static_cast<std::uint64_t>(v) >= pointCount)
+                failAt(elementWhere(m_cellsPlace, begin + k + static_cast<std::uint64_t>(j)),
+                       what + ": face " + std::to_string(f) + " refers to point " + std::to_string(v) +
+                           ", but the file has " + std::to_string(pointCount) + " points");
+            const auto p = static_cast<std::uint32_t>(v);
+            faces.push_back(p);
+            if (std::find(points.begin(), points.end(), p) == points.end()) points.push_back(p);
+        }
+        k += 1 + static_cast<std::uint64_t>(corners);
+    }
+    if (k != size)
+        failAt(elementWhere(m_cellsPlace, begin + k),
+               what + " has " + std::to_string(size - k) + " values left over after its " + std::to_string(count) +
+                   " faces");
 }
 
 // Cells of a structured grid, x fastest. Axes with one point are clamped, so a flat grid still gives every
@@ -1026,6 +1084,10 @@ Volume LegacyVtkParser::parse() {
             if (m_dataset != Dataset::UnstructuredGrid) wrongDataset();
             geometryAfterData();
             readCellTypes();
+        } else if (kw == "FACES" || kw == "FACE_OFFSETS" || kw == "POLYHEDRON_OFFSETS") {
+            failAt(where, kw + ": a separate section of polyhedron faces is not supported; VTK's legacy writer "
+                              "stores each polyhedron's faces in its CELLS entry (face count, then each face's "
+                              "corner count and corners), which this reader reads");
         } else if (kw == "VERTICES" || kw == "LINES" || kw == "POLYGONS" || kw == "TRIANGLE_STRIPS") {
             if (m_dataset != Dataset::Polydata) wrongDataset();
             geometryAfterData();
@@ -1050,7 +1112,6 @@ Volume LegacyVtkParser::parse() {
             storeCells = true;
             break;
         case Dataset::Polydata:
-            m_skipped += m_polyCells;
             if (!m_polySections.empty()) {
                 std::string list;
                 for (const std::string& s : m_polySections) list += (list.empty() ? "" : ", ") + s;
@@ -1064,7 +1125,11 @@ Volume LegacyVtkParser::parse() {
             if (solid || needCentres)
                 cells = buildStructuredCells(m_dataset == Dataset::StructuredGrid ? CellType::Hexahedron
                                                                                   : CellType::Voxel);
-            if (!solid) m_skipped += *knownCellCount();
+            if (!solid) {
+                const int extended = int(d[0] > 1) + int(d[1] > 1) + int(d[2] > 1);
+                const int flat = extended == 2 ? (m_dataset == Dataset::StructuredGrid ? 9 : 8) : extended == 1 ? 3 : 1;
+                m_skipped.add(CellTypeScheme::Vtk, flat, *knownCellCount());
+            }
             storeCells = solid;
             std::uint64_t c = 0;
             kept.resize(cells.size());

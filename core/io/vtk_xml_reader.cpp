@@ -819,7 +819,7 @@ struct PieceData {
     std::vector<glm::dvec3> points;
     std::vector<NamedArray> pointArrays, cellArrays;
     Cells cells;
-    std::size_t skipped = 0;
+    SkippedCells skipped;
 };
 
 struct PieceRef {
@@ -910,18 +910,200 @@ struct PieceRequest {
     bool cells = true;       ///< build the cells
 };
 
+/// The faces of a piece's polyhedra, from either layout VTK writes: `faces` + `faceoffsets` (VTK 5.8 to
+/// 9.3: per polyhedron its face count, then each face's corner count and corners; per cell the end of its
+/// entry, -1 for other cells) or VTK 9.4's `face_connectivity` + `face_offsets` (the faces, each once) with
+/// `polyhedron_to_faces` + `polyhedron_offsets` (each cell's face ids). Checks every count and index.
+class PolyhedronFaces {
+public:
+    PolyhedronFaces(FileContext& ctx, const XmlElement& cellsElement, std::uint64_t cellCount,
+                    std::uint64_t pointCount, const std::vector<ArrayElement>& arrays)
+        : m_ctx(ctx), m_cellsOffset(cellsElement.offset), m_pointCount(pointCount) {
+        auto find = [&](std::string_view name) -> const ArrayElement* {
+            for (const ArrayElement& a : arrays)
+                if (a.name == name) return &a;
+            return nullptr;
+        };
+        m_faces = find("faces");
+        m_faceOffsets = find("faceoffsets");
+        m_faceConnectivity = find("face_connectivity");
+        m_faceEnds = find("face_offsets");
+        m_toFaces = find("polyhedron_to_faces");
+        m_polyOffsets = find("polyhedron_offsets");
+        const bool modern = m_faceConnectivity || m_faceEnds || m_toFaces || m_polyOffsets;
+        if (modern) {
+            const char* missing = !m_faceConnectivity ? "face_connectivity"
+                                  : !m_faceEnds       ? "face_offsets"
+                                  : !m_toFaces        ? "polyhedron_to_faces"
+                                  : !m_polyOffsets    ? "polyhedron_offsets"
+                                                      : nullptr;
+            if (missing)
+                ctx.fail(cellsElement.offset, std::string("<Cells> has polyhedron face arrays of VTK 9.4 but no '") +
+                                                  missing + "' (expected face_connectivity, face_offsets, "
+                                                  "polyhedron_to_faces and polyhedron_offsets)");
+            m_modern = true;
+            m_faceConn = readArray<std::int64_t>(ctx, *m_faceConnectivity, std::nullopt, "face_connectivity");
+            m_faceEndValues = readArray<std::int64_t>(ctx, *m_faceEnds, std::nullopt, "face_offsets");
+            m_toFaceValues = readArray<std::int64_t>(ctx, *m_toFaces, std::nullopt, "polyhedron_to_faces");
+            m_polyOffsetValues = readArray<std::int64_t>(ctx, *m_polyOffsets, std::nullopt, "polyhedron_offsets");
+            m_polyWithStart = m_polyOffsetValues.size() == cellCount + 1 && m_polyOffsetValues[0] == 0;
+            if (m_polyOffsetValues.size() != cellCount && !m_polyWithStart)
+                ctx.fail(m_polyOffsets->element->offset,
+                         "polyhedron_offsets: " + std::to_string(m_polyOffsetValues.size()) + " entries, expected " +
+                             std::to_string(cellCount) + " (NumberOfCells)");
+            std::int64_t previous = 0;
+            for (std::size_t f = 0; f < m_faceEndValues.size(); ++f) {
+                const std::int64_t end = m_faceEndValues[f];
+                if (end < previous || end > static_cast<std::int64_t>(m_faceConn.size()))
+                    ctx.fail(m_faceEnds->element->offset,
+                             "face_offsets[" + std::to_string(f) + "] = " + std::to_string(end) +
+                                 ": expected offsets that do not decrease, from " + std::to_string(previous) +
+                                 " up to the " + std::to_string(m_faceConn.size()) + " values of face_connectivity");
+                if (end - previous < 3)
+                    ctx.fail(m_faceEnds->element->offset, "face " + std::to_string(f) + " (face_offsets[" +
+                                                              std::to_string(f) + "]) has " +
+                                                              std::to_string(end - previous) +
+                                                              " corners, expected at least 3");
+                previous = end;
+            }
+            for (std::size_t k = 0; k < m_faceConn.size(); ++k)
+                if (m_faceConn[k] < 0 || static_cast<std::uint64_t>(m_faceConn[k]) >= pointCount)
+                    ctx.fail(m_faceConnectivity->element->offset,
+                             "face_connectivity[" + std::to_string(k) + "] refers to point " +
+                                 std::to_string(m_faceConn[k]) + ", but the piece has " + std::to_string(pointCount) +
+                                 " points");
+        } else if (m_faces || m_faceOffsets) {
+            if (!m_faces || !m_faceOffsets)
+                ctx.fail(cellsElement.offset, std::string("<Cells> has '") + (m_faces ? "faces" : "faceoffsets") +
+                                                  "' but no '" + (m_faces ? "faceoffsets" : "faces") + "'");
+            m_legacyFaces = readArray<std::int64_t>(ctx, *m_faces, std::nullopt, "faces");
+            m_legacyOffsets = readArray<std::int64_t>(ctx, *m_faceOffsets, cellCount, "faceoffsets");
+        }
+        m_present = modern || m_faces;
+    }
+
+    /// The face stream ([n0, ids..., n1, ids...]) of polyhedron `cell` into `out`.
+    void facesOf(std::size_t cell, std::vector<std::uint32_t>& out) {
+        out.clear();
+        if (!m_present)
+            m_ctx.fail(m_cellsOffset, "cell " + std::to_string(cell) +
+                                            " is a polyhedron (VTK type 42), but <Cells> has no face arrays "
+                                            "(faces and faceoffsets, or VTK 9.4's face_connectivity, face_offsets, "
+                                            "polyhedron_to_faces and polyhedron_offsets)");
+        if (m_modern) modernFaces(cell, out);
+        else legacyFaces(cell, out);
+    }
+
+    /// Called for every cell in order, so that the legacy layout's start offsets follow the cells.
+    void skipCell(std::size_t cell) {
+        if (m_present && !m_modern && m_legacyOffsets[cell] >= 0) m_legacyStart = m_legacyOffsets[cell];
+    }
+
+private:
+
+    void legacyFaces(std::size_t cell, std::vector<std::uint32_t>& out) {
+        const std::size_t at = m_faceOffsets->element->offset;
+        const std::int64_t end = m_legacyOffsets[cell], begin = m_legacyStart;
+        const std::string where = "cell " + std::to_string(cell) + " (polyhedron): ";
+        if (end < begin || end > static_cast<std::int64_t>(m_legacyFaces.size()))
+            m_ctx.fail(at, where + "faceoffsets[" + std::to_string(cell) + "] = " + std::to_string(end) +
+                               ", expected an end offset from " + std::to_string(begin) + " up to the " +
+                               std::to_string(m_legacyFaces.size()) + " values of 'faces'");
+        m_legacyStart = end;
+        const std::size_t fat = m_faces->element->offset;
+        if (end == begin) m_ctx.fail(fat, where + "no face count at faces[" + std::to_string(begin) + "]");
+        const std::int64_t count = m_legacyFaces[static_cast<std::size_t>(begin)];
+        if (count < 4 || count > end - begin)
+            m_ctx.fail(fat, where + "faces[" + std::to_string(begin) + "] = " + std::to_string(count) +
+                                " faces, expected at least 4 and at most the " + std::to_string(end - begin - 1) +
+                                " values of the cell's entry");
+        std::size_t k = static_cast<std::size_t>(begin) + 1;
+        for (std::int64_t f = 0; f < count; ++f) {
+            if (k >= static_cast<std::size_t>(end))
+                m_ctx.fail(fat, where + "the entry ends at faces[" + std::to_string(end) + "] after " +
+                                    std::to_string(f) + " of its " + std::to_string(count) + " faces");
+            const std::int64_t n = m_legacyFaces[k];
+            if (n < 3 || n > end - static_cast<std::int64_t>(k) - 1)
+                m_ctx.fail(fat, where + "faces[" + std::to_string(k) + "] = " + std::to_string(n) + " corners for face " +
+                                    std::to_string(f) + ", expected at least 3 and at most the " +
+                                    std::to_string(end - static_cast<std::int64_t>(k) - 1) + " values left");
+            out.push_back(static_cast<std::uint32_t>(n));
+            for (std::int64_t j = 1; j <= n; ++j) {
+                const std::int64_t v = m_legacyFaces[k + static_cast<std::size_t>(j)];
+                if (v < 0 || static_cast<std::uint64_t>(v) >= m_pointCount)
+                    m_ctx.fail(fat, where + "faces[" + std::to_string(k + static_cast<std::size_t>(j)) +
+                                        "] refers to point " + std::to_string(v) + ", but the piece has " +
+                                        std::to_string(m_pointCount) + " points");
+                out.push_back(static_cast<std::uint32_t>(v));
+            }
+            k += 1 + static_cast<std::size_t>(n);
+        }
+        if (k != static_cast<std::size_t>(end))
+            m_ctx.fail(fat, where + std::to_string(end - static_cast<std::int64_t>(k)) +
+                                " values of 'faces' left over after its " + std::to_string(count) + " faces");
+    }
+
+    void modernFaces(std::size_t cell, std::vector<std::uint32_t>& out) {
+        const std::int64_t begin = m_polyWithStart ? m_polyOffsetValues[cell] : (cell == 0 ? 0 : m_polyOffsetValues[cell - 1]);
+        const std::int64_t end = m_polyWithStart ? m_polyOffsetValues[cell + 1] : m_polyOffsetValues[cell];
+        const std::string where = "cell " + std::to_string(cell) + " (polyhedron): ";
+        if (begin < 0 || end < begin || end > static_cast<std::int64_t>(m_toFaceValues.size()))
+            m_ctx.fail(m_polyOffsets->element->offset,
+                       where + "polyhedron_offsets give [" + std::to_string(begin) + ", " + std::to_string(end) +
+                           "), outside the " + std::to_string(m_toFaceValues.size()) + " values of polyhedron_to_faces");
+        if (end - begin < 4)
+            m_ctx.fail(m_polyOffsets->element->offset,
+                       where + std::to_string(end - begin) + " faces, expected at least 4");
+        std::uint64_t values = 0;
+        for (std::int64_t k = begin; k < end; ++k) {
+            const std::int64_t f = m_toFaceValues[static_cast<std::size_t>(k)];
+            if (f < 0 || static_cast<std::uint64_t>(f) >= m_faceEndValues.size())
+                m_ctx.fail(m_toFaces->element->offset,
+                           where + "polyhedron_to_faces[" + std::to_string(k) + "] = " + std::to_string(f) +
+                               ", but face_offsets lists " + std::to_string(m_faceEndValues.size()) + " faces");
+            values += 1 + static_cast<std::uint64_t>(faceEnd(f) - faceBegin(f));
+        }
+        // A face may be listed by many cells: the stream this builds is bounded by the data, not by a header,
+        // but can still exceed it many times over.
+        m_built = saturatingAdd(m_built, values);
+        if (auto shortfall = memoryShortfall(saturatingMultiply(m_built, sizeof(std::uint32_t)),
+                                             "for the faces of the polyhedra"))
+            m_ctx.fail(m_toFaces->element->offset, where + *shortfall);
+        for (std::int64_t k = begin; k < end; ++k) {
+            const std::int64_t f = m_toFaceValues[static_cast<std::size_t>(k)];
+            out.push_back(static_cast<std::uint32_t>(faceEnd(f) - faceBegin(f)));
+            for (std::int64_t j = faceBegin(f); j < faceEnd(f); ++j)
+                out.push_back(static_cast<std::uint32_t>(m_faceConn[static_cast<std::size_t>(j)]));
+        }
+    }
+
+    std::int64_t faceBegin(std::int64_t f) const { return f == 0 ? 0 : m_faceEndValues[static_cast<std::size_t>(f - 1)]; }
+    std::int64_t faceEnd(std::int64_t f) const { return m_faceEndValues[static_cast<std::size_t>(f)]; }
+
+    FileContext& m_ctx;
+    std::size_t m_cellsOffset;
+    std::uint64_t m_pointCount;
+    const ArrayElement *m_faces = nullptr, *m_faceOffsets = nullptr, *m_faceConnectivity = nullptr,
+                       *m_faceEnds = nullptr, *m_toFaces = nullptr, *m_polyOffsets = nullptr;
+    bool m_present = false, m_modern = false, m_polyWithStart = false;
+    std::vector<std::int64_t> m_legacyFaces, m_legacyOffsets;
+    std::int64_t m_legacyStart = 0;
+    std::vector<std::int64_t> m_faceConn, m_faceEndValues, m_toFaceValues, m_polyOffsetValues;
+    std::uint64_t m_built = 0;
+};
+
 void readUnstructuredCells(FileContext& ctx, const XmlElement& piece, std::uint64_t pointCount,
                            std::uint64_t cellCount, bool keepIds, PieceData& out,
                            std::vector<std::uint64_t>& kept) {
     const XmlElement* cellsElement = ctx.doc.child(piece, "Cells");
     if (!cellsElement)
         ctx.fail(piece.offset, "<Piece> has " + std::to_string(cellCount) + " cells but no <Cells> element");
+    std::vector<ArrayElement> arrays;
+    for (const XmlElement* e : ctx.doc.children(*cellsElement, "DataArray"))
+        arrays.push_back(describeArray(ctx, *e, arrays.size()));
     auto find = [&](std::string_view name) {
-        std::size_t index = 0;
-        for (const XmlElement* e : ctx.doc.children(*cellsElement, "DataArray")) {
-            ArrayElement a = describeArray(ctx, *e, index++);
+        for (const ArrayElement& a : arrays)
             if (a.name == name) return a;
-        }
         ctx.fail(cellsElement->offset, "<Cells> has no DataArray named '" + std::string(name) + "'");
     };
     const ArrayElement typesArray = find("types"), offsetsArray = find("offsets"),
@@ -937,10 +1119,13 @@ void readUnstructuredCells(FileContext& ctx, const XmlElement& piece, std::uint6
                                                    " (NumberOfCells)");
     const std::vector<std::int64_t> conn =
         readArray<std::int64_t>(ctx, connArray, std::nullopt, "cell connectivity");
+    std::optional<PolyhedronFaces> polyhedra;
+    if (std::find(types.begin(), types.end(), 42) != types.end())
+        polyhedra.emplace(ctx, *cellsElement, cellCount, pointCount, arrays);
     out.cells.types.reserve(static_cast<std::size_t>(cellCount));
     out.cells.offsets.reserve(static_cast<std::size_t>(cellCount) + 1);
     out.cells.connectivity.reserve(conn.size());
-    std::uint32_t corners[8];
+    std::vector<std::uint32_t> corners, faces;
     std::int64_t previousEnd = 0;
     for (std::size_t c = 0; c < cellCount; ++c) {
         const std::int64_t begin = withStart ? offsets[c] : previousEnd;
@@ -955,39 +1140,49 @@ void readUnstructuredCells(FileContext& ctx, const XmlElement& piece, std::uint6
         if (info.kind == VtkCellKind::Unknown)
             ctx.fail(typesArray.element->offset,
                      "cell " + std::to_string(c) + " has unknown VTK cell type " + std::to_string(types[c]));
+        if (info.kind == VtkCellKind::Skipped || info.type != CellType::Polyhedron)
+            if (polyhedra) polyhedra->skipCell(c);
         if (info.kind == VtkCellKind::Skipped) {
-            ++out.skipped;
+            out.skipped.add(CellTypeScheme::Vtk, static_cast<int>(types[c]));
             continue;
         }
-        const int k = cornerCount(info.type);
-        if (end - begin < k)
+        const bool polyhedron = info.type == CellType::Polyhedron;
+        const std::int64_t k = polyhedron ? end - begin : cornerCount(info.type);
+        if (end - begin < (polyhedron ? 4 : k))
             ctx.fail(offsetsArray.element->offset,
                      "cell " + std::to_string(c) + " (" + std::string(cellTypeName(info.type)) +
                          ", VTK type " + std::to_string(types[c]) + ") has " + std::to_string(end - begin) +
-                         " nodes, expected at least " + std::to_string(k));
-        for (int j = 0; j < k; ++j) {
+                         " nodes, expected at least " + std::to_string(polyhedron ? 4 : k));
+        corners.resize(static_cast<std::size_t>(k));
+        for (std::int64_t j = 0; j < k; ++j) {
             const std::int64_t v = conn[static_cast<std::size_t>(begin + j)];
             if (v < 0 || static_cast<std::uint64_t>(v) >= pointCount)
                 ctx.fail(connArray.element->offset,
                          "cell " + std::to_string(c) + " (" + std::string(cellTypeName(info.type)) +
                              ") refers to point " + std::to_string(v) + ", but the piece has " +
                              std::to_string(pointCount) + " points");
-            corners[j] = static_cast<std::uint32_t>(v);
+            corners[static_cast<std::size_t>(j)] = static_cast<std::uint32_t>(v);
         }
-        out.cells.add(info.type, std::span<const std::uint32_t>(corners, static_cast<std::size_t>(k)));
+        if (polyhedron) {
+            polyhedra->facesOf(c, faces);
+            out.cells.addPolyhedron(corners, faces);
+        } else {
+            out.cells.add(info.type, corners);
+        }
         if (keepIds) kept.push_back(c);
     }
 }
 
 /// Hexahedra of a structured block of nx x ny x nz points (VTK's hexahedron order). With `clamp`, flat
 /// dimensions give degenerate hexahedra (used only for their centres); otherwise flat blocks have no
-/// volume cells and count as skipped.
-void structuredCells(std::uint64_t nx, std::uint64_t ny, std::uint64_t nz, bool clamp, PieceData& out) {
+/// volume cells and count as skipped, by the type VTK gives them (pixels or quads, lines, vertices).
+void structuredCells(std::uint64_t nx, std::uint64_t ny, std::uint64_t nz, bool clamp, bool pixels, PieceData& out) {
     const std::uint64_t cx = std::max<std::uint64_t>(nx - 1, 1), cy = std::max<std::uint64_t>(ny - 1, 1),
                         cz = std::max<std::uint64_t>(nz - 1, 1);
     const std::uint64_t count = cx * cy * cz;
     if (!clamp && (nx < 2 || ny < 2 || nz < 2)) {
-        out.skipped += count;
+        const int extended = int(nx > 1) + int(ny > 1) + int(nz > 1);
+        out.skipped.add(CellTypeScheme::Vtk, extended == 2 ? (pixels ? 8 : 9) : extended == 1 ? 3 : 1, count);
         return;
     }
     out.cells.types.reserve(count);
@@ -1047,9 +1242,13 @@ PieceData readPiece(FileContext& ctx, Kind kind, const XmlElement& dataset, cons
             if (!nc) ctx.fail(piece.offset, "<Piece> has no NumberOfCells attribute");
             cellCount = parseUnsigned(ctx, *nc, "Piece");
         } else {
-            for (const char* attr : {"NumberOfVerts", "NumberOfLines", "NumberOfStrips", "NumberOfPolys"})
+            // PolyData's cell arrays, counted as VTK's general kinds: vertices, poly-lines, triangle strips,
+            // polygons (the file does not say which of them are single vertices, lines or triangles).
+            static constexpr std::pair<const char*, int> kPolyCells[] = {
+                {"NumberOfVerts", 1}, {"NumberOfLines", 4}, {"NumberOfStrips", 6}, {"NumberOfPolys", 7}};
+            for (const auto& [attr, vtkType] : kPolyCells)
                 if (const XmlAttribute* a = piece.attribute(attr))
-                    out.skipped += parseUnsigned(ctx, *a, "Piece");
+                    out.skipped.add(CellTypeScheme::Vtk, vtkType, parseUnsigned(ctx, *a, "Piece"));
         }
     }
 
@@ -1142,10 +1341,10 @@ PieceData readPiece(FileContext& ctx, Kind kind, const XmlElement& dataset, cons
         readUnstructuredCells(ctx, piece, pointCount, cellCount, cellMode && !out.cellArrays.empty(), out,
                               kept);
     else if (request.cells && structured)
-        structuredCells(dims[0], dims[1], dims[2], cellMode, out);
+        structuredCells(dims[0], dims[1], dims[2], cellMode, kind != Kind::Structured, out);
 
     // Cell arrays follow the file's cells: drop the tuples of cells that were skipped.
-    if (cellMode && kind == Kind::Unstructured && out.skipped > 0)
+    if (cellMode && kind == Kind::Unstructured && !out.skipped.empty())
         for (NamedArray& a : out.cellArrays) {
             std::vector<double> filtered;
             filtered.reserve(kept.size() * static_cast<std::size_t>(a.components));
@@ -1304,7 +1503,7 @@ Volume readVtkXmlImpl(const FileBuffer& file, const ReadOptions& options) {
     // Concatenate the pieces: points, then cells with their indices offset.
     std::vector<glm::dvec3> points;
     Cells cells;
-    std::size_t skipped = 0;
+    SkippedCells skipped;
     std::uint64_t total = 0;
     for (const PieceData& p : pieces)
         total += p.points.size();
@@ -1315,18 +1514,12 @@ Volume readVtkXmlImpl(const FileBuffer& file, const ReadOptions& options) {
         points.insert(points.end(), p.points.begin(), p.points.end());
         p.points.clear();
         p.points.shrink_to_fit();
-        skipped += p.skipped;
+        skipped.add(p.skipped);
         if (pieces.size() == 1) {
             cells = std::move(p.cells);
             continue;
         }
-        for (std::size_t c = 0; c < p.cells.size(); ++c) {
-            auto corners = p.cells.corners(c);
-            std::uint32_t shifted[8];
-            for (std::size_t j = 0; j < corners.size(); ++j)
-                shifted[j] = corners[j] + base;
-            cells.add(p.cells.types[c], std::span<const std::uint32_t>(shifted, corners.size()));
-        }
+        cells.append(p.cells, base);
         p.cells.clear();
     }
 

@@ -6,6 +6,7 @@
 #include "data/error.h"
 #include "io/codec.h"
 #include "io/file_buffer.h"
+#include "io/vtk_cell_types.h"
 
 #include <unistd.h>
 
@@ -45,22 +46,6 @@ std::string escapeXml(std::string_view s) {
         }
     }
     return out;
-}
-
-int vtkTypeId(CellType type) {
-    switch (type) {
-    case CellType::Tetra:
-        return 10;
-    case CellType::Voxel:
-        return 11;
-    case CellType::Hexahedron:
-        return 12;
-    case CellType::Wedge:
-        return 13;
-    case CellType::Pyramid:
-        return 14;
-    }
-    return 0;
 }
 
 /// One array, ready in both forms: values as text and raw bytes in the file's byte order.
@@ -203,6 +188,28 @@ std::string vtkXmlBytes(const Volume& volume, const VtkXmlWriteOptions& o) {
         cellArrays.push_back(std::move(t));
     } else {
         cellArrays.push_back(makeArray<std::uint8_t>("UInt8", "types", 1, types, o.byteOrder, false));
+    }
+    // Polyhedra in the layout every VTK since 5.8 reads (VTK 9.4 also reads it): `faces` holds, per
+    // polyhedron, its face count and then each face's corner count and corners; `faceoffsets` the end of
+    // each cell's entry in `faces`, or -1 for a cell that is not a polyhedron.
+    if (!cells.faceOffsets.empty()) {
+        std::vector<std::int64_t> faces, faceOffsets;
+        faces.reserve(cells.faceStream.size() + cells.size());
+        faceOffsets.reserve(cells.size());
+        for (std::size_t c = 0; c < cells.size(); ++c) {
+            if (cells.types[c] != CellType::Polyhedron) {
+                faceOffsets.push_back(-1);
+                continue;
+            }
+            const auto stream = cells.faces(c);
+            std::int64_t count = 0;
+            forEachFace(stream, [&](std::span<const std::uint32_t>) { ++count; });
+            faces.push_back(count);
+            faces.insert(faces.end(), stream.begin(), stream.end());
+            faceOffsets.push_back(static_cast<std::int64_t>(faces.size()));
+        }
+        cellArrays.push_back(makeArray<std::int64_t>("Int64", "faces", 1, faces, o.byteOrder, ascii));
+        cellArrays.push_back(makeArray<std::int64_t>("Int64", "faceoffsets", 1, faceOffsets, o.byteOrder, ascii));
     }
 
     std::string appendedData;

@@ -243,7 +243,10 @@ void checkTestMesh(const Volume& v) {
     const std::vector<glm::dvec3> points = meshPoints();
     ASSERT_EQ(v.pointCount(), points.size());
     for (const glm::dvec3& p : points) EXPECT_GE(findPoint(v, p), 0) << p.x << " " << p.y << " " << p.z;
-    EXPECT_EQ(v.skippedCells, 4u); // two triangles, a line, a point
+    EXPECT_EQ(v.skippedCells.total(), 4u); // two triangles, a line, a point
+    EXPECT_EQ(v.skippedCells.byType.at({CellTypeScheme::Gmsh, 2}), 2u);
+    EXPECT_EQ(v.skippedCells.byType.at({CellTypeScheme::Gmsh, 1}), 1u);
+    EXPECT_EQ(v.skippedCells.byType.at({CellTypeScheme::Gmsh, 15}), 1u);
     ASSERT_EQ(v.cells.size(), 5u);
     const CellType types[5] = {CellType::Hexahedron, CellType::Wedge, CellType::Pyramid, CellType::Tetra, CellType::Tetra};
     // VTK's corner order: the prism's triangles swap their second and third corners.
@@ -329,7 +332,7 @@ TEST(GmshReader, KeepCellsFalseDropsTheCellsButCountsTheSkippedOnes) {
     const Volume v = readText(writeMsh(testMesh(), Encoding::BinaryLittle), "mesh.msh", options);
     EXPECT_EQ(v.pointCount(), meshPoints().size());
     EXPECT_TRUE(v.cells.empty());
-    EXPECT_EQ(v.skippedCells, 4u);
+    EXPECT_EQ(v.skippedCells.total(), 4u);
 }
 
 TEST(GmshReader, WithoutEntitiesAndWithoutNodeData) {
@@ -342,7 +345,8 @@ TEST(GmshReader, WithoutEntitiesAndWithoutNodeData) {
     EXPECT_TRUE(v.fields.empty());
     // Only Volume::finalize()'s note about the skipped surface elements.
     ASSERT_EQ(v.warnings.size(), 1u);
-    EXPECT_EQ(v.warnings[0], "4 cells that are not volume cells were skipped");
+    EXPECT_EQ(v.warnings[0], "skipped 4 cells that Slabcast does not keep: 1 line (Gmsh type 1), 2 triangles "
+                             "(Gmsh type 2), 1 point (Gmsh type 15)");
 }
 
 TEST(GmshReader, ManyRandomTetrahedraInBothEncodings) {
@@ -398,7 +402,7 @@ TEST(GmshReader, HigherOrderElementsKeepTheirCorners) {
     for (Encoding e : {Encoding::Ascii, Encoding::BinaryBig}) {
         const Volume v = readText(writeMsh(spec, e));
         ASSERT_EQ(v.cells.size(), 7u);
-        EXPECT_EQ(v.skippedCells, 1u);
+        EXPECT_EQ(v.skippedCells.total(), 1u);
         const CellType types[7] = {CellType::Hexahedron, CellType::Hexahedron, CellType::Wedge, CellType::Wedge,
                                    CellType::Pyramid,    CellType::Pyramid,    CellType::Tetra};
         const std::vector<std::vector<std::uint64_t>> corners = {hex, hex, {2, 3, 10, 6, 7, 11}, {2, 3, 10, 6, 7, 11}, pyr, pyr, tet};
@@ -423,7 +427,7 @@ TEST(GmshReader, Ascii22IsRead) {
     EXPECT_EQ(v.format, "Gmsh MSH 2.2 (ASCII)");
     EXPECT_EQ(v.pointCount(), 6u);
     ASSERT_EQ(v.cells.size(), 2u);
-    EXPECT_EQ(v.skippedCells, 1u);
+    EXPECT_EQ(v.skippedCells.total(), 1u);
     EXPECT_EQ(v.cells.types[0], CellType::Tetra);
     EXPECT_EQ(v.cells.types[1], CellType::Wedge);
     const auto wedge = v.cells.corners(1);

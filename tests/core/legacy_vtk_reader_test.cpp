@@ -210,7 +210,7 @@ TEST_F(LegacyVtkReaderTest, RealPostVtk) {
     ASSERT_EQ(v.cells.size(), 8750u);
     EXPECT_TRUE(std::all_of(v.cells.types.begin(), v.cells.types.end(), [](CellType t) { return t == CellType::Tetra; }));
     EXPECT_EQ(v.cells.connectivity.size(), 4u * 8750u);
-    EXPECT_EQ(v.skippedCells, 0u);
+    EXPECT_EQ(v.skippedCells.total(), 0u);
     ASSERT_EQ(v.fields.size(), 1u);
     const Field& p = field(v, "Pressure");
     EXPECT_EQ(p.values.size(), 2288u);
@@ -359,7 +359,7 @@ TEST_F(LegacyVtkReaderTest, UnstructuredEveryVersionAsciiAndBinary) {
             EXPECT_EQ(v.cells.types[1], CellType::Tetra);
             const auto tet = v.cells.corners(1);
             EXPECT_EQ(std::vector<std::uint32_t>(tet.begin(), tet.end()), (std::vector<std::uint32_t>{4, 5, 6, 8}));
-            EXPECT_EQ(v.skippedCells, 1u); // the triangle
+            EXPECT_EQ(v.skippedCells.total(), 1u); // the triangle
             const Field& t = field(v, "temp");
             ASSERT_EQ(t.values.size(), 9u);
             EXPECT_FLOAT_EQ(t.values[8], 12.0f);
@@ -379,7 +379,7 @@ TEST_F(LegacyVtkReaderTest, Version51Int32OffsetsAndKeepCellsFalse) {
         noCells.keepCells = false;
         const Volume w = read("u32.vtk", text, noCells);
         EXPECT_TRUE(w.cells.empty());
-        EXPECT_EQ(w.skippedCells, 1u);
+        EXPECT_EQ(w.skippedCells.total(), 1u);
         EXPECT_EQ(w.pointCount(), 9u);
     }
 }
@@ -422,6 +422,86 @@ TEST_F(LegacyVtkReaderTest, QuadraticTetraKeepsItsCorners) {
     expectError("short_quadratic.vtk", smallUnstructured("4.2", false, mesh), "has 3 nodes, expected at least 4");
 }
 
+// Issue 17: a polyhedron's CELLS entry is its face stream (face count, then each face's corner count and
+// corners), as VTK's legacy writer stores it in every version; prisms are plain cells of 10 and 12 nodes.
+TEST_F(LegacyVtkReaderTest, Issue17PrismsAndPolyhedraInEveryVersion) {
+    SmallMesh mesh; // the unit cube's corners 0..7, the apex 8; a pentagonal prism's corners 9..18
+    for (int z = 0; z < 2; ++z)
+        for (int k = 0; k < 5; ++k)
+            mesh.points.insert(mesh.points.end(), {3.0f + float(std::cos(k * 1.2566)), float(std::sin(k * 1.2566)), float(z)});
+    mesh.cells = {{6, 4, 0, 3, 2, 1, 4, 4, 5, 6, 7, 4, 0, 1, 5, 4, 4, 1, 2, 6, 5, 4, 2, 3, 7, 6, 4, 3, 0, 4, 7},
+                  {9, 10, 11, 12, 13, 14, 15, 16, 17, 18},
+                  {4, 5, 8},
+                  {5, 4, 4, 5, 6, 7, 3, 4, 5, 8, 3, 5, 6, 8, 3, 6, 7, 8, 3, 7, 4, 8}};
+    mesh.types = {42, 15, 5, 42}; // the cube, the prism, a triangle (skipped), the pyramid on the cube's top
+    for (const std::string version : {"3.0", "4.2", "5.1"})
+        for (bool binary : {false, true}) {
+            SCOPED_TRACE(version + (binary ? " binary" : " ascii"));
+            const Volume v = read("polyhedra.vtk", smallUnstructured(version, binary, mesh));
+            ASSERT_EQ(v.cells.size(), 3u);
+            EXPECT_EQ(v.cells.types[0], CellType::Polyhedron);
+            EXPECT_EQ(v.cells.types[1], CellType::PentagonalPrism);
+            EXPECT_EQ(v.cells.types[2], CellType::Polyhedron);
+            // The points of a polyhedron: its distinct corners in the order they first appear.
+            EXPECT_EQ(std::vector<std::uint32_t>(v.cells.corners(0).begin(), v.cells.corners(0).end()),
+                      (std::vector<std::uint32_t>{0, 3, 2, 1, 4, 5, 6, 7}));
+            EXPECT_EQ(std::vector<std::uint32_t>(v.cells.faces(0).begin(), v.cells.faces(0).end()),
+                      (std::vector<std::uint32_t>(mesh.cells[0].begin() + 1, mesh.cells[0].end())));
+            EXPECT_EQ(v.cells.corners(2).size(), 5u);
+            EXPECT_EQ(v.cells.faces(2).size(), 4u + 4u * 4u + 1u);
+            EXPECT_EQ(v.cells.corners(1).size(), 10u);
+            EXPECT_TRUE(v.cells.faces(1).empty());
+            EXPECT_EQ(v.skippedCells.describe(), "1 triangle (type 5)");
+        }
+}
+
+TEST_F(LegacyVtkReaderTest, Issue17HandWrittenVersion51PolyhedronAndItsErrors) {
+    const std::string text = "# vtk DataFile Version 5.1\n"
+                             "a cube as a polyhedron and a hexagonal prism\n"
+                             "ASCII\n"
+                             "DATASET UNSTRUCTURED_GRID\n"
+                             "POINTS 20 float\n"
+                             "0 0 0  1 0 0  1 1 0  0 1 0  0 0 1  1 0 1  1 1 1  0 1 1\n"
+                             "3 0 0  3.5 0.866 0  2.5 0.866 0  2 0 0  2.5 -0.866 0  3.5 -0.866 0\n"
+                             "3 0 1  3.5 0.866 1  2.5 0.866 1  2 0 1  2.5 -0.866 1  3.5 -0.866 1\n"
+                             "CELLS 3 43\n"
+                             "OFFSETS vtktypeint64\n"
+                             "0 31 43\n"
+                             "CONNECTIVITY vtktypeint64\n"
+                             "6 4 0 3 2 1 4 4 5 6 7 4 0 1 5 4 4 1 2 6 5 4 2 3 7 6 4 3 0 4 7\n"
+                             "8 9 10 11 12 13 14 15 16 17 18 19\n"
+                             "CELL_TYPES 2\n"
+                             "42\n"
+                             "16\n"
+                             "POINT_DATA 20\n"
+                             "SCALARS f float 1\n"
+                             "LOOKUP_TABLE default\n"
+                             "0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19\n";
+    const Volume v = read("cube51.vtk", text);
+    ASSERT_EQ(v.cells.size(), 2u);
+    EXPECT_EQ(v.cells.types[0], CellType::Polyhedron);
+    EXPECT_EQ(v.cells.faces(0).size(), 30u);
+    EXPECT_EQ(v.cells.types[1], CellType::HexagonalPrism);
+    EXPECT_EQ(v.cells.corners(1)[11], 19u);
+    EXPECT_TRUE(v.skippedCells.empty());
+    EXPECT_TRUE(v.warnings.empty());
+
+    const std::size_t line = lineOf(text, "6 4 0 3 2 1");
+    const std::string m = expectError("count.vtk", replaceOnce(text, "6 4 0 3 2 1", "7 4 0 3 2 1"),
+                                      "cell 0 (polyhedron, VTK type 42) ends after 6 of its 7 faces");
+    EXPECT_NE(m.find("line " + std::to_string(line)), std::string::npos) << m;
+    expectError("few.vtk", replaceOnce(text, "6 4 0 3 2 1", "3 4 0 3 2 1"), "claims 3 faces, expected at least 4");
+    expectError("two.vtk", replaceOnce(text, "4 4 5 6 7 4 0 1", "2 4 5 6 7 4 0 1"),
+                "face 1 claims 2 corners, expected at least 3");
+    expectError("point.vtk", replaceOnce(text, "4 4 5 6 7 4 0 1", "4 4 5 6 70 4 0 1"),
+                "face 1 refers to point 70, but the file has 20 points");
+    expectError("left.vtk", replaceOnce(replaceOnce(replaceOnce(text, "CELLS 3 43", "CELLS 3 44"), "0 31 43", "0 32 44"),
+                                         "4 3 0 4 7\n", "4 3 0 4 7 0\n"),
+                "has 1 values left over after its 6 faces");
+    expectError("faces.vtk", replaceOnce(text, "CELL_TYPES 2", "FACES 1 31\nCELL_TYPES 2"),
+                "FACES: a separate section of polyhedron faces is not supported");
+}
+
 TEST_F(LegacyVtkReaderTest, MixedCellTypesSkipNonVolumeCells) {
     SmallMesh mesh;
     mesh.cells = {{0}, {0, 1}, {4, 5, 8}, {0, 1, 2, 3}, {0, 1, 3, 4, 5, 7}, {0, 1, 2, 3, 8}, {0, 1, 2, 3, 4, 5, 6, 7},
@@ -429,7 +509,8 @@ TEST_F(LegacyVtkReaderTest, MixedCellTypesSkipNonVolumeCells) {
     mesh.types = {1, 3, 5, 9, 13, 14, 11, 10}; // vertex, line, triangle, quad, wedge, pyramid, voxel, tetra
     for (bool binary : {false, true}) {
         const Volume v = read("mixed.vtk", smallUnstructured("3.0", binary, mesh));
-        EXPECT_EQ(v.skippedCells, 4u);
+        EXPECT_EQ(v.skippedCells.total(), 4u);
+        EXPECT_EQ(v.skippedCells.describe(), "1 vertex (type 1), 1 line (type 3), 1 triangle (type 5), 1 quad (type 9)");
         ASSERT_EQ(v.cells.size(), 4u);
         EXPECT_EQ(v.cells.types[0], CellType::Wedge);
         EXPECT_EQ(v.cells.types[1], CellType::Pyramid);
@@ -645,7 +726,7 @@ TEST_F(LegacyVtkReaderTest, FlatStructuredGridHasNoVolumeCells) {
     ASSERT_EQ(v.pointCount(), 1u); // the quad's centre
     EXPECT_NEAR(v.absolutePosition(0).x, 0.5, 1e-9);
     EXPECT_NEAR(v.absolutePosition(0).y, 0.5, 1e-9);
-    EXPECT_EQ(v.skippedCells, 1u);
+    EXPECT_EQ(v.skippedCells.total(), 1u);
 }
 
 TEST_F(LegacyVtkReaderTest, RectilinearGrid) {
@@ -730,7 +811,7 @@ TEST_F(LegacyVtkReaderTest, PolydataKeepsOnlyPoints) {
             const Volume v = read("poly.vtk", text);
             EXPECT_EQ(v.pointCount(), 4u);
             EXPECT_TRUE(v.cells.empty());
-            EXPECT_EQ(v.skippedCells, 3u);
+            EXPECT_EQ(v.skippedCells.total(), 3u);
             EXPECT_FLOAT_EQ(field(v, "s").values[3], 4.0f);
             EXPECT_TRUE(std::any_of(v.warnings.begin(), v.warnings.end(),
                                     [](const std::string& w) { return w.find("polygons") != std::string::npos; }));

@@ -219,3 +219,76 @@ TEST(Summary, TextAndJsonNameTheFacts) {
     EXPECT_EQ(withThousands(12), "12");
     EXPECT_EQ(humanBytes(1536), "1.5 KiB");
 }
+
+TEST(Summary, Issue20SkippedCellsAreCountedByType) {
+    Volume v;
+    v.sourcePath = "skipped.vtu";
+    v.setPositions(grid(2, 1.0, glm::dvec3(0.0)));
+    v.addField("rho", std::vector<float>(8, 1.0f));
+    v.skippedCells.add(CellTypeScheme::Vtk, 5, 10);
+    v.skippedCells.add(CellTypeScheme::Vtk, 3, 2);
+    v.finalize();
+    ASSERT_EQ(v.warnings.size(), 1u);
+    EXPECT_EQ(v.warnings[0], "skipped 12 cells that Slabcast does not keep: 2 lines (type 3), 10 triangles (type 5)");
+    const std::string text = describeVolume(v);
+    EXPECT_NE(text.find("skipped 12 cells that Slabcast does not keep: 2 lines (type 3), 10 triangles (type 5)"),
+              std::string::npos)
+        << text;
+    const std::string json = volumeToJson(v);
+    EXPECT_NE(json.find("\"skipped\": 12"), std::string::npos) << json;
+    EXPECT_NE(json.find("\"skipped_by_type\": [{\"scheme\": \"vtk\", \"type\": 3, \"name\": \"line\", \"count\": 2}, "
+                        "{\"scheme\": \"vtk\", \"type\": 5, \"name\": \"triangle\", \"count\": 10}]"),
+              std::string::npos)
+        << json;
+    SkippedCells other;
+    other.add(CellTypeScheme::Gmsh, 15);
+    other.add(CellTypeScheme::Vtk, 99);
+    other.add(CellTypeScheme::Vtk, 1, 0); // nothing
+    EXPECT_EQ(other.describe(), "1 cell type (type 99), 1 point (Gmsh type 15)");
+    other.add(v.skippedCells);
+    EXPECT_EQ(other.total(), 14u);
+}
+
+TEST(Volume, Issue17PolyhedronFacesAreStoredCheckedAndCounted) {
+    Volume v;
+    v.setPositions(grid(2, 1.0, glm::dvec3(0.0))); // the unit cube's corners, x fastest
+    v.addField("rho", std::vector<float>(8, 1.0f));
+    const std::uint32_t tet[] = {0, 1, 2, 4};
+    v.cells.add(CellType::Tetra, tet);
+    const std::size_t before = v.memoryBytes();
+    EXPECT_TRUE(v.cells.faceOffsets.empty()); // no polyhedron, no face offsets
+    const std::uint32_t points[] = {0, 1, 2, 3, 4, 5, 6, 7};
+    const std::vector<std::uint32_t> faces{4, 0, 2, 3, 1, 4, 4, 5, 7, 6, 4, 0, 1, 5, 4,
+                                           4, 2, 6, 7, 3, 4, 0, 4, 6, 2, 4, 1, 3, 7, 5};
+    v.cells.addPolyhedron(points, faces);
+    v.cells.add(CellType::Tetra, tet);
+    EXPECT_EQ(v.cells.faceOffsets, (std::vector<std::uint64_t>{0, 0, 30, 30}));
+    EXPECT_TRUE(v.cells.faces(0).empty());
+    EXPECT_EQ(v.cells.faces(1).size(), 30u);
+    EXPECT_GE(v.memoryBytes(), before + 30 * sizeof(std::uint32_t) + 4 * sizeof(std::uint64_t));
+    int count = 0;
+    forEachFace(v.cells.faces(1), [&](std::span<const std::uint32_t> f) { count += f.size() == 4; });
+    EXPECT_EQ(count, 6);
+    v.finalize();
+
+    // Appending shifts the corners of faces, not their counts.
+    Cells both = v.cells;
+    both.append(v.cells, 8);
+    EXPECT_EQ(both.size(), 6u);
+    EXPECT_EQ(both.faces(4)[0], 4u);
+    EXPECT_EQ(both.faces(4)[1], 8u);
+    EXPECT_EQ(both.corners(5)[3], 12u);
+
+    EXPECT_EQ(checkFaceStream(faces, 8), std::nullopt);
+    EXPECT_EQ(checkFaceStream(faces, 7), "face 1 at value 5 refers to point 7, but there are only 7 points");
+    EXPECT_EQ(checkFaceStream(std::vector<std::uint32_t>{3, 0, 1, 2, 2, 0, 1}, 8),
+              "face 1 at value 4 has 2 corners, expected at least 3");
+    EXPECT_EQ(checkFaceStream(std::vector<std::uint32_t>{3, 0, 1, 2, 5, 0, 1}, 8),
+              "face 1 at value 4 claims 5 corners, but 2 values remain");
+    EXPECT_EQ(checkFaceStream(std::vector<std::uint32_t>{3, 0, 1, 2, 3, 0, 1, 3}, 8),
+              "2 faces, expected at least 4 for a polyhedron");
+    // finalize() refuses a malformed stream that a reader let through.
+    Volume bad = v;
+    bad.cells.faceStream[5] = 40;
+    EXPECT_THROW(bad.finalize(), Error);
+}

@@ -113,6 +113,41 @@ void expectSameVolume(const Volume& a, const Volume& b, double tolerance) {
     EXPECT_EQ(a.cells.types, b.cells.types);
     EXPECT_EQ(a.cells.offsets, b.cells.offsets);
     EXPECT_EQ(a.cells.connectivity, b.cells.connectivity);
+    EXPECT_EQ(a.cells.faceOffsets, b.cells.faceOffsets);
+    EXPECT_EQ(a.cells.faceStream, b.cells.faceStream);
+}
+
+/// Issue 17: a pentagonal and a hexagonal prism, a hexahedron, and two polyhedra: a cube of 6 quadrilaterals
+/// and a hexagonal pyramid on the hexagonal prism (its hexagon and 6 triangles), between plain cells.
+Volume makePolyhedralVolume() {
+    std::vector<glm::dvec3> p;
+    for (int z = 0; z < 2; ++z) // 0..9: pentagonal prism
+        for (int k = 0; k < 5; ++k) p.emplace_back(std::cos(k * 1.2566), std::sin(k * 1.2566), z);
+    for (int z = 0; z < 2; ++z) // 10..21: hexagonal prism at x = 3
+        for (int k = 0; k < 6; ++k) p.emplace_back(3 + std::cos(k * 1.0472), std::sin(k * 1.0472), z);
+    p.emplace_back(3, 0, 2); // 22: the pyramid's apex
+    for (int k = 0; k < 8; ++k) p.emplace_back(6 + (k & 1), (k >> 1) & 1, k >> 2); // 23..30: a cube at x = 6
+    Volume v;
+    v.setPositions(p);
+    std::vector<float> f;
+    for (std::size_t i = 0; i < p.size(); ++i) f.push_back(float(i) * 0.5f);
+    v.addField("f", f);
+    std::vector<std::uint32_t> pent(10), hexPrism(12);
+    for (std::uint32_t i = 0; i < 10; ++i) pent[i] = i;
+    for (std::uint32_t i = 0; i < 12; ++i) hexPrism[i] = 10 + i;
+    v.cells.add(CellType::Tetra, std::array<std::uint32_t, 4>{0, 1, 2, 5});
+    v.cells.add(CellType::PentagonalPrism, pent);
+    v.cells.add(CellType::HexagonalPrism, hexPrism);
+    std::vector<std::uint32_t> pyramid{6, 16, 17, 18, 19, 20, 21};
+    for (std::uint32_t k = 0; k < 6; ++k)
+        for (std::uint32_t value : {3u, 16 + k, 16 + (k + 1) % 6, 22u}) pyramid.push_back(value);
+    v.cells.addPolyhedron(std::array<std::uint32_t, 7>{16, 17, 18, 19, 20, 21, 22}, pyramid);
+    v.cells.add(CellType::Hexahedron, std::array<std::uint32_t, 8>{23, 24, 26, 25, 27, 28, 30, 29});
+    v.cells.addPolyhedron(std::array<std::uint32_t, 8>{23, 24, 25, 26, 27, 28, 29, 30},
+                          std::array<std::uint32_t, 30>{4, 23, 25, 26, 24, 4, 27, 28, 30, 29, 4, 23, 24, 28, 27,
+                                                        4, 25, 29, 30, 26, 4, 23, 27, 29, 25, 4, 24, 26, 30, 28});
+    v.finalize();
+    return v;
 }
 
 template <class T> void appendRaw(std::vector<std::byte>& out, T v, std::endian order) {
@@ -313,7 +348,7 @@ TEST_P(VtkXmlRoundTrip, SmallVolumeWithEveryCellTypeAndNaN) {
         const Volume back = readVolume(path);
         SCOPED_TRACE(back.format);
         expectSameVolume(original, back, doublePoints ? 1e-6 : 1e-4);
-        EXPECT_EQ(back.skippedCells, 0u);
+        EXPECT_EQ(back.skippedCells.total(), 0u);
         EXPECT_EQ(back.sourcePath, path.string());
         const std::string& fmt = back.format;
         EXPECT_TRUE(contains(fmt, "VTK XML UnstructuredGrid")) << fmt;
@@ -362,6 +397,31 @@ std::string writerParamName(const ::testing::TestParamInfo<WriterParams>& info) 
            (std::get<1>(info.param) ? "_Zlib" : "_Plain") +
            (std::get<2>(info.param) == VtkXmlHeaderType::UInt64 ? "_UInt64" : "_UInt32") +
            (std::get<3>(info.param) == std::endian::big ? "_Big" : "_Little");
+}
+
+TEST_P(VtkXmlRoundTrip, Issue17PrismsAndPolyhedraWithTheirFaces) {
+    const auto [encoding, compress, header, order] = GetParam();
+    const Volume original = makePolyhedralVolume();
+    VtkXmlWriteOptions o;
+    o.encoding = encoding;
+    o.compress = compress;
+    o.headerType = header;
+    o.byteOrder = order;
+    o.zlibBlockSize = 64;
+    const auto path = scratchDir() / "polyhedra.vtu";
+    writeVtkXml(original, path, o);
+    const Volume back = readVolume(path);
+    SCOPED_TRACE(back.format);
+    expectSameVolume(original, back, 1e-6);
+    EXPECT_EQ(back.skippedCells.total(), 0u);
+    ASSERT_EQ(back.cells.types.size(), 6u);
+    EXPECT_EQ(back.cells.types[1], CellType::PentagonalPrism);
+    EXPECT_EQ(back.cells.types[2], CellType::HexagonalPrism);
+    EXPECT_EQ(back.cells.types[3], CellType::Polyhedron);
+    EXPECT_EQ(back.cells.faces(3).size(), 1u + 6u + 6u * 4u);
+    EXPECT_TRUE(back.cells.faces(4).empty());
+    // Without polyhedra the writer writes no face arrays.
+    EXPECT_FALSE(contains(vtkXmlBytes(makeSmallVolume(), o), "faceoffsets"));
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -562,7 +622,7 @@ TEST(VtkXmlReader, FlatImageIsSkippedCellsOrCentresForCellData) {
                       tail));
     EXPECT_EQ(points.pointCount(), 6u);
     EXPECT_TRUE(points.cells.empty());
-    EXPECT_EQ(points.skippedCells, 2u);
+    EXPECT_EQ(points.skippedCells.total(), 2u);
     const Volume centres = readVolume(writeFile(
         dir / "slice_cells.vti", head +
                                      "<CellData><DataArray type=\"Float32\" Name=\"c\" format=\"ascii\">1 2"
@@ -625,7 +685,8 @@ TEST(VtkXmlReader, PolyDataPointsAndSkippedPolygons) {
         "</Piece>\n</PolyData>\n</VTKFile>\n";
     const Volume v = readVolume(writeFile(scratchDir() / "surface.vtp", text));
     EXPECT_EQ(v.pointCount(), 3u);
-    EXPECT_EQ(v.skippedCells, 3u);
+    EXPECT_EQ(v.skippedCells.total(), 3u);
+    EXPECT_EQ(v.skippedCells.describe(), "2 poly-lines (type 4), 1 polygon (type 7)");
     EXPECT_TRUE(v.cells.empty());
 }
 
@@ -651,7 +712,7 @@ TEST(VtkXmlReader, CellDataOnlyUnstructuredBecomesCellCentres) {
         "</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
     const Volume v = readVolume(writeFile(scratchDir() / "cells.vtu", text));
     ASSERT_EQ(v.pointCount(), 2u); // the triangle (type 5) is skipped with its value
-    EXPECT_EQ(v.skippedCells, 1u);
+    EXPECT_EQ(v.skippedCells.total(), 1u);
     EXPECT_NEAR(v.absolutePosition(0).x, 0.5, 1e-6);
     EXPECT_NEAR(v.absolutePosition(1).x, 1.5, 1e-6);
     EXPECT_EQ(v.findField("c")->values, (std::vector<float>{10, 20}));
@@ -749,6 +810,112 @@ TEST(VtkXmlReader, UnsupportedCompressorsAndTypes) {
         writeFile(dir / "badtype.vtu",
                   threePointVtu("<DataArray type=\"Complex\" Name=\"z\" format=\"ascii\">1 2 3</DataArray>"));
     EXPECT_TRUE(contains(expectIoError(badType), "unknown data type 'Complex'"));
+}
+
+// ---- polyhedra in both of VTK's layouts, and the cells the readers skip (issues 17, 20) -----------------
+
+/// A .vtu of the points of a unit cube and a cube's top apex, with the given <Cells> arrays (ascii).
+std::string cubeVtu(const std::string& cells, int cellCount) {
+    return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"2.3\">\n<UnstructuredGrid>\n"
+           "<Piece NumberOfPoints=\"9\" NumberOfCells=\"" + std::to_string(cellCount) + "\">\n"
+           "<PointData><DataArray type=\"Float32\" Name=\"f\" format=\"ascii\">0 1 2 3 4 5 6 7 8</DataArray>"
+           "</PointData>\n<Points><DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">"
+           "0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1 0.5 0.5 2</DataArray></Points>\n<Cells>\n" +
+           cells + "</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+}
+
+std::string asciiArray(const std::string& type, const std::string& name, const std::string& values) {
+    return "<DataArray type=\"" + type + "\" Name=\"" + name + "\" format=\"ascii\">" + values + "</DataArray>\n";
+}
+
+// Cells: a polyhedron (the cube), a triangle (skipped), a tetrahedron on the top face, a vertex (skipped).
+const std::string kCubeCells = asciiArray("Int64", "connectivity", "0 1 2 3 4 5 6 7  4 5 6  4 5 6 8  8") +
+                               asciiArray("Int64", "offsets", "8 11 15 16") +
+                               asciiArray("UInt8", "types", "42 5 10 1");
+const std::string kCubeFaces = "0 3 2 1  4 5 6 7  0 1 5 4  1 2 6 5  2 3 7 6  3 0 4 7";
+
+TEST(VtkXmlReader, Issue17PolyhedraInTheLayoutOfVtk9Point3AndOfVtk9Point4) {
+    const auto dir = scratchDir();
+    const std::string legacyFaces = "6  4 0 3 2 1  4 4 5 6 7  4 0 1 5 4  4 1 2 6 5  4 2 3 7 6  4 3 0 4 7";
+    const auto before = writeFile(dir / "faces.vtu", cubeVtu(kCubeCells + asciiArray("Int64", "faces", legacyFaces) +
+                                                                 asciiArray("Int64", "faceoffsets", "31 -1 -1 -1"),
+                                                             4));
+    const auto after = writeFile(
+        dir / "face_connectivity.vtu",
+        cubeVtu(kCubeCells + asciiArray("Int64", "face_connectivity", kCubeFaces) +
+                    asciiArray("Int64", "face_offsets", "4 8 12 16 20 24") +
+                    asciiArray("Int64", "polyhedron_to_faces", "0 1 2 3 4 5") +
+                    asciiArray("Int64", "polyhedron_offsets", "6 6 6 6"),
+                4));
+    const Volume a = readVolume(before), b = readVolume(after);
+    for (const Volume* v : {&a, &b}) {
+        ASSERT_EQ(v->cells.size(), 2u);
+        EXPECT_EQ(v->cells.types[0], CellType::Polyhedron);
+        EXPECT_EQ(v->cells.types[1], CellType::Tetra);
+        EXPECT_EQ(v->cells.corners(0).size(), 8u);
+        EXPECT_EQ(std::vector<std::uint32_t>(v->cells.faces(0).begin(), v->cells.faces(0).end()),
+                  (std::vector<std::uint32_t>{4, 0, 3, 2, 1, 4, 4, 5, 6, 7, 4, 0, 1, 5, 4, 4, 1, 2, 6, 5, 4, 2, 3, 7, 6,
+                                              4, 3, 0, 4, 7}));
+        EXPECT_EQ(v->skippedCells.describe(), "1 vertex (type 1), 1 triangle (type 5)");
+        ASSERT_EQ(v->warnings.size(), 1u);
+        EXPECT_EQ(v->warnings[0], "skipped 2 cells that Slabcast does not keep: 1 vertex (type 1), 1 triangle (type 5)");
+    }
+    // A face listed by two cells is stored once in VTK 9.4's layout; polyhedron_offsets may start with 0.
+    const auto shared = writeFile(
+        dir / "shared.vtu",
+        cubeVtu(asciiArray("Int64", "connectivity", "0 1 2 3 4 5 6 7  0 1 2 3 4 5 6 7") +
+                    asciiArray("Int64", "offsets", "8 16") + asciiArray("UInt8", "types", "42 42") +
+                    asciiArray("Int64", "face_connectivity", kCubeFaces) +
+                    asciiArray("Int64", "face_offsets", "4 8 12 16 20 24") +
+                    asciiArray("Int64", "polyhedron_to_faces", "0 1 2 3 4 5  5 4 3 2 1 0") +
+                    asciiArray("Int64", "polyhedron_offsets", "0 6 12"),
+                2));
+    const Volume c = readVolume(shared);
+    ASSERT_EQ(c.cells.size(), 2u);
+    EXPECT_EQ(c.cells.faces(1).size(), 30u);
+    EXPECT_EQ(c.cells.faces(1)[1], 3u); // face 5 first: 3 0 4 7
+}
+
+TEST(VtkXmlCorrupt, Issue17PolyhedronFacesAreCheckedAndNamed) {
+    const auto dir = scratchDir();
+    const std::string legacy = "6  4 0 3 2 1  4 4 5 6 7  4 0 1 5 4  4 1 2 6 5  4 2 3 7 6  4 3 0 4 7";
+    const auto check = [&](const std::string& name, const std::string& cells, const std::string& expected) {
+        const std::string m = expectIoError(writeFile(dir / name, cubeVtu(kCubeCells + cells, 4)));
+        EXPECT_TRUE(contains(m, expected)) << name << ": " << m;
+    };
+    check("none.vtu", "", "cell 0 is a polyhedron (VTK type 42), but <Cells> has no face arrays");
+    check("half.vtu", asciiArray("Int64", "faces", legacy), "<Cells> has 'faces' but no 'faceoffsets'");
+    check("point.vtu",
+          asciiArray("Int64", "faces", "6  4 0 3 2 1  4 4 5 6 9  4 0 1 5 4  4 1 2 6 5  4 2 3 7 6  4 3 0 4 7") +
+              asciiArray("Int64", "faceoffsets", "31 -1 -1 -1"),
+          "faces[10] refers to point 9, but the piece has 9 points");
+    check("two.vtu",
+          asciiArray("Int64", "faces", "6  2 0 3  4 4 5 6 7  4 0 1 5 4  4 1 2 6 5  4 2 3 7 6  4 3 0 4 7 0 0") +
+              asciiArray("Int64", "faceoffsets", "31 -1 -1 -1"),
+          "faces[1] = 2 corners for face 0, expected at least 3");
+    check("beyond.vtu", asciiArray("Int64", "faces", legacy) + asciiArray("Int64", "faceoffsets", "40 -1 -1 -1"),
+          "faceoffsets[0] = 40, expected an end offset from 0 up to the 31 values of 'faces'");
+    check("count.vtu",
+          asciiArray("Int64", "faces", "7  4 0 3 2 1  4 4 5 6 7  4 0 1 5 4  4 1 2 6 5  4 2 3 7 6  4 3 0 4 7") +
+              asciiArray("Int64", "faceoffsets", "31 -1 -1 -1"),
+          "after 6 of its 7 faces");
+    check("modern_missing.vtu",
+          asciiArray("Int64", "face_connectivity", kCubeFaces) + asciiArray("Int64", "face_offsets", "4 8 12 16 20 24"),
+          "no 'polyhedron_to_faces'");
+    check("modern_face.vtu",
+          asciiArray("Int64", "face_connectivity", kCubeFaces) + asciiArray("Int64", "face_offsets", "4 8 12 16 20 24") +
+              asciiArray("Int64", "polyhedron_to_faces", "0 1 2 3 4 6") +
+              asciiArray("Int64", "polyhedron_offsets", "6 6 6 6"),
+          "polyhedron_to_faces[5] = 6, but face_offsets lists 6 faces");
+    check("modern_offsets.vtu",
+          asciiArray("Int64", "face_connectivity", kCubeFaces) + asciiArray("Int64", "face_offsets", "4 8 6 16 20 24") +
+              asciiArray("Int64", "polyhedron_to_faces", "0 1 2 3 4 5") +
+              asciiArray("Int64", "polyhedron_offsets", "6 6 6 6"),
+          "face_offsets[2] = 6: expected offsets that do not decrease");
+    check("modern_few.vtu",
+          asciiArray("Int64", "face_connectivity", kCubeFaces) + asciiArray("Int64", "face_offsets", "4 8 12 16 20 24") +
+              asciiArray("Int64", "polyhedron_to_faces", "0 1 2") + asciiArray("Int64", "polyhedron_offsets", "3 3 3 3"),
+          "3 faces, expected at least 4");
 }
 
 // ---- corrupt files built by the writer and by hand ----------------------------------------------------
@@ -914,9 +1081,11 @@ TEST(VtkXmlCorrupt, TruncatedWriterFilesOfEveryEncoding) {
 
 TEST(VtkXmlCorrupt, RandomByteMutationsNeverCrash) {
     // Seeded mutations of small files of every encoding: each read either succeeds or throws IoError.
+    // The polyhedral volume's face arrays too (issue 17).
     std::mt19937 rng(99);
-    const Volume v = makeSmallVolume();
+    const Volume volumes[] = {makeSmallVolume(), makePolyhedralVolume()};
     std::size_t failures = 0, reads = 0;
+    for (const Volume& v : volumes)
     for (auto enc : {VtkXmlEncoding::Ascii, VtkXmlEncoding::Binary, VtkXmlEncoding::AppendedRaw,
                      VtkXmlEncoding::AppendedBase64})
         for (bool compress : {false, true}) {
@@ -952,7 +1121,7 @@ TEST(VtkXmlRealData, BluntfinTets) {
     const Volume v = readVolume(path);
     EXPECT_EQ(v.pointCount(), 40960u);
     EXPECT_EQ(v.cells.size(), 187395u);
-    EXPECT_EQ(v.skippedCells, 0u);
+    EXPECT_EQ(v.skippedCells.total(), 0u);
     for (CellType t : v.cells.types)
         ASSERT_EQ(t, CellType::Tetra);
     const Field* density = v.findField("Density");
