@@ -6,6 +6,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -53,7 +54,54 @@ void splitCell(CellType type, std::span<const std::uint32_t> c, std::vector<Tet>
         out.push_back({c[0], c[1], c[2], c[4]});
         out.push_back({c[0], c[2], c[3], c[4]});
         break;
+    case CellType::PentagonalPrism:
+    case CellType::HexagonalPrism: {
+        // The rings fanned from corner 0 give n - 2 wedges (0, k, k + 1 | n, n + k, n + k + 1), each split as a
+        // Wedge above. Neighbouring wedges split their shared quad (0, k, n + k, n) along the same diagonal
+        // k - n, so the split is conforming inside the cell.
+        const std::size_t n = type == CellType::PentagonalPrism ? 5 : 6;
+        for (std::size_t k = 1; k + 1 < n; ++k) {
+            const std::uint32_t w[6] = {c[0], c[k], c[k + 1], c[n], c[n + k], c[n + k + 1]};
+            out.push_back({w[0], w[1], w[2], w[3]});
+            out.push_back({w[1], w[2], w[3], w[4]});
+            out.push_back({w[2], w[3], w[4], w[5]});
+        }
+        break;
     }
+    case CellType::Polyhedron:
+        assert(false && "polyhedra are split by splitPolyhedron");
+        break;
+    }
+}
+
+// Appends the tetrahedra of polyhedron `cell`: every face fanned from a new point at its corners' mean, every
+// triangle joined to a new point at the mean of the cell's points; the new points' values are the same means
+// of the corner values (of the face's corners, of the cell's points). Face centres are not shared with the
+// neighbouring cell; being the mean of the same corners they coincide with its own (to rounding).
+void splitPolyhedron(const Cells& cells, std::size_t cell, TetMesh& mesh, std::vector<Tet>& out) {
+    const auto points = cells.corners(cell);
+    glm::dvec3 centre(0.0);
+    double value = 0.0;
+    for (std::uint32_t p : points) {
+        centre += mesh.positions[p];
+        value += mesh.values[p];
+    }
+    const double count = static_cast<double>(points.size());
+    const auto cellCentre = static_cast<std::uint32_t>(mesh.positions.size());
+    mesh.positions.push_back(centre / count);
+    mesh.values.push_back(value / count);
+    forEachFace(cells.faces(cell), [&](std::span<const std::uint32_t> face) {
+        glm::dvec3 faceCentre(0.0);
+        double faceValue = 0.0;
+        for (std::uint32_t p : face) {
+            faceCentre += mesh.positions[p];
+            faceValue += mesh.values[p];
+        }
+        const auto f = static_cast<std::uint32_t>(mesh.positions.size());
+        mesh.positions.push_back(faceCentre / static_cast<double>(face.size()));
+        mesh.values.push_back(faceValue / static_cast<double>(face.size()));
+        for (std::size_t k = 0; k < face.size(); ++k) out.push_back({f, face[k], face[(k + 1) % face.size()], cellCentre});
+    });
 }
 
 } // namespace
@@ -72,7 +120,10 @@ TetMesh TetMesh::fromVolume(const Volume& volume, std::size_t field) {
     std::vector<Tet> all;
     if (!volume.cells.empty()) {
         mesh.sourceCells = volume.cells.size();
-        for (std::size_t i = 0; i < volume.cells.size(); ++i) splitCell(volume.cells.types[i], volume.cells.corners(i), all);
+        const Cells& cells = volume.cells;
+        for (std::size_t i = 0; i < cells.size(); ++i)
+            if (cells.types[i] == CellType::Polyhedron) splitPolyhedron(cells, i, mesh, all);
+            else splitCell(cells.types[i], cells.corners(i), all);
     } else {
         mesh.fromDelaunay = true;
         Tetrahedra dt = delaunayTetrahedra(volume.positions);

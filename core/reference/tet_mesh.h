@@ -16,7 +16,7 @@ namespace slabcast {
 /// integrates. Vertex positions are in double, relative to `origin` (absolute data coordinates).
 struct TetMesh {
     glm::dvec3 origin{0.0};
-    std::vector<glm::dvec3> positions; ///< relative to origin
+    std::vector<glm::dvec3> positions; ///< relative to origin: the volume's points, then polyhedra's centres
     std::vector<double> values;        ///< one per position; may be NaN
     std::vector<std::array<std::uint32_t, 4>> tets; ///< either orientation
 
@@ -30,14 +30,20 @@ struct TetMesh {
     Bounds bounds() const;
 
     /// Builds the mesh of `volume` with the values of field `field`: the volume's cells split into
-    /// tetrahedra (hexahedron and voxel 6 around the 0-6 diagonal, wedge 3, pyramid 2, tetra 1), or, when it
-    /// has no cells, the 3D Delaunay tetrahedra of its points. The splits of neighbouring cells need not
+    /// tetrahedra, or, when it has no cells, the 3D Delaunay tetrahedra of its points. Splits: hexahedron and
+    /// voxel 6 around the 0-6 diagonal, wedge 3, pyramid 2, tetra 1; a pentagonal (hexagonal) prism's rings
+    /// fanned from corner 0 into 3 (4) wedges of 3 tets each; a polyhedron by its faces: each face fanned
+    /// from a new point at the mean of its corners, each of those triangles joined to a new point at the
+    /// mean of the cell's points (one tet per face edge). The new points' values are the same means of the
+    /// corner values, so a linear field stays exactly linear; they are appended after the volume's points.
+    /// This is exact for convex polyhedra (and star-shaped ones seen from the centre); the tets of a
+    /// polyhedron whose centre sees a face from behind overlap. The splits of neighbouring cells need not
     /// agree on a shared quadrilateral face: the renderer intersects every tet on its own and does not
     /// walk adjacency, so a non-conforming split only matters for non-planar faces (a gap or overlap as
     /// thin as the face's warp). Tets with zero volume or a non-finite vertex value are dropped and counted
     /// (non-finite values are transparent, as NaN is in the previewer). Every CellType is split; cells the
-    /// readers do not keep (VTK pentagonal and hexagonal prisms and polyhedra are counted as skipped, Gmsh
-    /// polyhedra refused) never reach it. Throws RangeError for a field index outside [0, fields).
+    /// readers do not keep (surface cells, convex point sets, Lagrange cells of higher order...) never reach
+    /// it. Throws RangeError for a field index outside [0, fields).
     static TetMesh fromVolume(const Volume& volume, std::size_t field);
 };
 

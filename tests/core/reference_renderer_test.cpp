@@ -22,6 +22,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <random>
 #include <span>
 #include <string>
@@ -476,13 +477,65 @@ TEST(ReferenceRenderer, RaysThroughSharedEdgesAndVerticesNeitherCrackNorDouble) 
 struct CellCase {
     CellType type;
     std::vector<glm::dvec3> corners;
-    std::vector<std::vector<int>> faces;
+    std::vector<std::vector<int>> faces; ///< a polyhedron's faces are its cell's (the others' only the test's)
     double volume;
+    std::size_t tets = 0;                ///< how many tets the split gives
+    std::string label = std::string(cellTypeName(type));
 };
+
+// Two rings of n corners (a regular n-gon of radius 0.5 about (0.5, 0.5), at z = 0 and z = 1), VTK's prism
+// order, with its faces.
+CellCase prismCase(CellType type, int n) {
+    CellCase c{type, {}, {}, 0.5 * n * 0.25 * std::sin(2.0 * std::numbers::pi / n), std::size_t(3 * (n - 2))};
+    for (int z = 0; z < 2; ++z)
+        for (int k = 0; k < n; ++k)
+            c.corners.push_back({0.5 + 0.5 * std::cos(2.0 * std::numbers::pi * k / n), 0.5 + 0.5 * std::sin(2.0 * std::numbers::pi * k / n), double(z)});
+    std::vector<int> bottom, top;
+    for (int k = 0; k < n; ++k) bottom.push_back(k), top.push_back(n + k);
+    c.faces = {bottom, top};
+    for (int k = 0; k < n; ++k) c.faces.push_back({k, (k + 1) % n, n + (k + 1) % n, n + k});
+    return c;
+}
+
+// A truncated cube in [0, 1]^3: the cube with its 8 corners cut off at 0.5 (1 - xi) along each edge (xi =
+// sqrt 2 - 1, so that every edge has the same length): 24 corners, 8 triangles and 6 octagons.
+CellCase truncatedCubeCase() {
+    const double xi = std::sqrt(2.0) - 1.0;
+    CellCase c{CellType::Polyhedron, {}, {}, 0.0, 8 * 3 + 6 * 8, "truncated cube (polyhedron)"};
+    // Corner (sx, sy, sz) of the cube gives three points, each moved along one axis towards the cube's centre.
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+        std::vector<int> triangle;
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::dvec3 q = sign;
+            q[axis] *= xi;
+            triangle.push_back(int(c.corners.size()));
+            c.corners.push_back(0.5 + 0.5 * q);
+        }
+        c.faces.push_back(triangle);
+    }
+    // The octagons: the points on each cube face, in order of their angle about the face's centre.
+    for (int axis = 0; axis < 3; ++axis)
+        for (double side : {0.0, 1.0}) {
+            std::vector<int> face;
+            for (int i = 0; i < int(c.corners.size()); ++i)
+                if (c.corners[std::size_t(i)][axis] == side) face.push_back(i);
+            const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+            std::sort(face.begin(), face.end(), [&](int a, int b) {
+                const glm::dvec3 &pa = c.corners[std::size_t(a)], &pb = c.corners[std::size_t(b)];
+                return std::atan2(pa[w] - 0.5, pa[u] - 0.5) < std::atan2(pb[w] - 0.5, pb[u] - 0.5);
+            });
+            c.faces.push_back(face);
+        }
+    const double cut = 0.5 * (1.0 - xi);
+    c.volume = 1.0 - 8.0 * cut * cut * cut / 6.0;
+    return c;
+}
+
 std::vector<CellCase> cellCases() {
     const glm::dvec3 c000(0, 0, 0), c100(1, 0, 0), c110(1, 1, 0), c010(0, 1, 0), c001(0, 0, 1), c101(1, 0, 1),
         c111(1, 1, 1), c011(0, 1, 1);
-    return {
+    std::vector<CellCase> cases = {
         {CellType::Tetra, {c000, c100, c010, c001}, {{0, 1, 2}, {0, 1, 3}, {1, 2, 3}, {0, 2, 3}}, 1.0 / 6.0},
         {CellType::Pyramid, {c000, c100, c110, c010, {0.4, 0.6, 1.0}}, {{0, 1, 2, 3}, {0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}},
          1.0 / 3.0},
@@ -492,7 +545,17 @@ std::vector<CellCase> cellCases() {
          {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}}, 1.0},
         {CellType::Voxel, {c000, c100, c010, c110, c001, c101, c011, c111},
          {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {1, 3, 7, 5}, {3, 2, 6, 7}, {2, 0, 4, 6}}, 1.0},
+        // The hexahedron's cube as a polyhedron of 6 quadrilaterals (each fanned into 4 triangles).
+        {CellType::Polyhedron, {c000, c100, c110, c010, c001, c101, c111, c011},
+         {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}}, 1.0, 24,
+         "cube (polyhedron)"},
     };
+    const std::size_t tets[] = {1, 2, 3, 6, 6};
+    for (std::size_t i = 0; i < 5; ++i) cases[i].tets = tets[i];
+    cases.push_back(prismCase(CellType::PentagonalPrism, 5));
+    cases.push_back(prismCase(CellType::HexagonalPrism, 6));
+    cases.push_back(truncatedCubeCase());
+    return cases;
 }
 
 std::vector<std::vector<int>> facesOf(CellType type) {
@@ -520,7 +583,16 @@ Volume singleCell(const CellCase& c, double (*value)(const glm::dvec3&)) {
     }
     v.setPositions(points);
     v.addField("f", values);
-    v.cells.add(c.type, ids);
+    if (c.type == CellType::Polyhedron) {
+        std::vector<std::uint32_t> stream;
+        for (const auto& f : c.faces) {
+            stream.push_back(std::uint32_t(f.size()));
+            for (int k : f) stream.push_back(std::uint32_t(k));
+        }
+        v.cells.addPolyhedron(ids, stream);
+    } else {
+        v.cells.add(c.type, ids);
+    }
     v.finalize();
     return v;
 }
@@ -537,8 +609,15 @@ bool clipConvex(std::span<const glm::dvec3> corners, const std::vector<std::vect
     std::vector<glm::dvec3> normals;
     std::vector<double> offsets;
     for (const auto& f : faces) {
-        const glm::dvec3 p0 = corners[std::size_t(f[0])], p1 = corners[std::size_t(f[1])], p2 = corners[std::size_t(f[2])];
-        glm::dvec3 n = glm::normalize(glm::cross(p1 - p0, p2 - p0));
+        // The face's plane by Newell's normal through its corners' mean: the corners are stored in float, so a
+        // face of many corners is planar only to rounding, and the plane of three of them can tilt more.
+        glm::dvec3 n(0.0), p0(0.0);
+        for (std::size_t k = 0; k < f.size(); ++k) {
+            const glm::dvec3 &a = corners[std::size_t(f[k])], &b = corners[std::size_t(f[(k + 1) % f.size()])];
+            n += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+            p0 += a / double(f.size());
+        }
+        n = glm::normalize(n);
         if (glm::dot(n, centre - p0) > 0) n = -n; // outward
         normals.push_back(n);
         offsets.push_back(glm::dot(n, p0));
@@ -595,8 +674,41 @@ TEST(ReferenceRenderer, Issue17EveryCellKindFillsItsVolumeExactly) {
         for (const auto& t : mesh.tets)
             sum += std::abs(orientedVolume6(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]],
                                             mesh.positions[t[3]])) / 6.0;
-        EXPECT_NEAR(sum, c.volume * glm::determinant(kShear), 1e-6) << cellTypeName(c.type); // float positions
-        EXPECT_EQ(mesh.flatTets, 0u) << cellTypeName(c.type);
+        EXPECT_NEAR(sum, c.volume * glm::determinant(kShear), 1e-6) << c.label; // float positions
+        EXPECT_EQ(mesh.flatTets, 0u) << c.label;
+        EXPECT_EQ(mesh.tets.size(), c.tets) << c.label;
+        // A polyhedron adds its centre and one point per face, at the means of the corners (positions and
+        // values); the slanted field is linear, so they lie on it.
+        const std::size_t added = c.type == CellType::Polyhedron ? 1 + c.faces.size() : 0;
+        ASSERT_EQ(mesh.positions.size(), v.pointCount() + added) << c.label;
+        for (std::size_t i = v.pointCount(); i < mesh.positions.size(); ++i) {
+            const glm::dvec3 reference = glm::inverse(kShear) * (mesh.origin + mesh.positions[i] - kShift);
+            EXPECT_NEAR(mesh.values[i], slanted(reference), 1e-6) << c.label << " point " << i;
+        }
+    }
+}
+
+TEST(ReferenceRenderer, Issue17ACubeAsAPolyhedronRendersAsTheHexahedron) {
+    const std::vector<CellCase> cases = cellCases();
+    const auto find = [&](const std::string& label) {
+        return *std::find_if(cases.begin(), cases.end(), [&](const CellCase& c) { return c.label == label; });
+    };
+    TransferFunction ramp = TransferFunction::ramp(0.0, 1.0, 0.9);
+    ramp.unitDistance = 0.4;
+    const TetMesh hexahedron = TetMesh::fromVolume(singleCell(find("hexahedron"), slanted), 0);
+    const TetMesh polyhedron = TetMesh::fromVolume(singleCell(find("cube (polyhedron)"), slanted), 0);
+    const CompositorSettings settings = sized(40, 36);
+    for (const Camera& camera : someViews()) {
+        const ImageRgba a = ReferenceRenderer::render(hexahedron, camera, ramp, settings);
+        const ImageRgba b = ReferenceRenderer::render(polyhedron, camera, ramp, settings);
+        double worst = 0.0, coverage = 0.0;
+        for (int row = 0; row < settings.height; ++row)
+            for (int col = 0; col < settings.width; ++col) {
+                worst = std::max(worst, maxAbs(glm::dvec4(a.at(col, row)), glm::dvec4(b.at(col, row))));
+                coverage += a.at(col, row).w > 0.0f;
+            }
+        EXPECT_LT(worst, 2e-6);
+        EXPECT_GT(coverage, 100.0);
     }
 }
 
@@ -639,19 +751,22 @@ TEST(ReferenceRenderer, Issue17EveryCellKindMatchesTheClosedFormFromEveryView) {
                             };
                             expected = ReferenceRenderer::integrateSegment(tf, field(ray.a + s0 * d), field(ray.a + s1 * d),
                                                                            length);
-                            if (!linear) EXPECT_NEAR(expected.w, -std::expm1(-1.4 * length), 1e-14);
+                            if (!linear) {
+                                EXPECT_NEAR(expected.w, -std::expm1(-1.4 * length), 1e-14);
+                            }
                             ++inside;
                         }
                         err = std::max(err, maxAbs(glm::dvec4(image.at(col, row)), expected));
                     }
-                EXPECT_GT(inside, 40) << cellTypeName(c.type) << " view " << view;
-                EXPECT_LT(err, 2e-6) << cellTypeName(c.type) << (linear ? " linear" : " constant") << " view " << view;
+                EXPECT_GT(inside, 40) << c.label << " view " << view;
+                EXPECT_LT(err, 2e-6) << c.label << (linear ? " linear" : " constant") << " view " << view;
                 worst = std::max(worst, err);
                 ++view;
             }
         }
     }
-    std::printf("single cells of every kind, constant and linear fields, 5 views: max |error| %.3g\n", worst);
+    std::printf("single cells of every kind (prisms and polyhedra included), constant and linear fields, 5 views: "
+                "max |error| %.3g\n", worst);
 }
 
 TEST(ReferenceRenderer, Issue17CellsSharingAQuadFaceLeaveNoCrack) {
