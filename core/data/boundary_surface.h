@@ -30,11 +30,13 @@ struct BoundarySurface {
     /// relative to `origin` (the volume's), so that the surface serves every hierarchy level as it is.
     glm::dvec3 origin{0.0};
     std::vector<glm::vec3> positions;
-    /// Three indices into `positions` per triangle. Quadrilateral faces are split along a diagonal.
+    /// Three indices into `positions` per triangle. Faces of more corners (quadrilaterals, prisms' rings,
+    /// polyhedra's faces) are fanned from their first corner: a quadrilateral is split along a diagonal.
     /// Orientation is not consistent (a ray's entries and exits are told apart by their order along the ray,
     /// not by the faces' normals).
     std::vector<std::uint32_t> triangles;
     std::size_t quadFaces = 0;       ///< boundary faces that were quadrilaterals (each gave two triangles)
+    std::size_t polygonFaces = 0;    ///< boundary faces of 5 or more corners, fanned (not kept in .slabh files)
     std::size_t duplicateCells = 0;  ///< cells with the same corners as an earlier cell, counted once
     std::size_t degenerateFaces = 0; ///< cell faces with fewer than three distinct corners, left out
 
@@ -52,15 +54,16 @@ std::string occupancyDescription(const BoundarySurface* surface);
 /// "none", "cells", "convex hull", "no volume".
 std::string_view boundarySourceName(BoundarySurface::Source source);
 
-/// The boundary of `volume`'s cells: every face (with VTK's corner order per cell type) that no other cell
-/// shares. Faces are matched by their set of corner indices, so a face shared by two cells counts once whatever
+/// The boundary of `volume`'s cells: every face (with VTK's corner order per cell type; a polyhedron's faces as
+/// the file gives them) that no other cell shares. Faces are matched by their set of corner indices, so a face shared by two cells counts once whatever
 /// its corners' order or a quadrilateral's diagonal; a corner repeated within a face (collapsed cells, common
 /// in meshing tools' output) is dropped, so a collapsed quadrilateral matches its neighbour's triangle. A
 /// cell with the same corners as an earlier one is counted once (it would otherwise hide its own faces). A
 /// non-conforming mesh (a large face against several small ones, AMR's hanging nodes) keeps both sides: the
 /// surface then has coincident inner faces, where a ray leaves and re-enters at the same depth, which changes
 /// no occupied length. Empty for a volume without cells. Runs in O(F log F) for F cell faces; throws Error
-/// (naming both figures) when its 24 bytes per cell face do not fit in the available memory.
+/// (naming both figures) when its 24 bytes per cell face (and a copy of the cells' corners) do not fit in the
+/// available memory.
 BoundarySurface boundaryOfCells(const Volume& volume);
 
 /// The convex hull of `volume`'s points, for point clouds (CSV, Enzo leaf cells, cell-centred data): the domain

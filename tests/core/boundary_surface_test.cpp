@@ -208,6 +208,122 @@ TEST(BoundarySurface, CollapsedCellMatchesItsNeighbour) {
     EXPECT_EQ(euler(s), 2);
 }
 
+/// Appends a polyhedron of the points `faces` use, with those faces (point indices, cyclic order).
+void addPolyhedron(Cells& cells, const std::vector<std::vector<std::uint32_t>>& faces) {
+    std::vector<std::uint32_t> points, stream;
+    for (const auto& f : faces) {
+        stream.push_back(std::uint32_t(f.size()));
+        for (std::uint32_t p : f) {
+            stream.push_back(p);
+            if (std::find(points.begin(), points.end(), p) == points.end()) points.push_back(p);
+        }
+    }
+    cells.addPolyhedron(points, stream);
+}
+
+TEST(BoundarySurface, Issue17PrismsPolyhedraAndHexahedraSharingFacesAreClosed) {
+    // A hexagonal prism H (regular hexagon of radius 1, z in [0, 1]) with: a polyhedron Q on its top hexagon
+    // (a hexagonal pyramid: the hexagon and 6 triangles), a pentagonal prism P on its side quad 0, a hexahedron
+    // X on its side quad 3, and a cube C given as a polyhedron of 6 quadrilaterals on X's far side.
+    std::vector<glm::dvec3> p;
+    const auto point = [&](glm::dvec3 q) { p.push_back(q); return std::uint32_t(p.size() - 1); };
+    std::uint32_t h[12];
+    for (int z = 0; z < 2; ++z)
+        for (int k = 0; k < 6; ++k)
+            h[6 * z + k] = point({std::cos(k * M_PI / 3), std::sin(k * M_PI / 3), double(z)});
+    const auto outward = [](int edge) { // the outward normal of hexagon edge k -> k + 1
+        return glm::dvec3(std::cos((edge + 0.5) * M_PI / 3), std::sin((edge + 0.5) * M_PI / 3), 0.0);
+    };
+    const std::uint32_t apex = point({0, 0, 2});
+    // P: the "house" pentagon H0, H0 + 0.5 n, M + 0.9 n, H1 + 0.5 n, H1 over edge 0, at z = 0 and z = 1.
+    std::uint32_t pent[10];
+    for (int z = 0; z < 2; ++z) {
+        const glm::dvec3 a = p[h[6 * z]], b = p[h[6 * z + 1]], n = outward(0);
+        pent[5 * z] = h[6 * z];
+        pent[5 * z + 1] = point(a + 0.5 * n);
+        pent[5 * z + 2] = point(0.5 * (a + b) + 0.9 * n);
+        pent[5 * z + 3] = point(b + 0.5 * n);
+        pent[5 * z + 4] = h[6 * z + 1];
+    }
+    // X over edge 3 (H3, H4), one unit outwards; C one more unit out.
+    std::uint32_t x[8], c[8];
+    for (int z = 0; z < 2; ++z) {
+        const glm::dvec3 n = outward(3);
+        const std::uint32_t a = h[6 * z + 3], b = h[6 * z + 4];
+        x[4 * z] = a, x[4 * z + 1] = b, x[4 * z + 2] = point(p[b] + n), x[4 * z + 3] = point(p[a] + n);
+        c[4 * z] = x[4 * z + 3], c[4 * z + 1] = x[4 * z + 2], c[4 * z + 2] = point(p[b] + 2.0 * n),
+        c[4 * z + 3] = point(p[a] + 2.0 * n);
+    }
+    Volume v;
+    v.setPositions(p);
+    v.addField("f", std::vector<float>(p.size(), 1.0f));
+    v.cells.add(CellType::HexagonalPrism, h);
+    v.cells.add(CellType::PentagonalPrism, pent);
+    v.cells.add(CellType::Hexahedron, x);
+    std::vector<std::vector<std::uint32_t>> pyramid{{h[6], h[7], h[8], h[9], h[10], h[11]}};
+    for (int k = 0; k < 6; ++k) pyramid.push_back({h[6 + k], h[6 + (k + 1) % 6], apex});
+    addPolyhedron(v.cells, pyramid);
+    // The cube's shared face is listed in another cyclic order and from another corner than X's.
+    addPolyhedron(v.cells, {{c[3], c[0], c[1], c[2]}, {c[4], c[5], c[6], c[7]}, {c[0], c[4], c[7], c[3]},
+                            {c[1], c[2], c[6], c[5]}, {c[0], c[1], c[5], c[4]}, {c[3], c[7], c[6], c[2]}});
+    v.finalize();
+    const BoundarySurface s = boundaryOfCells(v);
+    // H: bottom hexagon (4 triangles) and 4 side quads; Q: 6 triangles; P: 2 pentagons (3 each) and 4 quads;
+    // X: 4 quads; C: 5 quads.
+    EXPECT_EQ(s.triangleCount(), 4u + 8u + 6u + 6u + 8u + 8u + 10u);
+    EXPECT_EQ(s.quadFaces, 4u + 4u + 4u + 5u);
+    EXPECT_EQ(s.polygonFaces, 3u);
+    EXPECT_EQ(s.degenerateFaces, 0u);
+    for (const auto& [edge, n] : edgeUses(s)) EXPECT_EQ(n, 2) << edge.first << "-" << edge.second;
+    EXPECT_EQ(euler(s), 2);
+    // Removing the polyhedron on top opens the prism's top hexagon: 4 triangles instead of Q's 6.
+    Volume open = v;
+    open.cells = {};
+    for (std::size_t i = 0; i < v.cells.size(); ++i)
+        if (i != 3) {
+            if (v.cells.types[i] == CellType::Polyhedron) {
+                std::vector<std::vector<std::uint32_t>> faces;
+                forEachFace(v.cells.faces(i), [&](std::span<const std::uint32_t> f) { faces.emplace_back(f.begin(), f.end()); });
+                addPolyhedron(open.cells, faces);
+            } else {
+                open.cells.add(v.cells.types[i], v.cells.corners(i));
+            }
+        }
+    const BoundarySurface o = boundaryOfCells(open);
+    EXPECT_EQ(o.triangleCount(), s.triangleCount() - 6u + 4u);
+    EXPECT_TRUE(closed(o));
+    EXPECT_EQ(euler(o), 2);
+}
+
+TEST(BoundarySurface, Issue17DuplicatePolyhedraWithManyCornersAreCountedOnce) {
+    // Cells are compared by all their corners: an exact copy of a polyhedron (7 points here, a cone over the
+    // prism's bottom) is a duplicate, the other cone is not, nor is the 12-corner prism.
+    std::vector<glm::dvec3> p;
+    for (int z = 0; z < 2; ++z)
+        for (int k = 0; k < 6; ++k) p.emplace_back(std::cos(k * M_PI / 3), std::sin(k * M_PI / 3), z);
+    p.emplace_back(0, 0, 3);
+    p.emplace_back(0, 0, -2);
+    Volume v;
+    v.setPositions(p);
+    v.addField("f", std::vector<float>(p.size(), 1.0f));
+    v.cells.add(CellType::HexagonalPrism, std::array<std::uint32_t, 12>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11});
+    std::vector<std::vector<std::uint32_t>> up{{6, 7, 8, 9, 10, 11}}, down{{0, 1, 2, 3, 4, 5}};
+    for (std::uint32_t k = 0; k < 6; ++k) {
+        up.push_back({6 + k, 6 + (k + 1) % 6, 12});
+        down.push_back({k, (k + 1) % 6, 13});
+    }
+    addPolyhedron(v.cells, up);
+    addPolyhedron(v.cells, down);
+    addPolyhedron(v.cells, down);
+    v.finalize();
+    const BoundarySurface s = boundaryOfCells(v);
+    EXPECT_EQ(s.duplicateCells, 1u);
+    EXPECT_EQ(s.triangleCount(), 6u + 6u + 12u); // the two cones and the prism's 6 sides
+    EXPECT_EQ(s.polygonFaces, 0u);
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(euler(s), 2);
+}
+
 TEST(BoundarySurface, DuplicateCellIsCountedOnce) {
     Volume v = grid(1, 1, 1, CellType::Hexahedron);
     const auto corners = v.cells.corners(0);
