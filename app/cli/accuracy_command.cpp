@@ -25,6 +25,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <tuple>
 #include <memory>
 #include <sstream>
 
@@ -436,13 +437,13 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
 
     // The Pareto front.
     out << "\nPareto front (lowest mean RMSE over the views for the time):\n"
-        << "  level  points     slicing        boundary     class     corr  frame ms   RMSE      PSNR  SSIM\n";
+        << "  level  points     slicing        boundary     class     corr  occ.  frame ms   RMSE      PSNR  SSIM\n";
     for (std::size_t i : paretoFront(points)) {
         const Run& r = configs[i];
         std::ostringstream line;
         line << "  " << std::left << std::setw(7) << r.level << std::setw(11) << r.points << std::setw(15)
              << slicingText(r) << std::setw(13) << r.boundary << std::setw(10) << r.classification << std::setw(6)
-             << (r.corrected ? "on" : "off") << std::setw(11) << std::fixed << std::setprecision(2) << 1e3 * r.frame
+             << (r.corrected ? "on" : "off") << std::setw(6) << (r.occupancy ? "on" : "off") << std::setw(11) << std::fixed << std::setprecision(2) << 1e3 * r.frame
              << std::setw(10) << std::setprecision(5) << r.rmse << std::setw(6) << std::setprecision(1) << r.psnrDb
              << std::setprecision(3) << r.ssim << "\n";
         out << line.str();
@@ -453,27 +454,30 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
         double on = 0, off = 0, frame = 0;
         int count = 0;
     };
-    std::map<std::pair<std::string, std::string>, Sum> sums;
-    std::vector<std::pair<std::string, std::string>> keys; // in the order of the grid
+    using Key = std::tuple<std::string, std::string, bool>; // boundary, slicing, occupancy
+    std::map<Key, Sum> sums;
+    std::vector<Key> keys; // in the order of the grid
     for (std::size_t i = 0; i + 1 < runs.size(); i += 2) {
         const Run& on = runs[i];
         const Run& off = runs[i + 1];
         if (on.level != 0 || on.classification != classifications.front()) continue;
         const std::string slicing = on.targetSlabs ? std::to_string(on.targetSlabs) + " slabs"
                                                    : std::to_string(on.maxPointsPerSlab) + " pts/slab";
-        if (!sums.count({on.boundary, slicing})) keys.emplace_back(on.boundary, slicing);
-        Sum& s = sums[{on.boundary, slicing}];
+        const Key key{on.boundary, slicing, on.occupancy};
+        if (!sums.count(key)) keys.push_back(key);
+        Sum& s = sums[key];
         s.on += on.rmse;
         s.off += off.rmse;
         s.frame += on.frame;
         ++s.count;
     }
     out << "\nLevel 0, " << classifications.front() << " classification, mean over " << viewCount << " view"
-        << (viewCount == 1 ? "" : "s") << ":\n  boundary     slicing          frame ms   RMSE corrected   RMSE uncorrected\n";
+        << (viewCount == 1 ? "" : "s") << ":\n  boundary     slicing          occupancy  frame ms   RMSE corrected   RMSE uncorrected\n";
     for (const auto& key : keys) {
         const Sum& s = sums[key];
         std::ostringstream line;
-        line << "  " << std::left << std::setw(13) << key.first << std::setw(17) << key.second << std::fixed
+        line << "  " << std::left << std::setw(13) << std::get<0>(key) << std::setw(17) << std::get<1>(key)
+             << std::setw(11) << (std::get<2>(key) ? "on" : "off") << std::fixed
              << std::setw(11) << std::setprecision(2) << 1e3 * s.frame / s.count << std::setw(17)
              << std::setprecision(5) << s.on / s.count << s.off / s.count << "\n";
         out << line.str();

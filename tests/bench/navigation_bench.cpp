@@ -5,7 +5,7 @@
 // frame times and the levels Auto drew. Needs a display (run under xvfb-run with QT_QPA_PLATFORM=xcb).
 //
 //   navigation_bench [--points N] [--size WxH] [--budget-ms MS] [--hierarchy FILE.slabh] [--turns N]
-//                    [--move-hz HZ] [--fields N] [--memory-only 1]
+//                    [--move-hz HZ] [--fields N] [--memory-only 1] [--occupancy on|off|off,on]
 // --memory-only 1 prints the memory lines and ends the process at once, everything still allocated (under a heap
 // profiler such as heaptrack, what viewing holds then shows as "leaked", by call site).
 // --hierarchy caches the built hierarchy: read when the file exists, written after building otherwise.
@@ -17,6 +17,7 @@
 #include "hierarchy/hierarchy_file.h"
 #include "transfer_function_dock.h"
 #include "viewport.h"
+#include "model/session.h"
 
 #include <QApplication>
 #include <QElapsedTimer>
@@ -31,6 +32,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,7 @@ struct Options {
     double moveHz = 60.0;
     std::size_t fields = 0; ///< keep only the first N fields of the scene (0: all)
     bool memoryOnly = false;
+    std::vector<bool> occupancy{true}; ///< --occupancy on|off|off,on: the drags with and/or without it
 };
 
 Options parse(int argc, char** argv) {
@@ -63,6 +66,17 @@ Options parse(int argc, char** argv) {
         else if (key == "--move-hz") o.moveHz = std::stod(value);
         else if (key == "--fields") o.fields = std::stoul(value);
         else if (key == "--memory-only") o.memoryOnly = std::stoi(value) != 0;
+        else if (key == "--occupancy") {
+            o.occupancy.clear();
+            std::stringstream in(value);
+            for (std::string item; std::getline(in, item, ',');) {
+                if (item != "on" && item != "off") {
+                    std::fprintf(stderr, "navigation_bench: --occupancy takes on, off or off,on\n");
+                    std::exit(2);
+                }
+                o.occupancy.push_back(item == "on");
+            }
+        }
         else {
             std::fprintf(stderr, "navigation_bench: unknown option %s\n", key.c_str());
             std::exit(2);
@@ -205,6 +219,11 @@ int main(int argc, char** argv) {
     QTest::qWait(50);
     std::printf("GL renderer: %s, viewport %dx%d\n", vp.renderer().toUtf8().constData(), vp.width(), vp.height());
     const Volume& finest = *hierarchy.levels.front();
+    // The workbench's defaults: the session's picture settings and the data's boundary surface (occupancy).
+    const Session defaults;
+    vp.setPictureSettings(defaults.slicing, defaults.boundary, defaults.classification);
+    vp.setBoundary(hierarchy.boundary);
+    vp.setOccupancy(o.occupancy.front());
     vp.setLevels(hierarchy.levels, true);
     vp.setTransferFunction(defaultTransferFunction(finest.fields.front(), finest.bounds()));
     vp.setLevelChoice(true, 0, o.budgetMs * 1e-3);
@@ -247,50 +266,58 @@ int main(int argc, char** argv) {
         std::_Exit(0);
     }
 
-    std::printf("\n| resolution while navigating | points | size | budget ms | drag s | frames | frames/s | within budget | "
+    std::printf("\n| occupancy | resolution while navigating | points | size | budget ms | drag s | frames | frames/s | within budget | "
                 "frame ms median | frame ms p95 | pipeline ms median | composite ms median | gap ms p95 | levels drawn "
-                "(points: frames) | resolution (1/divisor: frames) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "(points: frames) | resolution (1/divisor: frames) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     // Side by side in one run: the full-resolution drag first, then with the resolution reduced.
-    for (const bool reduce : {false, true}) {
-        vp.setReducedResolutionWhileNavigating(reduce);
-        // A warm-up drag of half a turn: Auto learns the levels' times, as in the first second of any drag.
-        double warmSeconds = 0.0;
-        drag(vp, 0.5, o.moveHz, warmSeconds);
-        waitIdle(120'000);
+    for (const bool occupancy : o.occupancy) {
+        for (const bool reduce : {false, true}) {
+            vp.setOccupancy(occupancy);
+            vp.setReducedResolutionWhileNavigating(reduce);
+            // A warm-up drag of half a turn: Auto learns the levels' times, as in the first second of any
+            // drag.
+            double warmSeconds = 0.0;
+            drag(vp, 0.5, o.moveHz, warmSeconds);
+            waitIdle(120'000);
 
-        double dragSeconds = 0.0;
-        const std::vector<Frame> frames = drag(vp, o.turns, o.moveHz, dragSeconds);
-        waitIdle(120'000);
+            double dragSeconds = 0.0;
+            const std::vector<Frame> frames = drag(vp, o.turns, o.moveHz, dragSeconds);
+            waitIdle(120'000);
 
-        std::vector<double> times, pipelineTimes, compositeTimes;
-        std::map<int, int> perLevel;
-        std::map<int, int> perDivisor;
-        int within = 0;
-        for (const Frame& f : frames) {
-            times.push_back(f.seconds * 1e3);
-            pipelineTimes.push_back(f.pipelineSeconds * 1e3);
-            compositeTimes.push_back(f.compositeSeconds * 1e3);
-            perLevel[f.level]++;
-            perDivisor[f.divisor]++;
-            if (f.seconds * 1e3 <= o.budgetMs) ++within;
+            std::vector<double> times, pipelineTimes, compositeTimes;
+            std::map<int, int> perLevel;
+            std::map<int, int> perDivisor;
+            int within = 0;
+            for (const Frame& f : frames) {
+                times.push_back(f.seconds * 1e3);
+                pipelineTimes.push_back(f.pipelineSeconds * 1e3);
+                compositeTimes.push_back(f.compositeSeconds * 1e3);
+                perLevel[f.level]++;
+                perDivisor[f.divisor]++;
+                if (f.seconds * 1e3 <= o.budgetMs) ++within;
+            }
+            std::vector<double> gaps;
+            for (std::size_t i = 1; i < frames.size(); ++i)
+                gaps.push_back((frames[i].at - frames[i - 1].at) * 1e3);
+            const double fps = double(frames.size()) / dragSeconds;
+            std::string levels;
+            for (const auto& [level, count] : perLevel)
+                levels += (levels.empty() ? "" : ", ") +
+                          std::to_string(hierarchy.levels[std::size_t(level)]->pointCount()) + ": " +
+                          std::to_string(count);
+            std::string divisors;
+            for (const auto& [divisor, count] : perDivisor)
+                divisors += (divisors.empty() ? "1/" : ", 1/") + std::to_string(divisor) + ": " +
+                            std::to_string(count);
+            std::printf("| %s | %s | %zu | %dx%d | %.0f | %.2f | %zu | %.1f | %.1f%% | %.1f | %.1f | %.1f | "
+                        "%.1f | %.1f | %s | %s |\n",
+                        occupancy ? "on" : "off", reduce ? "reduced (default)" : "full", o.points, vp.width(),
+                        vp.height(), o.budgetMs, dragSeconds, frames.size(), fps,
+                        frames.empty() ? 0.0 : 100.0 * within / double(frames.size()), bench::median(times),
+                        percentile(times, 0.95), bench::median(pipelineTimes), bench::median(compositeTimes),
+                        percentile(gaps, 0.95), levels.c_str(), divisors.c_str());
+            std::fflush(stdout);
         }
-        std::vector<double> gaps;
-        for (std::size_t i = 1; i < frames.size(); ++i) gaps.push_back((frames[i].at - frames[i - 1].at) * 1e3);
-        const double fps = double(frames.size()) / dragSeconds;
-        std::string levels;
-        for (const auto& [level, count] : perLevel)
-            levels += (levels.empty() ? "" : ", ") +
-                      std::to_string(hierarchy.levels[std::size_t(level)]->pointCount()) + ": " + std::to_string(count);
-        std::string divisors;
-        for (const auto& [divisor, count] : perDivisor)
-            divisors += (divisors.empty() ? "1/" : ", 1/") + std::to_string(divisor) + ": " + std::to_string(count);
-        std::printf("| %s | %zu | %dx%d | %.0f | %.2f | %zu | %.1f | %.1f%% | %.1f | %.1f | %.1f | %.1f | %.1f | %s | %s |\n",
-                    reduce ? "reduced (default)" : "full", o.points, vp.width(), vp.height(), o.budgetMs, dragSeconds,
-                    frames.size(), fps, frames.empty() ? 0.0 : 100.0 * within / double(frames.size()),
-                    bench::median(times), percentile(times, 0.95), bench::median(pipelineTimes),
-                    bench::median(compositeTimes), percentile(gaps, 0.95), levels.c_str(),
-                    divisors.c_str());
-        std::fflush(stdout);
     }
     return 0;
 }

@@ -3,7 +3,7 @@
 // with and without the data's boundary surface, CPU and GL compositors, interleaved run by run so that the
 // ratio survives a noisy machine; median of --repeats. The session's defaults (nearest, 25 slabs).
 //
-// Run: xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" env QT_QPA_PLATFORM=xcb \
+// Run (one line): xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" env QT_QPA_PLATFORM=xcb
 //        build/tests/bench/occupancy_bench [--repeats 7] [--points 1000000] [--size 512x512]
 // (without a display only the CPU compositor runs). Prints a Markdown table (core/render/occupancy.md's).
 #include "bench_support.h"
