@@ -240,6 +240,8 @@ TEST(Occupancy, SlabsCoveringTheirWholeDepthMissNoRayThatCrossesTheData) {
         EXPECT_EQ(drawnWhereTheRayMisses(whole, extent), 0u);
         EXPECT_LT(shortRays(whole), shortRays(midPlane) / 4 + 1);
         EXPECT_LT(wholeError, midError);
+        // A constant field: every pixel is 1 - exp(-sigma L) of its exact chord, as the reference computes it.
+        EXPECT_LT(compareImages(whole, reference).maxError, 2e-3);
     }
 }
 
