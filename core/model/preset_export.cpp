@@ -45,7 +45,101 @@ std::string py(const std::filesystem::path& p) {
 }
 
 
+// The generated script's choice of mapper at run time, once the mesh is known (see paraViewMapperChoice).
+// Python; the mesh is examined by ParaView's Programmable Filter with numpy, which comes with ParaView.
+constexpr const char* kChooseMapper = R"PY(
+def examine_mesh(data, sliver_limit):
+    """(the mesh's longest edge over the median longest edge of its cells, or None for cells other than
+    tetrahedra or without numpy; the data with the hull slivers marked; how many). VTK's Projected tetra, in
+    perspective, takes each tetrahedron's thickness from a 2048-entry table of squared lengths up to the
+    longest edge of the whole mesh, rounded down: a tetrahedron thinner than 1/45 of that edge gets thickness
+    0. The hull slivers of a Delaunay mesh (what Delaunay 3D makes of a point cloud) have edges about 30 times
+    the median, and then most tetrahedra get 0 (41/255 RMSE from exact on a 1M-tet Delaunay scene). When the
+    longest edge is over `sliver_limit` times the median, the slivers are the long flat tetrahedra (longest
+    edge over 5 times the median, volume under 1% of a regular tetrahedron of that edge): thin, they hold
+    little of the picture (1.9/255 without them)."""
+    try:
+        import numpy  # noqa: F401
+    except ImportError:
+        return None, data, 0
+    f = pv.ProgrammableFilter(Input=data)
+    f.Script = r"""
+import numpy as np
+inp = inputs[0]
+output.ShallowCopy(inp.VTKObject)
+n = inp.GetNumberOfCells()
+keep = np.ones(n, dtype=np.uint8)
+ratio = -1.0
+if n > 0 and np.all(np.asarray(inp.CellTypes) == 10):
+    conn = np.asarray(inp.Cells).reshape(-1, 5)[:, 1:]
+    p = np.asarray(inp.Points, dtype=np.float64)
+    a, b, c, d = (p[conn[:, i]] for i in range(4))
+    longest = np.max([np.linalg.norm(u - v, axis=1) for u, v in ((a, b), (b, c), (c, a), (a, d), (b, d), (c, d))], axis=0)
+    median = np.median(longest)
+    ratio = longest.max() / median
+    if ratio > SLIVER_LIMIT:
+        volume = np.abs(np.einsum('ij,ij->i', b - a, np.cross(c - a, d - a))) / 6
+        keep[(longest > 5 * median) & (volume < 0.01 * longest ** 3 / (6 * 2 ** 0.5))] = 0
+output.CellData.append(keep, 'slabcast_keep')
+output.FieldData.append(np.array([ratio]), 'slabcast_edge_ratio')
+output.FieldData.append(np.array([float(n - keep.sum())]), 'slabcast_slivers')
+""".replace('SLIVER_LIMIT', repr(float(sliver_limit)))
+    f.UpdatePipeline()
+    ratio = f.FieldData['slabcast_edge_ratio'].GetRange()[0]
+    return (ratio if ratio > 0 else None), f, int(f.FieldData['slabcast_slivers'].GetRange()[0])
+
+
+# Bunyk ray cast has no thickness table: where it is exact for the transfer function (bunyk_exact), it is
+# chosen when Projected tetra's table is coarse (longest edge over 5 times the median: measured bluntfin, 9x,
+# Projected tetra 1.70/255 against Bunyk's 0.64; post.vtk, 3.6x, 0.75 against 1.94) or the cells are not
+# all tetrahedra (fire_ug.vtu, hexahedra: 1.70 against 1.24). Otherwise Projected tetra, without the hull
+# slivers in perspective: those of Delaunay 3D's mesh (artifacts of triangulating the convex hull) once the
+# longest edge is over 5 times the median (a 40K-point cloud, 8x: 2.86 -> 2.46), a file's flat cells only when
+# its longest edge is over 10 times the median (dropping bluntfin's, 9x, cost 1.70 -> 1.90). (An orthographic
+# camera has no table, but it is another view: 10.6/255 off this one on the Delaunay scene.)
+ratio, marked, slivers = examine_mesh(data, 5 if delaunay else 10)
+if bunyk_exact and (ratio is None or ratio > 5):
+    mapper = 'Bunyk ray cast'
+else:
+    mapper = 'Projected tetra'
+    if perspective and slivers > 0:
+        data = pv.Threshold(Input=marked, Scalars=['CELLS', 'slabcast_keep'], LowerThreshold=0.5, UpperThreshold=1.5)
+print('slabcast: %s (%s%s)' % (
+    mapper, 'not only tetrahedra' if ratio is None else 'longest edge %.1f x the median' % ratio,
+    ', %d hull slivers dropped' % slivers if mapper == 'Projected tetra' and perspective and slivers else ''))
+)PY";
+
+// Every opacity point after the first at a range end or a colour point: what ParaView 5.11's Bunyk ray cast
+// honours (../shared/FORMATS.md section 1: it behaves as if the others were dropped).
+bool bunykHonoursOpacity(const TransferFunction& tf) {
+    for (std::size_t i = 1; i < tf.opacities.size(); ++i) {
+        const double t = tf.opacities[i].t;
+        bool knot = t <= 0.0 || t >= 1.0;
+        for (const ColorPoint& c : tf.colors)
+            knot = knot || c.t == t;
+        if (!knot) return false;
+    }
+    return true;
+}
+
 } // namespace
+
+ParaViewMapperChoice paraViewMapperChoice(const Session& s) {
+    s.validate();
+    const TransferFunction& tf = s.transferFunction;
+    ParaViewMapperChoice c;
+    c.perspective = s.camera.projection == Projection::Perspective;
+    c.bunykExact = tf.scale == ScalarScale::Linear && bunykHonoursOpacity(tf);
+    c.reason = c.bunykExact
+                   ? "# Bunyk ray cast is exact for this transfer function (linear scale, every opacity point after the first\n"
+                     "# at a range end or a colour point); it is slower than Projected tetra (one thread).\n"
+                   : std::string("# Bunyk ray cast and Z sweep would be wrong for this transfer function (") +
+                         (tf.scale == ScalarScale::Log
+                              ? "a log scale, which they\n# ignore in ParaView 5.11: 36/255 RMSE off"
+                              : "opacity points between the\n# colour points, which they drop in ParaView 5.11") +
+                         "): Projected tetra, which honours every opacity point and the log scale.\n";
+    return c;
+}
 
 std::string paraViewCameraXml(const Camera& c) {
     c.validate();
@@ -109,6 +203,7 @@ Camera parseParaViewCamera(std::string_view xml, const std::string& source) {
 std::string paraViewScript(const Session& s, const std::string& presetName, const std::filesystem::path& presetFile,
                            const std::filesystem::path& cameraFile, const std::filesystem::path& pngFile) {
     s.validate();
+    const ParaViewMapperChoice choice = paraViewMapperChoice(s);
     std::ostringstream o;
     o << "# Reproduces a Slabcast view in ParaView 5.11 (generated by Slabcast; see its README).\n"
          "# Run: xvfb-run -a -s \"-screen 0 1280x1024x24\" pvpython --dr --force-offscreen-rendering THIS.py\n"
@@ -121,16 +216,20 @@ std::string paraViewScript(const Session& s, const std::string& presetName, cons
          "# 2. The data; volume rendering needs cells: a point cloud gets Delaunay 3D, as Slabcast's reference.\n"
          "data = pv.OpenDataFile(data_file)\n"
          "data.UpdatePipeline()\n"
-         "if data.GetDataInformation().GetNumberOfCells() == 0:\n"
+         "delaunay = data.GetDataInformation().GetNumberOfCells() == 0\n"
+         "if delaunay:\n"
          "    data = pv.Delaunay3D(Input=data)\n"
-         "view = pv.GetActiveViewOrCreate('RenderView')\n"
+      << "\n# The mapper: ParaView's most faithful picture of this view, measured against Slabcast's exact reference\n"
+         "# (Slabcast's tests/bench/README.md).\n"
+      << choice.reason << "bunyk_exact = " << (choice.bunykExact ? "True" : "False") << "\n"
+      << "perspective = " << (choice.perspective ? "True" : "False") << "\n"
+      << kChooseMapper << "\n"
+      << "view = pv.GetActiveViewOrCreate('RenderView')\n"
          "view.ViewSize = [" << s.width << ", " << s.height << "]\n"
          "display = pv.Show(data, view)\n"
          "pv.ColorBy(display, ('POINTS', field))\n"
          "display.SetRepresentationType('Volume')\n"
-         "# 'Projected tetra' honours every opacity point. 'Bunyk ray cast' and 'Z sweep' behave in ParaView 5.11\n"
-         "# as if all but the first opacity point were dropped (5-7 RMSE off an exact render): not for accuracy.\n"
-         "display.SelectMapper = 'Projected tetra'\n\n"
+         "display.SelectMapper = mapper  # chosen above\n\n"
          "# 3. The transfer function: colour and opacity need separate ApplyPreset calls; False keeps data values.\n"
          "pv.ImportPresets(" << py(presetFile) << ")\n"
          "lut = pv.GetColorTransferFunction(field)\n"
@@ -138,7 +237,9 @@ std::string paraViewScript(const Session& s, const std::string& presetName, cons
          "lut.AutomaticRescaleRangeMode = 'Never'\n"
          "lut.ApplyPreset('" << presetName << "', False)\n"
          "pwf.ApplyPreset('" << presetName << "', False)\n"
-      << (s.transferFunction.scale == ScalarScale::Log ? "lut.UseLogScale = 1\npwf.UseLogScale = 1\n" : "")
+      << "# ApplyPreset in 5.11 does not carry the preset's log-scale flag: set it on both functions.\n"
+      << (s.transferFunction.scale == ScalarScale::Log ? "lut.UseLogScale = 1\npwf.UseLogScale = 1\n"
+                                                       : "lut.UseLogScale = 0\npwf.UseLogScale = 0\n")
       << "\n# 4. Opacity per unit distance, and the background (the palette would override it).\n"
          "display.ScalarOpacityUnitDistance = " << num(s.transferFunction.unitDistance) << "\n"
          "view.UseColorPaletteForBackground = 0\n"

@@ -20,11 +20,26 @@ std::string paraViewCameraXml(const Camera& camera);
 /// Reads a .pvcc back. Throws IoError naming `source` when the XML is malformed or a property is missing.
 Camera parseParaViewCamera(std::string_view xml, const std::string& source);
 
+/// What the exported ParaView script needs to choose ParaView 5.11's most faithful picture of a session's view
+/// (measured against Slabcast's exact reference, tests/bench/README.md); the script completes the choice once
+/// it has the mesh: Bunyk ray cast where it is exact for the transfer function and Projected tetra's thickness
+/// table is coarse for the mesh (or the cells are not all tetrahedra), otherwise Projected tetra, in
+/// perspective without a Delaunay mesh's hull slivers.
+struct ParaViewMapperChoice {
+    /// Linear scale, every opacity point after the first at a range end or a colour point: ParaView 5.11's
+    /// Bunyk ray cast ignores a log scale and behaves as if the other opacity points were dropped.
+    bool bunykExact = false;
+    bool perspective = true;
+    std::string reason; ///< Python comment lines ("# ..."), for the script
+};
+/// Throws RangeError for an invalid session.
+ParaViewMapperChoice paraViewMapperChoice(const Session& session);
+
 /// A pvpython script (FORMATS.md section 3, every step in order) that opens `session`'s data, applies the
-/// preset `presetFile` named `presetName` to colour and opacity separately, sets the unit distance, the
-/// background, the camera from `cameraFile`, renders with ParaView's `Projected tetra` mapper (the one that
-/// honours every opacity point) and saves `pngFile` at the session's size. Point clouds without cells get
-/// ParaView's Delaunay 3D first, as Slabcast's reference does.
+/// preset `presetFile` named `presetName` to colour and opacity separately (and the log-scale flag, which
+/// ApplyPreset drops in 5.11), sets the unit distance, the background, the camera from `cameraFile`, renders
+/// with the mapper of paraViewMapperChoice (the script says what it chose and why, in its comments and its
+/// output) and saves `pngFile` at the session's size. Point clouds without cells get ParaView's Delaunay 3D first, as Slabcast's reference does.
 std::string paraViewScript(const Session& session, const std::string& presetName,
                            const std::filesystem::path& presetFile, const std::filesystem::path& cameraFile,
                            const std::filesystem::path& pngFile);

@@ -63,10 +63,11 @@ TEST(PresetExport, ParaViewCameraRoundTrips) {
 TEST(PresetExport, ParaViewScriptFollowsEveryStepInOrder) {
     const std::string py = paraViewScript(session(), "Slabcast x 1234", "/out/x.json", "/out/x.pvcc", "/out/x.png");
     const char* steps[] = {"_DisableFirstRenderCameraReset()", "data_file = r'/data/post.vtk'", "OpenDataFile(data_file)", "Delaunay3D",
-                           "SetRepresentationType('Volume')", "SelectMapper = 'Projected tetra'",
+                           "bunyk_exact = True", "perspective = True", "examine_mesh(data, 5 if delaunay else 10)",
+                           "pv.Threshold(", "SetRepresentationType('Volume')", "SelectMapper = mapper",
                            "ImportPresets(r'/out/x.json')", "AutomaticRescaleRangeMode = 'Never'",
                            "lut.ApplyPreset('Slabcast x 1234', False)", "pwf.ApplyPreset('Slabcast x 1234', False)",
-                           "ScalarOpacityUnitDistance = 0.25", "UseColorPaletteForBackground = 0",
+                           "lut.UseLogScale = 0", "pwf.UseLogScale = 0", "ScalarOpacityUnitDistance = 0.25", "UseColorPaletteForBackground = 0",
                            "ReadConfiguration(r'/out/x.pvcc')", "ImageResolution=[320, 200]"};
     std::size_t at = 0;
     for (const char* step : steps) {
@@ -75,6 +76,35 @@ TEST(PresetExport, ParaViewScriptFollowsEveryStepInOrder) {
         at = found;
     }
     EXPECT_NE(py.find("Bunyk ray cast"), std::string::npos) << "the other mappers are named with their limit";
+}
+
+// Issue 17: ParaView 5.11's most faithful mapper for the view. Bunyk ray cast only where it is exact (linear
+// scale, opacity points only at the range ends or colour points), the log-scale flag set by the script
+// (ApplyPreset drops it), and Projected tetra's hull slivers dropped only in perspective.
+TEST(PresetExport, ParaViewMapperChoiceFollowsTheTransferFunctionAndTheCamera) {
+    Session s = session();
+    ParaViewMapperChoice c = paraViewMapperChoice(s);
+    EXPECT_TRUE(c.bunykExact) << "a linear two-point ramp";
+    EXPECT_TRUE(c.perspective);
+
+    s.transferFunction.scale = ScalarScale::Log;
+    c = paraViewMapperChoice(s);
+    EXPECT_FALSE(c.bunykExact) << "Bunyk ignores a log scale";
+    EXPECT_NE(c.reason.find("log scale"), std::string::npos) << c.reason;
+    const std::string log = paraViewScript(s, "n", "/p.json", "/c.pvcc", "/o.png");
+    EXPECT_NE(log.find("bunyk_exact = False"), std::string::npos);
+    EXPECT_NE(log.find("lut.UseLogScale = 1\npwf.UseLogScale = 1"), std::string::npos);
+
+    s.transferFunction.scale = ScalarScale::Linear;
+    s.transferFunction.opacities = {{0.0, 0.0}, {0.5, 0.9}, {1.0, 0.2}};
+    EXPECT_FALSE(paraViewMapperChoice(s).bunykExact) << "an opacity point between the colour points";
+    s.transferFunction.colors.insert(s.transferFunction.colors.begin() + 1, ColorPoint{0.5, {0.6, 0.6, 0.6}});
+    EXPECT_TRUE(paraViewMapperChoice(s).bunykExact) << "every opacity point at a colour point or a range end";
+
+    s.camera.projection = Projection::Orthographic;
+    const std::string ortho = paraViewScript(s, "n", "/p.json", "/c.pvcc", "/o.png");
+    EXPECT_FALSE(paraViewMapperChoice(s).perspective);
+    EXPECT_NE(ortho.find("perspective = False"), std::string::npos) << "no thickness table: the slivers stay";
 }
 
 TEST(PresetExport, VisItAndOSPRay) {

@@ -6,11 +6,11 @@ target_link_libraries(compare_images PRIVATE slabcast_core Qt6::Gui)
 
 # Tolerances, RMSE over r, g, b in 1/255 (measured with ParaView 5.11 from Debian on Mesa llvmpipe, 256x256;
 # tests/interop/README.md has the commands and the figures at 512x512):
-# - ParaView's PNG against Slabcast's PNG of the same session, as a user compares them: 2.06 on post.vtk, 1.68
+# - ParaView's PNG against Slabcast's PNG of the same session, as a user compares them: 1.58 on post.vtk, 1.42
 #   on fire_ug.vtu (the slab renderer's own error is in it). 3.0 leaves a little room for other drivers; the
 #   sRGB-encoded PNG of before issue 17 was 63.6 (post) and 65.5 (bluntfin) off at 512x512.
-# - ParaView's PNG against Slabcast's exact float reference: 0.75 on post.vtk (tetrahedra) and 1.70 on
-#   fire_ug.vtu (hexahedra, which ParaView and our reference split into tetrahedra differently); 2.5.
+# - ParaView's PNG against Slabcast's exact float reference: 0.75 on post.vtk (tetrahedra, Projected tetra) and
+#   1.24 on fire_ug.vtu (hexahedra, Bunyk ray cast: the exported script's choices); 2.5.
 foreach(case post/post.vtk fire_ug/fire_ug.vtu)
   get_filename_component(stem ${case} NAME_WE)
   add_test(NAME interop.paraview_${stem}
