@@ -5,8 +5,8 @@ session's data, camera and transfer function, and saves its picture of the sessi
   pvpython --dr --force-offscreen-rendering paraview_bench.py SESSION.slabcast PRESET.json CAMERA.pvcc \
       MAPPER FRAMES OUT.png OUT.json
 
-SESSION is what `slabcast-cli render ... --save-session` wrote (data file, field, unit distance, background,
-size); PRESET.json and CAMERA.pvcc are what `slabcast-cli export-presets SESSION --to paraview` wrote from it
+SESSION is what `slabcast-cli render ... --save-session` wrote (data file, field, scale, unit distance,
+background, size); PRESET.json and CAMERA.pvcc are what `slabcast-cli export-presets SESSION --to paraview` wrote from it
 (the same files the interop test renders). MAPPER is a value of the volume representation's SelectMapper
 ('Projected tetra', 'Bunyk ray cast', ...).
 
@@ -56,6 +56,11 @@ pwf = pv.GetOpacityTransferFunction(field)
 lut.AutomaticRescaleRangeMode = 'Never'
 lut.ApplyPreset(preset_name, False)
 pwf.ApplyPreset(preset_name, False)
+# ApplyPreset in 5.11 does not carry the preset's log-scale flag (the marschner-lobb scene's default is log
+# scale: without this ParaView rendered a linear function). Set it from the session, as the exported script does.
+log_scale = int(session['transferFunction'].get('scale', 'linear') == 'log')
+lut.UseLogScale = log_scale
+pwf.UseLogScale = log_scale
 display.ScalarOpacityUnitDistance = session['transferFunction']['unitDistance']
 
 
@@ -94,6 +99,7 @@ info = data.GetDataInformation()
 result = {
     'version': servermanager.vtkSMProxyManager.GetParaViewSourceVersion(),
     'mapper': mapper,
+    'log_scale': bool(log_scale),
     'cells': info.GetNumberOfCells(),
     'points': info.GetNumberOfPoints(),
     'read_s': read,

@@ -4,8 +4,8 @@
 # the time of a new view and the error against Slabcast's exact reference, in one markdown table.
 #
 # Usage: tests/bench/paraview_bench.sh BUILD_DIR [WORK_DIR]   (default WORK_DIR: BUILD_DIR/paraview_bench)
-#   BUILD_DIR holds app/slabcast-cli and tests/bench/paraview_bench (configure with -DSLABCAST_BUILD_BENCHMARKS=ON;
-#   cmake --build BUILD_DIR --target slabcast-cli paraview_bench).
+#   BUILD_DIR holds app/slabcast-cli, tests/bench/paraview_bench and tests/interop/compare_images (configure with
+#   -DSLABCAST_BUILD_BENCHMARKS=ON; cmake --build BUILD_DIR --target slabcast-cli paraview_bench compare_images).
 # Environment: SIZE (512x512), FRAMES (5 new views per renderer), POINTS (150000: the marschner-lobb scene,
 #   about 1M Delaunay tetrahedra), BUDGET_MS (33, the workbench's default Auto budget), DATASETS ("bluntfin ml").
 # Skips (exit 0, with a message) without pvpython or the data. Runs Xvfb (xvfb-run) when DISPLAY is unset.
@@ -14,19 +14,20 @@
 # function and unit distance, 25 slabs, hull, per-fragment), `export-presets --to paraview` hands it to
 # ParaView (preset JSON and .pvcc camera, as the interop test), `reference` renders the exact reference (kept
 # between runs while the session is unchanged: 1M tets take minutes), `build` the hierarchy; then
-# paraview_bench.py times each ParaView mapper and paraview_bench (C++) times Slabcast and compares every
-# picture with the reference. Everything runs one after the other on the same machine in the same run.
+# paraview_bench.py times each ParaView mapper (the session's log-scale flag set, as the exported script does:
+# ApplyPreset drops it) and paraview_bench (C++) times Slabcast and compares every picture with the reference;
+# last the exported script itself runs, with the mapper it chose, and its picture is compared too. Everything runs one after the other on the same machine in the same run.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 build=$(cd "${1:?usage: paraview_bench.sh BUILD_DIR [WORK_DIR]}" && pwd)
 work=${2:-$build/paraview_bench}
 size=${SIZE:-512x512} frames=${FRAMES:-5} points=${POINTS:-150000} budget=${BUDGET_MS:-33}
 datasets=${DATASETS:-bluntfin ml}
-cli=$build/app/slabcast-cli bench=$build/tests/bench/paraview_bench
+cli=$build/app/slabcast-cli bench=$build/tests/bench/paraview_bench compare=$build/tests/interop/compare_images
 shared=$here/../../../shared/data
 
 command -v pvpython > /dev/null || { echo "paraview_bench: pvpython not installed: skipped"; exit 0; }
-for f in "$cli" "$bench"; do
+for f in "$cli" "$bench" "$compare"; do
     [[ -x $f ]] || { echo "paraview_bench: $f not built (see the usage at the top of $0)" >&2; exit 2; }
 done
 # Both sides draw with GL on the same Mesa llvmpipe; without a display each GL command gets its own Xvfb (as the
@@ -34,8 +35,8 @@ done
 x=()
 if [[ -z ${DISPLAY:-} ]]; then x=(xvfb-run -a -s "-screen 0 1280x1024x24 -noreset"); fi
 mkdir -p "$work/images"
-rows=$work/rows.md summary=$work/summary.md log=$work/log.txt
-: > "$rows"; : > "$summary"; : > "$log"
+rows=$work/rows.md summary=$work/summary.md log=$work/log.txt exported=$work/exported.md
+: > "$rows"; : > "$summary"; : > "$log"; : > "$exported"
 
 for name in $datasets; do
     case $name in
@@ -64,6 +65,13 @@ for name in $datasets; do
         cp "$stem.png" "$work/images/${name}_paraview_${mapper// /_}.png"
         results+=(--paraview "$stem.json")
     done
+    # The exported script as a user runs it: the mapper it chose (and the hull slivers it dropped), error only.
+    said=$("${x[@]}" pvpython --dr --force-offscreen-rendering "$dir/$name.py" 2>&1)
+    echo "$said" >> "$log"
+    chosen=$(echo "$said" | sed -n 's/^slabcast: //p' | tail -1) # the script prints its choice
+    bg=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["render"]["background"][0])' "$dir/$name.slabcast")
+    cp "$dir/${name}_paraview.png" "$work/images/${name}_paraview_exported_script.png"
+    echo "- $name, the exported script ($chosen): $("$compare" "$dir/${name}_paraview.png" "$dir/reference.exr" "$bg" 1000 | sed 's/ (tolerance.*//') from the reference" >> "$exported"
     "${x[@]}" env QT_QPA_PLATFORM=xcb "$bench" "$dir/$name.slabcast" "$dir/$name.slabh" "$dir/reference.exr" --name "$name" --frames "$frames" \
         --budget-ms "$budget" "${results[@]}" --images "$work/images" --summary "$summary" >> "$rows" 2>> "$log"
 done
@@ -78,6 +86,8 @@ gl=$(python3 -c 'import json, sys; print(" ".join(json.load(open(sys.argv[1]))["
     cat "$rows"
     echo
     cat "$summary"
+    echo
+    cat "$exported"
     echo
     echo "Targets (issue 9): Slabcast's finest level >= 5x faster than Projected tetra and >= 20x faster than Bunyk."
     echo "ParaView's timing: wall clock (time.perf_counter) of paraview.simple.Render(view) plus the render window's"
