@@ -3,6 +3,7 @@
 // `slabcast --demo halos|marschner-lobb [--points N]`; `--lang de` overrides the system locale.
 #include "data/memory_budget.h"
 #include "main_window.h"
+#include "demo/demo_scenes.h"
 #include "viewport.h"
 
 #include <QApplication>
@@ -51,6 +52,21 @@ int main(int argc, char** argv) {
             QApplication::installTranslator(&qtTranslator);
         if (parser.isSet(lang)) QLocale::setDefault(locale);
 
+        // Bad options: a clear message and exit 2, before any window opens.
+        const auto usageError = [](const QString& message) {
+            std::fprintf(stderr, "slabcast: %s\n", qPrintable(message));
+            return 2;
+        };
+        if (parser.isSet(demo) && !slabcast::demoSceneFromName(parser.value(demo).toStdString()))
+            return usageError(QString("unknown demo scene '%1': expected halos or marschner-lobb").arg(parser.value(demo)));
+        bool pointsOk = false;
+        const qulonglong demoPoints = parser.value(points).toULongLong(&pointsOk);
+        if (!pointsOk || demoPoints < 4 || demoPoints > 100000000)
+            return usageError(QString("--points expects a whole number of points in [4, 100000000], got '%1'")
+                                  .arg(parser.value(points)));
+        if (parser.positionalArguments().size() > 1)
+            return usageError(QString("one data file or session at most, got %1").arg(parser.positionalArguments().size()));
+
         slabcast::MainWindow window;
         if (parser.isSet(screenshot)) {
             // Scripted use (tests, documentation): grab the window once the data is shown, then quit with
@@ -61,7 +77,10 @@ int main(int argc, char** argv) {
                              [&window, image](bool ok, const QString& error) {
                                  if (!ok) {
                                      std::fprintf(stderr, "slabcast: %s\n", qPrintable(error));
-                                     QApplication::exit(2);
+                                     // Queued: a load may fail before the event loop runs, and an exit()
+                                     // before exec() would be forgotten.
+                                     QMetaObject::invokeMethod(qApp, [] { QApplication::exit(2); },
+                                                               Qt::QueuedConnection);
                                      return;
                                  }
                                  // Meshing runs in the background: grab once the viewport has drawn every
@@ -97,9 +116,7 @@ int main(int argc, char** argv) {
                 window.openFile(files.first());
             }
         } else {
-            bool ok = false;
-            const qulonglong n = parser.value(points).toULongLong(&ok);
-            window.openDemo(parser.value(demo), ok ? n : 200000);
+            window.openDemo(parser.value(demo), demoPoints);
         }
         return QApplication::exec();
     } catch (const std::exception& e) {

@@ -11,6 +11,7 @@
 #include <QAction>
 
 #include <QImage>
+#include <QFileInfo>
 #include <QProcess>
 #include <QProgressBar>
 #include <QPushButton>
@@ -187,6 +188,30 @@ class MainWindowTest : public QObject {
         QVERIFY(!window.viewport()->showBoundingBox());
         window.boundingBoxAction()->trigger();
         QVERIFY(window.viewport()->showBoundingBox());
+    }
+    // Issue 19, bug 8: bad options give a clear message and exit 2 (they used to hang, or to fall back to
+    // 200,000 points without a word).
+    void badOptionsExitTwoWithAMessage() {
+        QTemporaryDir dir;
+        const QString image = dir.filePath("shot.png");
+        const QList<QStringList> bad = {
+            {"--demo", "foo", "--screenshot", image},
+            {"--demo", "halos", "--points", "2.5e6", "--screenshot", image},
+            {"--demo", "halos", "--points", "abc", "--screenshot", image},
+            {"--demo", "halos", "--points", "3", "--screenshot", image},
+            {"a.vtu", "b.vtu", "--screenshot", image},
+        };
+        for (const QStringList& args : bad) {
+            QProcess app;
+            app.start(SLABCAST_APP, args);
+            QVERIFY2(app.waitForFinished(120000), qPrintable(args.join(' ')));
+            QCOMPARE(app.exitCode(), 2);
+            const QString err = QString::fromUtf8(app.readAllStandardError());
+            QVERIFY2(err.contains("slabcast: ") && (err.contains("demo scene 'foo'") || err.contains("--points") ||
+                                                     err.contains("at most")),
+                     qPrintable(args.join(' ') + ": " + err));
+            QVERIFY(!QFileInfo::exists(image));
+        }
     }
     void screenshotIsNotEmpty() {
         QTemporaryDir dir;
