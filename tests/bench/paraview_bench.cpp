@@ -17,6 +17,7 @@
 // Error: the RMSE over r, g, b in 1/255 of the picture (ours quantized to 8 bits, like a PNG), both flattened
 // over the session's background, against the reference flattened the same way; the interop test's metric
 // (compare_png_exr). PSNR = 20 log10(255 / RMSE).
+#include "data/boundary_surface.h"
 #include "bench_support.h"
 #include "data/error.h"
 #include "data/volume_summary.h"
@@ -144,13 +145,15 @@ struct Timing {
     ImageRgba image; ///< of the session's camera
 };
 
-// `pipeline` set up for `level` as the session draws it (slicing, boundary, clip box, field, table).
+// `pipeline` set up for `level` as the session draws it (slicing, boundary, clip box, field, table, and the
+// occupancy's polygons when the compositor has the data's boundary surface).
 void configure(FramePipeline& pipeline, const std::shared_ptr<const Volume>& level, std::size_t field,
-               const Session& s, const std::shared_ptr<const TransferTable>& table) {
+               const Session& s, const std::shared_ptr<const TransferTable>& table, bool occupancy) {
     PipelineSettings ps;
     ps.slicing = s.slicing;
     ps.boundary = s.boundary;
     ps.clipBox = s.clipBox;
+    ps.coverSlabDepth = occupancy; // the compositor trims each slab's mesh to the data
     pipeline.setSettings(ps);
     pipeline.setVolume(level, field);
     pipeline.setTransferTable(table);
@@ -158,9 +161,10 @@ void configure(FramePipeline& pipeline, const std::shared_ptr<const Volume>& lev
 
 // A fresh pipeline on `level`: the first frame, `frames` new views, then the session's view for the error.
 Timing timeLevel(const std::shared_ptr<const Volume>& level, std::size_t field, const Session& s,
-                 const std::shared_ptr<const TransferTable>& table, ImageCompositor& compositor, int frames) {
+                 const std::shared_ptr<const TransferTable>& table, ImageCompositor& compositor, int frames,
+                 bool occupancy) {
     FramePipeline pipeline;
-    configure(pipeline, level, field, s, table);
+    configure(pipeline, level, field, s, table, occupancy);
     Timing t;
     ImageRgba image;
     auto frame = [&](const Camera& camera) {
@@ -232,13 +236,20 @@ int main(int argc, char** argv) {
         if (!f) throw Error("field '" + s.field + "' is not in the hierarchy");
         const std::size_t field = std::size_t(f - h.levels[0]->fields.data());
         const auto table = std::make_shared<const TransferTable>(s.transferFunction);
+        // The session's occupancy with the surface the hierarchy stores (a version-1 file: the finest level's hull).
+        std::shared_ptr<const BoundarySurface> surface;
+        if (s.occupancy)
+            surface = h.boundary && h.boundary->usable()
+                          ? h.boundary
+                          : std::make_shared<const BoundarySurface>(convexHullOfPoints(*h.levels[0]));
+        const bool occupancy = surface && surface->usable();
 
         // The workbench's Auto: per-level frame times as its worker measures them, then its own choice.
         std::vector<double> levelSeconds;
         std::vector<std::size_t> levelPoints;
         for (const auto& level : h.levels) {
             FramePipeline pipeline;
-            configure(pipeline, level, field, s, table);
+            configure(pipeline, level, field, s, table, occupancy);
             BufferingConsumer buffer;
             std::vector<double> times;
             for (int i = 0; i < 4; ++i) {
@@ -275,9 +286,11 @@ int main(int argc, char** argv) {
         cs.background = s.background;
         CpuCompositor cpu(cs);
         cpu.setTransferTable(table);
+        cpu.setBoundary(occupancy ? surface : nullptr);
         if (gl) {
             gl->setSettings(cs);
             gl->setTransferTable(table);
+            gl->setBoundary(occupancy ? surface : nullptr);
         }
 
         struct Row {
@@ -309,7 +322,7 @@ int main(int argc, char** argv) {
         for (int level : levels) {
             for (ImageCompositor* c : {static_cast<ImageCompositor*>(gl.get()), static_cast<ImageCompositor*>(&cpu)}) {
                 if (!c) continue;
-                const Timing t = timeLevel(h.levels[std::size_t(level)], field, s, table, *c, frames);
+                const Timing t = timeLevel(h.levels[std::size_t(level)], field, s, table, *c, frames, occupancy);
                 Row r;
                 const bool isGl = c == gl.get();
                 r.renderer = std::string("Slabcast ") +
