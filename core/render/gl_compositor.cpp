@@ -48,6 +48,7 @@ struct GlCompositor::Gl {
     int peelWidth = 0, peelHeight = 0;
     int layerCapacity = 0; ///< layers the array holds: four per array layer (its RGBA channels)
     OccupancyStats occupancy; ///< the open or last frame's
+    bool convexPass = false;  ///< the layers hold the nearest and the farthest crossing (peelBoundary)
 };
 
 namespace {
@@ -297,6 +298,7 @@ void GlCompositor::bindSlabState() {
     g.slab.setUniformValue("uLayers", 1);
     g.slab.setUniformValue("uLayerCount", o.layers);
     g.slab.setUniformValue("uLayerOverflow", o.overflowPixels > 0);
+    g.slab.setUniformValue("uConvexLayers", o.on && g.convexPass);
     const bool clipped = o.on && frame.clipBox.has_value();
     g.slab.setUniformValue("uClipped", clipped);
     if (clipped) {
@@ -386,9 +388,34 @@ void GlCompositor::peelBoundary() {
     g.boundary.setUniformValue("uPrevious", 1);
     f.glBindVertexArray(g.surfaceVao);
 
+    // A convex surface (a point cloud's hull) seen from outside its bounds has at most two crossings per ray, the
+    // nearest and the farthest: one pass with MAX blending finds both (no depth test, no query), which is what
+    // navigation frames of point clouds need. From inside (an eye in the bounds) its near plane may cut the
+    // surface: then the general peeling, which counts the crossings.
+    const Bounds& box = m_frame.bounds;
+    const glm::dvec3 eye = m_frame.camera.eye;
+    const bool eyeInBounds = eye.x >= box.min.x && eye.x <= box.max.x && eye.y >= box.min.y &&
+                             eye.y <= box.max.y && eye.z >= box.min.z && eye.z <= box.max.z;
+    g.convexPass = surface.source == BoundarySurface::Source::ConvexHull &&
+                   (m_frame.camera.projection == Projection::Orthographic || !eyeInBounds);
+    g.boundary.setUniformValue("uConvex", g.convexPass);
+    if (g.convexPass) {
+        f.glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, g.layers, 0, 0);
+        f.glDrawBuffers(1, buffers);
+        f.glDisable(GL_DEPTH_TEST);
+        f.glEnable(GL_BLEND);
+        f.glBlendEquation(GL_MAX);
+        const GLfloat none[4] = {-1e30f, -1e30f, -1e30f, -1e30f};
+        f.glClearBufferfv(GL_COLOR, 0, none);
+        f.glDrawElements(GL_TRIANGLES, g.surfaceIndices, GL_UNSIGNED_INT, nullptr);
+        f.glBlendEquation(GL_FUNC_ADD);
+        f.glDisable(GL_BLEND);
+        o.layers = 2;
+    }
+
     // Pass k peels layer k; a pass that draws nothing ends it. Pass m_maxLayers only finds the pixels with more
     // layers than the cap (they keep the whole slab). The layers grow on demand, peeling again from the start.
-    for (int k = 0;; ++k) {
+    for (int k = 0; !g.convexPass; ++k) {
         if (k >= g.layerCapacity) {
             allocateLayers(std::min(2 * g.layerCapacity, m_maxLayers + 1));
             k = 0;

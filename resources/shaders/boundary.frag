@@ -6,12 +6,18 @@ in float vViewZ;
 
 uniform usampler2D uPrevious; // the key of the layer peeled before
 uniform bool uFirst;          // the first pass: nothing peeled yet
+uniform bool uConvex;         // one pass, MAX blending: (view z, -view z), the nearest and the farthest crossing
 
 layout(location = 0) out vec4 outViewZ; // the write mask keeps the layer's channel
 layout(location = 1) out uvec2 outKey;
 
 void main() {
     // Window depths lie in [0, 1], where the order of the bit patterns is the order of the floats.
+    if (uConvex) {
+        outViewZ = vec4(vViewZ, -vViewZ, 0.0, 0.0);
+        outKey = uvec2(0u);
+        return;
+    }
     uvec2 key = uvec2(floatBitsToUint(gl_FragCoord.z), uint(gl_PrimitiveID));
     if (!uFirst) {
         uvec2 previous = texelFetch(uPrevious, ivec2(gl_FragCoord.xy), 0).xy;

@@ -17,6 +17,7 @@ uniform sampler2DArray uLayers; // per pixel, the view-space depths of the bound
                                 // four per texel (layer k: channel k % 4 of array layer k / 4)
 uniform int uLayerCount;        // layers peeled (a pixel's come first; the one after its last holds kNoLayer)
 uniform bool uLayerOverflow;    // a pixel whose layer uLayerCount is used has more: it keeps the whole slab
+uniform bool uConvexLayers;     // texel 0 holds (nearest z, -farthest z), -1e30 where the ray misses
 uniform float uZNear;           // the slab's depth range, view space
 uniform float uZFar;
 uniform bool uClipped;          // intersect with the clip box as well
@@ -53,6 +54,11 @@ float insideFraction() {
     }
     if (!(zNear > zFar)) return 0.0;
     vec4 first = texelOfLayers(0);
+    if (uConvexLayers) {
+        if (first.x < -1e29) return 0.0;
+        float entryZ = first.x, exitZ = -first.y;
+        return min(1.0, max(0.0, min(zNear, entryZ) - max(zFar, exitZ)) / uThickness);
+    }
     int n = usedIn(first);
     // Layers in later texels only when a pixel has more than four.
     if (n < 4 || (uLayerCount <= 4 && !uLayerOverflow)) {

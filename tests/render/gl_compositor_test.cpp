@@ -472,8 +472,14 @@ TEST_F(GlCompositorTest, OccupancyMatchesTheCpuCompositorOnBluntfinAndAPointClou
     DemoOptions demo;
     demo.points = 20000;
     const auto cloud = std::make_shared<const Volume>(generateDemoScene(demo));
+    // From outside the hull's bounds one pass finds the nearest and the farthest crossing; from inside them the
+    // general peeling runs (the near plane may cut the hull).
+    Camera inside = Camera::isometric(cloud->bounds(), Projection::Perspective);
+    inside.eye = cloud->bounds().centre() + 0.3 * (inside.eye - cloud->bounds().centre()) / inside.distance();
     std::vector<OccupancyCase> cases = {
-        {"demo point cloud (convex hull)", cloud, Camera::isometric(cloud->bounds(), Projection::Perspective), {}}};
+        {"demo point cloud (convex hull, one pass)", cloud, Camera::isometric(cloud->bounds(), Projection::Perspective), {}},
+        {"demo point cloud, orthographic (one pass)", cloud, Camera::isometric(cloud->bounds(), Projection::Orthographic), {}},
+        {"demo point cloud, the eye inside (peeled)", cloud, inside, {}}};
     const std::filesystem::path path = std::filesystem::path(SLABCAST_SHARED_DATA) / "bluntfin/bluntfin_tets.vtu";
     if (std::filesystem::exists(path)) {
         const auto bluntfin = std::make_shared<const Volume>(readVolume(path));
