@@ -215,9 +215,9 @@ void MainWindow::createActions() {
     file->addAction(tr("&Open..."), QKeySequence::Open, this, [this] {
         if (!maybeSave()) return;
         const QString path = QFileDialog::getOpenFileName(
-            this, tr("Open data"), QString(),
-            tr("Volume data (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy);;"
-               "All files (*)"));
+            this, tr("Open data or a session"), QString(),
+            tr("Volume data and sessions (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh "
+               "*.hierarchy *.slabcast);;Slabcast sessions (*.slabcast);;All files (*)"));
         if (!path.isEmpty()) openFile(path);
     });
     QMenu* demo = file->addMenu(tr("Open &Demo Scene"));
@@ -324,6 +324,11 @@ void MainWindow::dropEvent(QDropEvent* event) {
 bool MainWindow::busy() const { return m_loader->isRunning() || m_slabhLoader->isLoading(); }
 
 void MainWindow::openFile(const QString& path) {
+    // File > Open, Open Recent, drag and drop and the command line all take sessions as well.
+    if (path.endsWith(".slabcast", Qt::CaseInsensitive)) {
+        openSession(path);
+        return;
+    }
     if (busy()) {
         statusBar()->showMessage(tr("Still loading %1").arg(m_loadingTitle), 3000);
         return;

@@ -45,7 +45,8 @@ public:
 
     /// Loads a data file in the background: a `.slabh` hierarchy level by level, any other file with
     /// readVolume() and then its hierarchy built in the background (level 0 is shown meanwhile). Errors are
-    /// shown in a message box naming the file; the previous data stays.
+    /// shown in a message box naming the file; the previous data stays. A `.slabcast` session is opened with
+    /// openSession().
     void openFile(const QString& path);
     /// Generates a built-in demo scene in the background.
     void openDemo(const QString& scene, qulonglong points);

@@ -151,6 +151,15 @@ class WorkbenchSessionTest : public QObject {
         QVERIFY(!other.occupancyAction()->isChecked());
         QVERIFY(!other.viewport()->occupancy());
         QVERIFY(other.boundary()); // kept, for turning it on again
+        // File > Open takes a session as well (issue 19, bug 7): openFile is what its dialog calls.
+        MainWindow third;
+        third.setInteractive(false);
+        third.show();
+        QSignalSpy thirdApplied(&third, &MainWindow::sessionApplied);
+        third.openFile(path);
+        QTRY_VERIFY_WITH_TIMEOUT(!thirdApplied.isEmpty(), 120000);
+        QVERIFY(sameCameraApprox(third.viewport()->camera(), camera));
+        QCOMPARE(third.sessionPath(), QFileInfo(path).absoluteFilePath());
     }
 
     void corruptSessionLeavesTheStateAndNamesTheFile() {
