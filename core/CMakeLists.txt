@@ -8,6 +8,7 @@ add_library(slabcast_core STATIC
   data/volume_summary.cpp
   data/boundary_surface.cpp
   data/boundary_hull_cgal.cpp
+  data/boundary_alpha_cgal.cpp
   data/memory_budget.cpp
   io/file_buffer.cpp
   io/atomic_file.cpp
@@ -59,7 +60,7 @@ target_compile_definitions(slabcast_core PRIVATE ${HDF5_C_DEFINITIONS})
 # CGAL's translation units are the heavy ones; keep them optimised but do not let them slow the others.
 set_source_files_properties(hierarchy/delaunay_3d.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic"
   COMPILE_DEFINITIONS CGAL_LINKED_WITH_TBB)
-set_source_files_properties(data/boundary_hull_cgal.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")
+set_source_files_properties(data/boundary_hull_cgal.cpp data/boundary_alpha_cgal.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")
 # The per-fragment alpha loop (fastExpm1 over a batch) vectorizes only when its float compares and selects
 # may be if-converted, which GCC refuses while it must keep FP exception flags exact: nothing here reads them.
 set_source_files_properties(render/cpu_compositor.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

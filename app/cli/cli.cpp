@@ -7,6 +7,7 @@
 #include "cli/accuracy_command.h"
 #include "cli/reference_command.h"
 #include "cli/render_command.h"
+#include "cli/render_setup.h"
 
 #include "data/error.h"
 #include "data/volume_summary.h"
@@ -42,11 +43,15 @@ Commands:
            [--encoding appended|binary|ascii] [--no-compress] -o OUT.vtu
       Writes a built-in demo scene as a VTK XML unstructured grid; --tets adds
       the 3D Delaunay tetrahedra of its points.
-  build FILE [--min-points N] [--threads N] [--q SOLUTION.q] -o OUT.slabh
+  build FILE [--min-points N] [--threads N] [--q SOLUTION.q]
+        [--surface auto|convex|concave[=ALPHA]] -o OUT.slabh
       Builds the multi-resolution hierarchy (maximal independent sets of the
       3D Delaunay graph, down to N points, default 4000; --threads 1 for a
       sequential, deterministic build, default all cores) and writes it as a
       progressive .slabh file, coarsest level first. info OUT.slabh lists it.
+      It stores the data's boundary surface for the occupancy: the cells'
+      boundary, else the points' convex hull, or what --surface chooses (as
+      for render).
 )";
 constexpr const char* kUsageTail = R"(  export-presets SESSION [--to paraview|visit|ospray|all] [--name NAME] -o FOLDER
       Hands a session's view to another renderer: ParaView (preset JSON, .pvcc
@@ -93,7 +98,7 @@ int hierarchyInfo(const std::string& path, std::ostream& out) {
 }
 
 int build(std::span<const std::string> args, std::ostream& out) {
-    const Parsed p = parse(args, {"-o", "--output", "--min-points", "--q", "--threads"}, {});
+    const Parsed p = parse(args, {"-o", "--output", "--min-points", "--q", "--threads", "--surface"}, {});
     if (p.positional.size() != 1) throw UsageError("build takes one input FILE");
     const auto output = p.value("-o") ? p.value("-o") : p.value("--output");
     if (!output) throw UsageError("build needs -o OUT.slabh");
@@ -103,11 +108,13 @@ int build(std::span<const std::string> args, std::ostream& out) {
     options.threads = int(integerOption(p, "--threads", 0, 0, 256));
     ReadOptions read;
     if (auto q = p.value("--q")) read.plot3dSolution = *q;
+    const SurfaceChoice surface = surfaceOption(p);
     const std::string& input = p.positional[0];
     const auto t0 = std::chrono::steady_clock::now();
     Volume volume = readVolume(input, read);
-    // The cells give the boundary surface the file stores for the occupancy; the levels are points alone.
-    options.boundary = std::make_shared<const BoundarySurface>(boundaryOf(volume));
+    // The cells (or the points, as --surface says) give the boundary surface the file stores for the occupancy;
+    // the levels are points alone.
+    options.boundary = std::make_shared<const BoundarySurface>(boundaryFor(volume, surface, out));
     volume.cells = {};
     const double readSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out << "Read " << input << ": " << withThousands(volume.pointCount()) << " points in " << seconds(readSeconds)

@@ -38,7 +38,8 @@ const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-
          [--boundary hull|nearest|transparent] [--slabs N | --max-points-per-slab N]
          [--clip x0,y0,z0,x1,y1,z1] [--background r,g,b] [--bounds-box] [--clip-box]
          [--threads N] [--level N] [--float] [--compression zip|piz|none|...] [--tiled]
-         [--occupancy on|off] [--q SOLUTION.q] -o OUT.exr|OUT.png
+         [--occupancy on|off] [--surface auto|convex|concave[=ALPHA]] [--q SOLUTION.q]
+         -o OUT.exr|OUT.png
       Renders one frame. DATA is a file, a .slabh hierarchy (--level N, 0 the
       finest) or demo:halos / demo:marschner-lobb (with --points N). The transfer function is a ParaView preset (--tf) or a default
       ramp over the field's range (log scale with --log, or when the field spans
@@ -51,8 +52,13 @@ const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-
       session or --occupancy off says otherwise): each slab counts only the part
       of its depth inside the data's boundary (its cells' outer faces, or a point
       cloud's convex hull), so silhouettes, holes, concavities and separate
-      blocks keep their shape; off is the paper's method. --boundary defaults to
-      nearest (each slab covers the box's cut; the occupancy trims it to the data).
+      blocks keep their shape; off is the paper's method. --surface convex takes
+      the points' convex hull even for data with cells; --surface concave their
+      concave hull (CGAL's alpha shape: voids and notches of a point cloud stay
+      empty), alpha a squared radius, by default (about 3-4 x the median
+      nearest-neighbour spacing)^2; "Occupancy:" names the surface used.
+      --boundary defaults to nearest (each slab covers the box's cut; the
+      occupancy trims it to the data).
 )";
 
 namespace {
@@ -83,7 +89,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
                            {"--field", "--view", "--camera", "--parallel-scale", "--tf", "--unit-distance", "--size",
                             "--compositor", "--classification", "--boundary", "--slabs", "--max-points-per-slab",
                             "--clip", "--background", "--threads", "--level", "--compression", "--q", "--points",
-                            "-o", "--output", "--save-session", "--occupancy"},
+                            "-o", "--output", "--save-session", "--occupancy", "--surface"},
                            {"--ortho", "--log", "--bounds-box", "--clip-box", "--float", "--tiled"});
     if (p.positional.size() != 1) throw UsageError("render takes one DATA file (or demo:halos, or a SESSION)");
     const auto [outPath, extension] = imageOutput(p, "render");
@@ -97,6 +103,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
     if (compositorName != "auto" && compositorName != "gl" && compositorName != "cpu")
         throw UsageError("unknown compositor '" + compositorName + "': expected auto, gl or cpu");
     const bool occupancy = occupancyOption(p, session);
+    (void)surfaceOption(p); // a bad --surface is an error even with the occupancy off (loadData reads it)
     CompositorSettings cs;
     cs.width = std::min(width, 1024);
     cs.height = std::min(height, 1024);

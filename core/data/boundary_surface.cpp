@@ -9,8 +9,10 @@
 
 #include <algorithm>
 #include <array>
+#include <iomanip>
 #include <numeric>
 #include <span>
+#include <sstream>
 
 namespace slabcast {
 
@@ -124,6 +126,12 @@ std::string occupancyDescription(const BoundarySurface* surface) {
     case BoundarySurface::Source::Cells: return "the boundary of the cells, " + triangles;
     case BoundarySurface::Source::ConvexHull: return "the convex hull of the points, " + triangles;
     case BoundarySurface::Source::NoVolume: return "none: the points span no volume (nothing is drawn)";
+    case BoundarySurface::Source::ConcaveHull: {
+        if (surface->alpha <= 0.0) return "the concave hull of the points, " + triangles;
+        std::ostringstream alpha;
+        alpha << std::setprecision(3) << surface->alpha;
+        return "the concave hull of the points (alpha " + alpha.str() + "), " + triangles;
+    }
     case BoundarySurface::Source::None: break;
     }
     return "off";
@@ -135,6 +143,7 @@ std::string_view boundarySourceName(BoundarySurface::Source source) {
     case BoundarySurface::Source::Cells: return "cells";
     case BoundarySurface::Source::ConvexHull: return "convex hull";
     case BoundarySurface::Source::NoVolume: return "no volume";
+    case BoundarySurface::Source::ConcaveHull: return "concave hull";
     }
     return "none";
 }

@@ -24,6 +24,7 @@ struct BoundarySurface {
         /// A point cloud that spans no volume (coplanar, collinear or fewer than four points): no triangles,
         /// and nothing is inside, as for the exact reference (its 3D Delaunay has no tetrahedra).
         NoVolume,
+        ConcaveHull, ///< the points' alpha shape (concaveHullOfPoints), opt-in: keeps a cloud's voids and notches
     };
     Source source = Source::None;
     /// The surface's vertices (the data points it uses, in ascending order of their index in the volume),
@@ -39,6 +40,9 @@ struct BoundarySurface {
     std::size_t polygonFaces = 0;    ///< boundary faces of 5 or more corners, fanned (not kept in .slabh files)
     std::size_t duplicateCells = 0;  ///< cells with the same corners as an earlier cell, counted once
     std::size_t degenerateFaces = 0; ///< cell faces with fewer than three distinct corners, left out
+    /// Source::ConcaveHull: the alpha it was built with (a squared radius, data units squared); 0 when unknown
+    /// (a surface read from a .slabh file, which does not keep it).
+    double alpha = 0.0;
 
     std::size_t triangleCount() const { return triangles.size() / 3; }
     bool empty() const { return triangles.empty(); }
@@ -47,11 +51,12 @@ struct BoundarySurface {
 };
 
 /// What the occupancy uses, for messages and file attributes (slabcast.occupancy): "the boundary of the cells,
-/// 1,234 triangles", "the convex hull of the points, 56 triangles", "none: the points span no volume", or "off"
-/// for null or a surface that is not usable().
+/// 1,234 triangles", "the convex hull of the points, 56 triangles", "the concave hull of the points (alpha
+/// 0.12), 789 triangles", "none: the points span no volume", or "off" for null or a surface that is not usable()
+/// (a concave hull whose alpha leaves no tetrahedron inside).
 std::string occupancyDescription(const BoundarySurface* surface);
 
-/// "none", "cells", "convex hull", "no volume".
+/// "none", "cells", "convex hull", "no volume", "concave hull".
 std::string_view boundarySourceName(BoundarySurface::Source source);
 
 /// The boundary of `volume`'s cells: every face (with VTK's corner order per cell type; a polyhedron's faces as
@@ -71,6 +76,35 @@ BoundarySurface boundaryOfCells(const Volume& volume);
 /// nothing inside) for fewer than four points or points that are coplanar or collinear. CGAL's quickhull, exact predicates;
 /// O(n log h) for h hull vertices.
 BoundarySurface convexHullOfPoints(const Volume& volume);
+
+/// The concave hull of `volume`'s finite points: the boundary of CGAL's regularized 3D alpha shape, the union
+/// of the Delaunay tetrahedra whose circumradius is at most sqrt(`alpha`) (alpha is a squared radius, in data
+/// units squared, as CGAL's; relative positions: the volume's origin does not matter). Keeps a cloud's voids,
+/// notches and separate parts that the convex hull fills; points farther than that from all others are left
+/// outside. A huge alpha gives the convex hull. Source::ConcaveHull, with no triangles (not usable()) when
+/// alpha is below every tetrahedron's; Source::NoVolume as convexHullOfPoints for points that span no volume.
+/// The surface's edges each lie on an even number of triangles (two, where the solid is a manifold there).
+/// Throws RangeError for an alpha that is not positive and finite, Error (naming both figures) when the
+/// triangulation (about 1.8 KB a point) does not fit in the available memory. O(n log n) expected (7 s for
+/// 300,000 points).
+BoundarySurface concaveHullOfPoints(const Volume& volume, double alpha);
+
+/// The default alpha radius in median nearest-neighbour spacings for a cloud of `points` points:
+/// 1.4 x cbrt(ln(points) / ln 2): 3.1 for 2,000 points, 3.5 for 50,000, 3.8 for 10^6. The alpha ball must be
+/// wider than the largest empty ball between the points, or the hull gets holes and cavities; in a uniform
+/// random (Poisson) cloud that ball grows with the point count as cbrt(ln n / ln 2) median spacings. Measured
+/// (tests/core/boundary_surface_test.cpp, Issue17DefaultConcaveAlpha*): uniform random clouds of 2,000,
+/// 20,000 and 50,000 points first give one closed 2-manifold sphere at 2.7, 2.8 and 3.3 spacings, 1.15-1.3
+/// times that law; 1.4 leaves a margin. Regular clouds (lattices, cell centres) need less; voids and notches
+/// narrower than about twice the radius are filled.
+double concaveAlphaSpacings(std::size_t points);
+
+/// The alpha concaveHullOfPoints uses by default: the square of the larger of concaveAlphaSpacings(points) x
+/// the median and 1.2 x the largest nearest-neighbour distance, from volume.spacing() (computed here when the
+/// volume was finalized without it). The second keeps the most isolated point inside, so that data whose
+/// spacing varies (AMR: the median is the refined regions') keeps its sparse regions; an outlier far from all
+/// others makes the hull convex. 0 when the volume has fewer than two distinct points.
+double defaultConcaveAlpha(const Volume& volume);
 
 /// The surface the occupancy uses: the cells' boundary when the volume has cells, else the points' convex hull.
 BoundarySurface boundaryOf(const Volume& volume);

@@ -30,7 +30,7 @@ constexpr std::uint64_t kBlockFraming = 4 + 4 + 8 + 4; // magic, index, count, C
 // vertices and the triangles; then the CRC.
 constexpr std::uint64_t kBoundaryFixed = 4 + 4 + 24 + 8 + 8 + 3 * 8;
 constexpr std::uint64_t kBoundaryFraming = kBoundaryFixed + 4;
-constexpr std::uint32_t kMaxBoundarySource = std::uint32_t(BoundarySurface::Source::NoVolume);
+constexpr std::uint32_t kMaxBoundarySource = std::uint32_t(BoundarySurface::Source::ConcaveHull);
 
 std::uint32_t crc(const void* data, std::size_t n, std::uint32_t seed = 0) {
     const auto* p = static_cast<const Bytef*>(data);
@@ -323,7 +323,7 @@ struct HierarchyStreamReader::Impl {
             std::memcpy(&triangles, pending.data() + 40, 8);
             if (source > kMaxBoundarySource)
                 fail(blockOffset + 4, "boundary-surface source " + std::to_string(source) +
-                                          " is not 0 (none), 1 (cells), 2 (convex hull) or 3 (no volume)");
+                                          " is not 0 (none), 1 (cells), 2 (convex hull), 3 (no volume) or 4 (concave hull)");
             if (!std::isfinite(origin.x) || !std::isfinite(origin.y) || !std::isfinite(origin.z))
                 fail(blockOffset + 8, "boundary-surface origin is not finite");
             if ((source == 0 || source == 3) && (vertices != 0 || triangles != 0))

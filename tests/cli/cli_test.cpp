@@ -190,6 +190,10 @@ TEST(CliRender, BadOptionsExitTwoAndWriteNothing) {
         {"render", (dir / "missing.vtu").string(), "-o", exr},
         {"render", "demo:halos"},
         {"render", "demo:halos", "--occupancy", "maybe", "-o", exr},
+        {"render", "demo:halos", "--surface", "round", "-o", exr},
+        {"render", "demo:halos", "--surface", "concave=wide", "-o", exr},
+        {"render", "demo:halos", "--surface", "concave=-1", "-o", exr},
+        {"render", "demo:halos", "--surface", "concaveish", "-o", exr},
     };
     for (const auto& args : bad) {
         const Result r = runCli(args);
@@ -198,7 +202,55 @@ TEST(CliRender, BadOptionsExitTwoAndWriteNothing) {
     }
     EXPECT_NE(runCli(bad[5]).err.find("fields: density, temperature"), std::string::npos);
     EXPECT_NE(runCli(bad[6]).err.find("missing.json"), std::string::npos);
+    EXPECT_NE(runCli(bad[13]).err.find("unknown surface 'round': expected auto, convex, concave or concave=ALPHA"),
+              std::string::npos);
+    EXPECT_NE(runCli(bad[14]).err.find("expects a number, got 'wide'"), std::string::npos);
+    EXPECT_NE(runCli(bad[15]).err.find("alpha outside (0, inf)"), std::string::npos);
     EXPECT_FALSE(std::filesystem::exists(exr));
+}
+
+// Issue 17: --surface picks the occupancy's surface (render and build), and "Occupancy:" names it.
+TEST(CliRender, Issue17SurfaceOptionChoosesTheConvexOrConcaveHull) {
+    const auto dir = test::scratchDir();
+    const auto render = [&](const std::string& input, std::vector<std::string> options, const std::string& out) {
+        std::vector<std::string> args = {"render", input, "--points", "3000", "--compositor", "cpu", "--size",
+                                         "48x48", "--float", "-o", (dir / out).string()};
+        args.insert(args.end(), options.begin(), options.end());
+        return runCli(args);
+    };
+    const Result convex = render("demo:halos", {"--surface", "convex"}, "convex.exr");
+    ASSERT_EQ(convex.code, 0) << convex.err;
+    EXPECT_NE(convex.out.find("Occupancy: the convex hull of the points, "), std::string::npos) << convex.out;
+    const Result concave = render("demo:halos", {"--surface", "concave"}, "concave.exr");
+    ASSERT_EQ(concave.code, 0) << concave.err;
+    EXPECT_NE(concave.out.find("Occupancy: the concave hull of the points (alpha "), std::string::npos) << concave.out;
+    std::map<std::string, std::string> attributes;
+    for (const auto& [k, v] : readExrInfo((dir / "concave.exr").string()).attributes) attributes[k] = v;
+    EXPECT_NE(attributes["slabcast.occupancy"].find("the concave hull of the points (alpha "), std::string::npos);
+    const Result set = render("demo:halos", {"--surface", "concave=0.5"}, "set.exr");
+    ASSERT_EQ(set.code, 0) << set.err;
+    EXPECT_NE(set.out.find("Occupancy: the concave hull of the points (alpha 0.5), "), std::string::npos) << set.out;
+    // An alpha below every tetrahedron's: a warning, and the occupancy is off.
+    const Result tiny = render("demo:halos", {"--surface", "concave=1e-20"}, "tiny.exr");
+    ASSERT_EQ(tiny.code, 0) << tiny.err;
+    EXPECT_NE(tiny.out.find("warning: the concave hull with alpha 1e-20 has no tetrahedron inside"), std::string::npos)
+        << tiny.out;
+    EXPECT_NE(tiny.out.find("Occupancy: off"), std::string::npos) << tiny.out;
+
+    // build stores the chosen surface; render of the hierarchy uses it, or recomputes what --surface asks.
+    const std::string data = (dir / "cloud.vtu").string(), slabh = (dir / "cloud.slabh").string();
+    ASSERT_EQ(runCli({"generate", "--scene", "halos", "--points", "3000", "-o", data}).code, 0);
+    const Result built = runCli({"build", data, "--surface", "concave", "--min-points", "500", "-o", slabh});
+    ASSERT_EQ(built.code, 0) << built.err;
+    EXPECT_NE(built.out.find("Boundary surface: the concave hull of the points (alpha "), std::string::npos)
+        << built.out;
+    const Result stored = render(slabh, {}, "stored.exr");
+    ASSERT_EQ(stored.code, 0) << stored.err;
+    EXPECT_NE(stored.out.find("Occupancy: the concave hull of the points, "), std::string::npos) << stored.out;
+    const Result hull = render(slabh, {"--surface", "convex", "--level", "1"}, "hull.exr");
+    ASSERT_EQ(hull.code, 0) << hull.err;
+    EXPECT_NE(hull.out.find("Occupancy: the convex hull of the points, "), std::string::npos) << hull.out;
+    EXPECT_EQ(runCli({"build", data, "--surface", "wobbly", "-o", slabh}).code, cli::kExitBadInput);
 }
 
 // The occupancy is on by default: data with cells gets the boundary of its cells (and a different picture

@@ -9,12 +9,14 @@
 #include "test_support.h"
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <random>
 #include <set>
 #include <utility>
@@ -55,6 +57,49 @@ double area(const BoundarySurface& s) {
         sum += 0.5 * glm::length(glm::cross(b - a, c - a));
     }
     return sum;
+}
+
+/// Connected components of the surface's triangles (triangles that share a vertex are connected).
+std::size_t components(const BoundarySurface& s) {
+    std::vector<std::uint32_t> parent(s.positions.size());
+    std::iota(parent.begin(), parent.end(), 0u);
+    const auto find = [&](std::uint32_t a) {
+        while (parent[a] != a) a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    for (std::size_t t = 0; t < s.triangles.size(); t += 3)
+        for (int k = 1; k < 3; ++k) parent[find(s.triangles[t + std::size_t(k)])] = find(s.triangles[t]);
+    std::set<std::uint32_t> roots;
+    for (std::uint32_t v : s.triangles) roots.insert(find(v));
+    return roots.size();
+}
+
+/// Every edge on exactly two triangles (a closed 2-manifold, where closed() allows four or more).
+bool manifold(const BoundarySurface& s) {
+    for (const auto& [edge, n] : edgeUses(s))
+        if (n != 2) return false;
+    return true;
+}
+
+/// A point cloud of `points` with a constant field, finalized with its spacing statistics.
+Volume cloud(const std::vector<glm::dvec3>& points) {
+    Volume v;
+    v.setPositions(points);
+    v.addField("f", std::vector<float>(points.size(), 1.0f));
+    v.finalize();
+    return v;
+}
+
+/// `n` points uniform in the box [0, size] that `keep` accepts.
+template <typename Keep>
+std::vector<glm::dvec3> uniformPoints(std::size_t n, glm::dvec3 size, std::uint32_t seed, Keep keep) {
+    std::mt19937 rng(seed);
+    std::vector<glm::dvec3> p;
+    while (p.size() < n) {
+        const glm::dvec3 q(test::unit(rng) * size.x, test::unit(rng) * size.y, test::unit(rng) * size.z);
+        if (keep(q)) p.push_back(q);
+    }
+    return p;
 }
 
 /// An nx x ny x nz block of unit hexahedra (VTK order) or voxels; `skip(i, j, k)` leaves cells out.
@@ -418,6 +463,151 @@ TEST(BoundarySurface, TooLittleMemoryIsAClearError) {
         FAIL() << "no memory check";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("for the boundary of 64,000 cells"), std::string::npos) << e.what();
+    }
+}
+
+// ---- The concave hull (issue 17): the points' alpha shape ---------------------------------------------------
+
+TEST(BoundarySurface, Issue17ConcaveHullOfAUniformCubeIsOneClosedSurface) {
+    const Volume v = cloud(uniformPoints(20000, glm::dvec3(1.0), 3, [](glm::dvec3) { return true; }));
+    const double alpha = defaultConcaveAlpha(v);
+    EXPECT_NEAR(std::sqrt(alpha), std::max(concaveAlphaSpacings(20000) * v.spacing().median, 1.2 * v.spacing().max),
+                1e-9);
+    const BoundarySurface s = concaveHullOfPoints(v, alpha);
+    EXPECT_EQ(s.source, BoundarySurface::Source::ConcaveHull);
+    EXPECT_EQ(boundarySourceName(s.source), "concave hull");
+    EXPECT_EQ(s.alpha, alpha);
+    EXPECT_EQ(s.origin, v.origin);
+    // Closed: every edge on two triangles, but where two tetrahedra at the rough surface touch along an edge
+    // (parity still pairs the crossings); such edges are rare.
+    EXPECT_TRUE(closed(s));
+    std::size_t pinched = 0;
+    for (const auto& [edge, uses] : edgeUses(s)) pinched += uses != 2;
+    EXPECT_LE(pinched, edgeUses(s).size() / 1000);
+    EXPECT_EQ(components(s), 1u);
+    EXPECT_EQ(euler(s), 2); // a sphere: no hole, no cavity (no interior point left out)
+    EXPECT_NEAR(area(s), 6.0, 0.1 * 6.0);
+    std::printf("  uniform cube, 20,000 points, median spacing %.4f, alpha %.5f: %zu triangles, area %.3f, %zu "
+                "edges on more than two triangles\n", v.spacing().median, alpha, s.triangleCount(), area(s), pinched);
+    const std::string description = occupancyDescription(&s);
+    EXPECT_EQ(description.rfind("the concave hull of the points (alpha 0.00", 0), 0u) << description;
+    EXPECT_NE(description.find(" triangles"), std::string::npos) << description;
+}
+
+TEST(BoundarySurface, Issue17ConcaveHullKeepsASphericalVoid) {
+    // A unit box of points without a ball of radius 0.25 at its centre: the convex hull fills the void, the
+    // concave hull has its surface as a second component.
+    const glm::dvec3 centre(0.5);
+    const double r = 0.25;
+    const Volume v = cloud(uniformPoints(30000, glm::dvec3(1.0), 7,
+                                         [&](glm::dvec3 q) { return glm::length(q - centre) > r; }));
+    const BoundarySurface s = concaveHullOfPoints(v, defaultConcaveAlpha(v));
+    const double expected = 6.0 + 4.0 * M_PI * r * r;
+    std::printf("  box with a void: %zu triangles in %zu components, area %.3f (box and sphere %.3f)\n",
+                s.triangleCount(), components(s), area(s), expected);
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(components(s), 2u);
+    EXPECT_NEAR(area(s), expected, 0.15 * expected);
+    EXPECT_EQ(components(convexHullOfPoints(v)), 1u); // the convex hull fills the void
+}
+
+/// The surface's crossings with the line through `xy` (absolute) along z.
+std::size_t crossingsAlongZ(const BoundarySurface& s, glm::dvec2 xy) {
+    const glm::dvec2 q = xy - glm::dvec2(s.origin);
+    std::size_t n = 0;
+    for (std::size_t t = 0; t < s.triangles.size(); t += 3) {
+        const glm::dvec2 a(s.positions[s.triangles[t]]), b(s.positions[s.triangles[t + 1]]),
+            c(s.positions[s.triangles[t + 2]]);
+        const auto side = [&](glm::dvec2 u, glm::dvec2 w) { return (w.x - u.x) * (q.y - u.y) - (w.y - u.y) * (q.x - u.x); };
+        const double d0 = side(a, b), d1 = side(b, c), d2 = side(c, a);
+        if ((d0 > 0 && d1 > 0 && d2 > 0) || (d0 < 0 && d1 < 0 && d2 < 0)) ++n;
+    }
+    return n;
+}
+
+TEST(BoundarySurface, Issue17ConcaveHullOfAnLShapeFollowsItsNotch) {
+    // An L: the unit square in x, y without its quarter x, y > 0.5, over z in [0, 1]. Its surface: top and
+    // bottom 0.75 each, outer sides 1 + 1 + 0.5 + 0.5, the notch's two sides 0.5 each: 5.5. The convex hull
+    // cuts the notch with a diagonal: top and bottom 0.875 each, the sides 3 and the diagonal sqrt(0.5): 5.46,
+    // about the same area, so the rays tell them apart: a line through the notch crosses the convex hull twice
+    // and the concave hull never.
+    const Volume v = cloud(uniformPoints(20000, glm::dvec3(1.0), 11,
+                                         [](glm::dvec3 q) { return q.x <= 0.5 || q.y <= 0.5; }));
+    const BoundarySurface s = concaveHullOfPoints(v, defaultConcaveAlpha(v));
+    const BoundarySurface hull = convexHullOfPoints(v);
+    const double lShape = 2 * 0.75 + (1.0 + 1.0 + 0.5 + 0.5) + 2 * 0.5;
+    std::printf("  L shape: concave hull area %.3f (the L's %.3f), convex hull %.3f\n", area(s), lShape, area(hull));
+    EXPECT_TRUE(closed(s));
+    EXPECT_EQ(components(s), 1u);
+    EXPECT_NEAR(area(s), lShape, 0.1 * lShape);
+    EXPECT_EQ(crossingsAlongZ(s, {0.7, 0.7}), 0u);
+    EXPECT_EQ(crossingsAlongZ(hull, {0.7, 0.7}), 2u);
+    EXPECT_EQ(crossingsAlongZ(s, {0.25, 0.75}), 2u); // inside the L
+}
+
+TEST(BoundarySurface, Issue17ConcaveHullAlphaIsSettable) {
+    const Volume v = cloud(uniformPoints(5000, glm::dvec3(1.0), 13,
+                                         [](glm::dvec3 q) { return q.x <= 0.5 || q.y <= 0.5; }));
+    // A huge alpha: every tetrahedron is inside, the convex hull.
+    const BoundarySurface huge = concaveHullOfPoints(v, 1e6);
+    EXPECT_TRUE(manifold(huge));
+    // (Flat tetrahedra on the hull have circumradii beyond any alpha and may stay outside: a few triangles
+    // differ, by a negligible area.)
+    EXPECT_NEAR(area(huge), area(convexHullOfPoints(v)), 1e-3 * area(huge));
+    // A tiny one: nothing is inside; the surface is not usable (the occupancy is off), not "nothing drawn".
+    const BoundarySurface tiny = concaveHullOfPoints(v, 1e-12);
+    EXPECT_EQ(tiny.source, BoundarySurface::Source::ConcaveHull);
+    EXPECT_TRUE(tiny.empty());
+    EXPECT_FALSE(tiny.usable());
+    EXPECT_EQ(occupancyDescription(&tiny), "off");
+    for (double bad : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()})
+        EXPECT_THROW((void)concaveHullOfPoints(v, bad), RangeError) << bad;
+}
+
+TEST(BoundarySurface, Issue17ConcaveHullOfCoplanarOrFewPointsSpansNoVolume) {
+    std::mt19937 rng(17);
+    std::vector<glm::dvec3> q;
+    for (int i = 0; i < 50; ++i) q.emplace_back(test::unit(rng), test::unit(rng), 2.0);
+    const Volume flat = cloud(q);
+    const BoundarySurface s = concaveHullOfPoints(flat, 1.0);
+    EXPECT_EQ(s.source, BoundarySurface::Source::NoVolume);
+    EXPECT_TRUE(s.empty());
+    EXPECT_TRUE(s.usable());
+    const Volume three = cloud({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    EXPECT_EQ(concaveHullOfPoints(three, 1.0).source, BoundarySurface::Source::NoVolume);
+    Volume none;
+    EXPECT_EQ(defaultConcaveAlpha(none), 0.0);
+}
+
+TEST(BoundarySurface, Issue17DefaultConcaveAlphaClosesUniformClouds) {
+    // The default alpha against the smallest alpha radius, in median spacings, at which a uniform random cloud's
+    // concave hull is one closed 2-manifold sphere (no hole, no interior point left out as a cavity), searched
+    // in steps of 0.1 from 1: measured 2.7, 2.8 and 3.3 for 2,000, 20,000 and 50,000 points; the default is 3.1,
+    // 3.4 and 3.5 there (concaveAlphaSpacings), or 1.2 times the largest spacing where that is more.
+    for (std::size_t n : {2000u, 20000u, 50000u}) {
+        const Volume v = cloud(uniformPoints(n, glm::dvec3(1.0), std::uint32_t(n), [](glm::dvec3) { return true; }));
+        const BoundarySurface s = concaveHullOfPoints(v, defaultConcaveAlpha(v));
+        std::printf("  %zu uniform points: alpha radius %.2f median spacings (%.2f x the largest), %zu triangles, %zu "
+                    "components, Euler %ld\n", n, std::sqrt(defaultConcaveAlpha(v)) / v.spacing().median,
+                    std::sqrt(defaultConcaveAlpha(v)) / v.spacing().max, s.triangleCount(), components(s), euler(s));
+        EXPECT_TRUE(manifold(s)) << n;
+        EXPECT_EQ(components(s), 1u) << n;
+        EXPECT_EQ(euler(s), 2) << n;
+        // Two thirds of it leaves cavities or holes: the default is not far above what is needed.
+        const double radius = 2.0 / 3.0 * std::sqrt(defaultConcaveAlpha(v));
+        const BoundarySurface smaller = concaveHullOfPoints(v, radius * radius);
+        EXPECT_FALSE(manifold(smaller) && components(smaller) == 1 && euler(smaller) == 2) << n;
+    }
+}
+
+TEST(BoundarySurface, Issue17ConcaveHullRefusesWithoutMemory) {
+    const Volume v = cloud(uniformPoints(100000, glm::dvec3(1.0), 19, [](glm::dvec3) { return true; }));
+    const test::MemoryLimit limit(1024);
+    try {
+        (void)concaveHullOfPoints(v, 0.01);
+        FAIL() << "no memory check";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("for the concave hull of 100,000 points"), std::string::npos) << e.what();
     }
 }
 

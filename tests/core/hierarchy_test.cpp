@@ -512,7 +512,7 @@ TEST(HierarchyFile, CorruptBoundarySurfaceIsRefused) {
         << errorOf(bad);
     bad = good;
     bad[at + 4] = 7;
-    EXPECT_NE(errorOf(bad).find(offset(at + 4) + "boundary-surface source 7 is not 0 (none), 1 (cells), 2 (convex hull) or 3"),
+    EXPECT_NE(errorOf(bad).find(offset(at + 4) + "boundary-surface source 7 is not 0 (none), 1 (cells), 2 (convex hull), 3 (no volume) or 4"),
               std::string::npos)
         << errorOf(bad);
 

@@ -296,5 +296,45 @@ TEST(Occupancy, WithoutASurfaceNothingChanges) {
     EXPECT_EQ(compareImages(before, after).maxError, 0.0);
 }
 
+TEST(Occupancy, Issue17ConcaveHullOfAnLShapedCloudDrawsNothingInItsNotch) {
+    // The points of an L-shaped block without its cells (a point cloud): the convex hull fills the notch, the
+    // concave hull (alpha 1.5 lattice spacings: every lattice cube inside, no tetrahedron across the notch
+    // but a chamfer at its inner corner) leaves it empty. The exact reference renders the L's cells.
+    const auto lShape = block(17, glm::dvec3(2.0), [](int i, int j, int) { return i >= 8 && j >= 8; });
+    auto points = std::make_shared<Volume>(*lShape);
+    points->cells = {};
+    const Camera camera = Camera::isometric(lShape->bounds(), Projection::Perspective);
+    const int side = 96;
+    const TransferFunction tf = constantTf(0.8);
+    CompositorSettings cs;
+    cs.width = cs.height = side;
+    DepthExtent extent;
+    const ImageRgba reference = ReferenceRenderer::render(TetMesh::fromVolume(*lShape, 0), camera, tf, cs, nullptr, &extent);
+    Preview preview(points, cs);
+    auto& [pipeline, cpu] = preview;
+    PipelineSettings ps;
+    ps.boundary = BoundaryMode::Nearest;
+    ps.coverSlabDepth = true;
+    pipeline.setSettings(ps);
+    const double spacing = 2.0 / 16.0;
+    const auto concave = std::make_shared<const BoundarySurface>(concaveHullOfPoints(*points, 2.25 * spacing * spacing));
+    const auto convex = std::make_shared<const BoundarySurface>(convexHullOfPoints(*points));
+    ASSERT_EQ(concave->source, BoundarySurface::Source::ConcaveHull);
+    cpu.setBoundary(convex);
+    const ImageRgba withConvex = renderFrame(pipeline, cpu, camera, side, side);
+    cpu.setBoundary(concave);
+    const ImageRgba withConcave = renderFrame(pipeline, cpu, camera, side, side);
+    const std::size_t convexMisses = drawnWhereTheRayMisses(withConvex, extent),
+                      concaveMisses = drawnWhereTheRayMisses(withConcave, extent);
+    const double convexError = compareImages(withConvex, reference).rmse,
+                 concaveError = compareImages(withConcave, reference).rmse;
+    std::printf("  L-shaped cloud: pixels drawn where the ray misses the L: %zu with the convex hull, %zu with the "
+                "concave hull (of %zu); RMSE against the reference %.4f and %.4f\n",
+                convexMisses, concaveMisses, missingRays(extent), convexError, concaveError);
+    EXPECT_GT(convexMisses, 100u); // the notch, filled
+    EXPECT_LE(concaveMisses, convexMisses / 20); // at most the chamfer's silhouette
+    EXPECT_LT(concaveError, 0.5 * convexError);
+}
+
 } // namespace
 } // namespace slabcast
