@@ -884,6 +884,13 @@ void Viewport::wheelEvent(QWheelEvent* event) {
 }
 
 void Viewport::keyPressEvent(QKeyEvent* event) {
+    // The view keys are bare letters (Shift for the minus axes): with Ctrl, Alt or Meta they are shortcuts of
+    // the window (Ctrl+Shift+Z is Redo, not a view along -Z).
+    const Qt::KeyboardModifiers mods = event->modifiers() & ~(Qt::KeypadModifier | Qt::ShiftModifier);
+    if (mods != Qt::NoModifier) {
+        QOpenGLWidget::keyPressEvent(event);
+        return;
+    }
     const bool minus = event->modifiers() & Qt::ShiftModifier;
     switch (event->key()) {
     case Qt::Key_R: resetCamera(); break;

@@ -389,6 +389,41 @@ class ViewportTest : public QObject {
         QCOMPARE(distance(), eye);
     }
 
+    // Issue 19, bug 9: the view keys are bare letters (Shift: the minus axis); with Ctrl, Alt or Meta they are
+    // the window's shortcuts (Ctrl+Z undo, Ctrl+Shift+Z redo) and leave the camera alone.
+    void viewKeysIgnoreShortcutModifiers() {
+        Viewport vp;
+        vp.setLevels({m_coarse}, true);
+        const auto press = [&vp](int key, Qt::KeyboardModifiers modifiers) {
+            QKeyEvent event(QEvent::KeyPress, key, modifiers);
+            QCoreApplication::sendEvent(&vp, &event);
+            return event.isAccepted();
+        };
+        const auto direction = [&vp] { return glm::normalize(vp.camera().centre - vp.camera().eye); };
+        vp.viewIsometric();
+        const Camera iso = vp.camera();
+        for (Qt::KeyboardModifiers m : {Qt::KeyboardModifiers(Qt::ControlModifier),
+                                        Qt::KeyboardModifiers(Qt::ControlModifier | Qt::ShiftModifier),
+                                        Qt::KeyboardModifiers(Qt::AltModifier), Qt::KeyboardModifiers(Qt::MetaModifier)}) {
+            for (int key : {Qt::Key_Z, Qt::Key_X, Qt::Key_Y, Qt::Key_I, Qt::Key_R, Qt::Key_O}) {
+                QVERIFY(!press(key, m));
+                QCOMPARE(vp.camera().eye, iso.eye);
+                QCOMPARE(vp.camera().projection, iso.projection);
+            }
+        }
+        vp.viewAlong(ViewAxis::MinusZ);
+        const glm::dvec3 minusZ = direction();
+        vp.viewAlong(ViewAxis::PlusZ);
+        const glm::dvec3 plusZ = direction();
+        QVERIFY(glm::length(minusZ - plusZ) > 1.0);
+        vp.viewIsometric();
+        QVERIFY(press(Qt::Key_Z, Qt::ShiftModifier));
+        QVERIFY(glm::length(direction() - minusZ) < 1e-9);
+        QVERIFY(press(Qt::Key_Z, Qt::NoModifier));
+        QVERIFY(glm::length(direction() - plusZ) < 1e-9);
+        QVERIFY(press(Qt::Key_X, Qt::KeypadModifier)); // a keypad key is still the letter
+    }
+
     void boundingBoxWireframeToggles() {
         Viewport vp;
         QVERIFY(vp.showBoundingBox()); // default on
