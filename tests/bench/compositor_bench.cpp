@@ -4,6 +4,7 @@
 //   xvfb-run -a -s "-screen 0 1280x1024x24" env QT_QPA_PLATFORM=xcb build/tests/bench/compositor_bench
 // Options: --repeats N (5), --points 100000,1000000, --size 1024, --export 8192 (0 skips the export).
 #include "bench_support.h"
+#include "gl_bench_support.h"
 #include "demo/demo_scenes.h"
 #include "io/exr_writer.h"
 #include "pipeline/frame_pipeline.h"
@@ -44,17 +45,8 @@ int main(int argc, char** argv) {
         else if (a == "--export") exportSize = std::atoi(argv[i + 1]);
         else if (a == "--points") sizes = parseList(argv[i + 1]);
     }
-    std::unique_ptr<QGuiApplication> app;
-    std::unique_ptr<OffscreenGl> context;
-    std::unique_ptr<GlCompositor> gl;
-    if (std::getenv("DISPLAY")) {
-        app = std::make_unique<QGuiApplication>(argc, argv);
-        context = std::make_unique<OffscreenGl>();
-        if (context->create()) {
-            gl = std::make_unique<GlCompositor>();
-            gl->initialize();
-        }
-    }
+    BenchGl benchGl(argc, argv);
+    std::unique_ptr<GlCompositor>& gl = benchGl.gl;
     std::printf("%dx%d, halos (temperature), target 100 slabs, hull, perspective isometric, meshes re-used; "
                 "median of %d; GL: %s\n\n",
                 size, size, repeats, gl ? gl->renderer().c_str() : "not available");

@@ -7,6 +7,7 @@
 //        build/tests/bench/occupancy_bench [--repeats 7] [--points 1000000] [--size 512x512]
 // (without a display only the CPU compositor runs). Prints a Markdown table (core/render/occupancy.md's).
 #include "bench_support.h"
+#include "gl_bench_support.h"
 #include "data/boundary_surface.h"
 #include "demo/demo_scenes.h"
 #include "io/volume_reader.h"
@@ -54,17 +55,8 @@ int main(int argc, char** argv) {
         else if (a == "--points") sizes = parseList(argv[i + 1]);
         else if (a == "--size" && std::sscanf(argv[i + 1], "%dx%d", &width, &height) != 2) return 2;
     }
-    std::unique_ptr<QGuiApplication> app;
-    std::unique_ptr<OffscreenGl> context;
-    std::unique_ptr<GlCompositor> gl;
-    if (std::getenv("DISPLAY")) {
-        app = std::make_unique<QGuiApplication>(argc, argv);
-        context = std::make_unique<OffscreenGl>();
-        if (context->create()) {
-            gl = std::make_unique<GlCompositor>();
-            gl->initialize();
-        }
-    }
+    BenchGl benchGl(argc, argv);
+    std::unique_ptr<GlCompositor>& gl = benchGl.gl;
 
     std::vector<DataSet> sets;
     for (std::size_t n : sizes) {

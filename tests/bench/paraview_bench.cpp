@@ -19,6 +19,7 @@
 // (compare_png_exr). PSNR = 20 log10(255 / RMSE).
 #include "data/boundary_surface.h"
 #include "bench_support.h"
+#include "gl_bench_support.h"
 #include "data/error.h"
 #include "data/volume_summary.h"
 #include "hierarchy/hierarchy_file.h"
@@ -265,20 +266,10 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, " %zu: %zu: %s ms;", k, levelPoints[k], msText(levelSeconds[k]).c_str());
         std::fprintf(stderr, " Auto at %.0f ms: level %d\n", budgetMs, autoLevel);
 
-        std::unique_ptr<QGuiApplication> app;
-        std::unique_ptr<OffscreenGl> context;
-        std::unique_ptr<GlCompositor> gl;
-        if (std::getenv("DISPLAY")) {
-            app = std::make_unique<QGuiApplication>(argc, argv);
-            context = std::make_unique<OffscreenGl>();
-            if (context->create()) {
-                gl = std::make_unique<GlCompositor>();
-                gl->initialize();
-                std::fprintf(stderr, "%s: Slabcast's GL compositor: %s\n", name.c_str(), gl->renderer().c_str());
-            } else {
-                std::fprintf(stderr, "no GL context (%s): CPU compositor only\n", context->reason().c_str());
-            }
-        }
+        BenchGl benchGl(argc, argv);
+        std::unique_ptr<GlCompositor>& gl = benchGl.gl;
+        if (gl) std::fprintf(stderr, "%s: Slabcast's GL compositor: %s\n", name.c_str(), gl->renderer().c_str());
+        else std::fprintf(stderr, "no GL context (%s): CPU compositor only\n", benchGl.reason.c_str());
         CompositorSettings cs;
         cs.width = s.width;
         cs.height = s.height;
