@@ -770,6 +770,7 @@ Session MainWindow::currentSession() const {
     s.level.automatic = m_levelDock->autoLevel();
     s.level.fixed = m_levelDock->fixedLevel();
     s.level.budgetMs = m_levelDock->budgetSeconds() * 1000.0;
+    s.level.cap = m_levelDock->refineCap();
     s.camera = m_viewport->camera();
     s.transferFunction = m_tfDock->transferFunction();
     s.clipBox = m_clipDock->clipBox();
@@ -882,6 +883,7 @@ void MainWindow::applySession(const Session& session, const QString& path) {
     }
     m_clipDock->setClipBox(session.clipBox);
     m_levelDock->setBudgetMilliseconds(int(std::lround(session.level.budgetMs)));
+    m_levelDock->setRefineCap(session.level.cap);
     m_levelDock->setFixedLevel(session.level.fixed);
     m_levelDock->setAutoLevel(session.level.automatic);
     try {

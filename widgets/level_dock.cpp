@@ -56,14 +56,17 @@ LevelDock::LevelDock(QWidget* parent) : QDockWidget(tr("Hierarchy levels"), pare
     layout->addLayout(form);
     setWidget(body);
 
-    connect(m_auto, &QCheckBox::toggled, this, [this] { Q_EMIT levelChoiceChanged(); });
+    connect(m_auto, &QCheckBox::toggled, this, [this] {
+        showChoice();
+        Q_EMIT levelChoiceChanged();
+    });
     connect(m_budget, &QSpinBox::valueChanged, this, [this] { Q_EMIT levelChoiceChanged(); });
     connect(m_cap, &QSpinBox::valueChanged, this, [this] { Q_EMIT levelChoiceChanged(); });
     connect(m_reduce, &QCheckBox::toggled, this, &LevelDock::reducedResolutionChanged);
     connect(m_table, &QTableWidget::cellClicked, this, [this](int row, int) {
         const int level = row - m_loading;
         if (level < 0) return; // still loading
-        m_fixedLevel = level;
+        m_fixedLevel = m_requestedLevel = level;
         if (m_auto->isChecked()) m_auto->setChecked(false); // emits
         else Q_EMIT levelChoiceChanged();
     });
@@ -86,8 +89,17 @@ void LevelDock::setLevels(const std::vector<std::size_t>& points, const std::vec
     m_memory = memoryBytes;
     m_seconds.assign(points.size(), std::nan(""));
     m_loading = std::max(0, loadingLevels);
-    m_fixedLevel = std::clamp(m_fixedLevel, 0, std::max(0, int(points.size()) - 1));
+    const int before = m_fixedLevel;
+    m_fixedLevel = std::clamp(m_requestedLevel, 0, std::max(0, int(points.size()) - 1));
     rebuild();
+    showChoice();
+    if (m_fixedLevel != before && !m_auto->isChecked()) Q_EMIT levelChoiceChanged(); // the level asked for arrived
+}
+
+void LevelDock::showChoice() {
+    const int row = m_fixedLevel + m_loading;
+    if (m_auto->isChecked() || row >= m_table->rowCount()) m_table->clearSelection();
+    else m_table->selectRow(row);
 }
 
 void LevelDock::setFrameTime(int level, double seconds) {
@@ -129,10 +141,12 @@ void LevelDock::setRefineCap(int level) { m_cap->setValue(level); }
 void LevelDock::setAutoLevel(bool on) { m_auto->setChecked(on); }
 
 void LevelDock::setFixedLevel(int level) {
-    const int row = level + m_loading;
-    if (level < 0 || row >= m_table->rowCount()) return;
-    m_table->selectRow(row);
-    Q_EMIT m_table->cellClicked(row, 0);
+    if (level < 0) return;
+    m_requestedLevel = level;
+    m_fixedLevel = std::min(level, std::max(0, int(m_points.size()) - 1));
+    if (m_auto->isChecked()) m_auto->setChecked(false); // emits
+    else Q_EMIT levelChoiceChanged();
+    showChoice();
 }
 
 void LevelDock::setBudgetMilliseconds(int ms) { m_budget->setValue(ms); }

@@ -36,7 +36,9 @@ class LevelDock : public QDockWidget {
     void setFrameTime(int level, double seconds);
 
     bool autoLevel() const;
-    /// The level picked by hand (0 = finest); meaningful when autoLevel() is false.
+    /// The level picked by hand (0 = finest), among the levels present; meaningful when autoLevel() is false.
+    /// A level asked for that has not arrived yet (a session opened while its hierarchy builds or loads) is
+    /// kept and taken as soon as setLevels() brings it.
     int fixedLevel() const { return m_fixedLevel; }
     /// Auto's frame-time budget in seconds (the spin box is in milliseconds, [5, 2000], default 33).
     double budgetSeconds() const;
@@ -67,11 +69,14 @@ class LevelDock : public QDockWidget {
 
   private:
     void rebuild();
+    /// The table's selection follows the choice: the fixed level's row, none under Auto.
+    void showChoice();
     std::vector<std::size_t> m_points;
     std::vector<double> m_seconds;
     std::vector<std::size_t> m_memory;
     int m_loading = 0;
     int m_fixedLevel = 0;
+    int m_requestedLevel = 0; ///< the level asked for, perhaps beyond the levels present so far
     QTableWidget* m_table;
     QCheckBox* m_auto;
     QSpinBox* m_budget;

@@ -87,6 +87,27 @@ class DockTest : public QObject {
         QCOMPARE(dock.table()->item(2, 2)->text(), QString("12.5 ms"));
         QTest::mouseClick(dock.autoCheckBox(), Qt::LeftButton);
         QVERIFY(dock.autoLevel());
+        QVERIFY(dock.table()->selectedItems().isEmpty()); // Auto: no row stays highlighted
+    }
+    // Issue 19, bug 6: a fixed level asked for before its level exists (a session opened while its hierarchy
+    // builds) is taken when the level arrives, and the table shows the choice.
+    void levelDockKeepsAFixedLevelUntilItArrives() {
+        LevelDock dock;
+        dock.setLevels({1000}, 1); // the data alone, the hierarchy building
+        QSignalSpy spy(&dock, &LevelDock::levelChoiceChanged);
+        dock.setFixedLevel(2);
+        QVERIFY(!dock.autoLevel());
+        QCOMPARE(dock.fixedLevel(), 0); // the only level there is, meanwhile
+        const int before = spy.count();
+        dock.setLevels({1000, 100, 10});
+        QCOMPARE(dock.fixedLevel(), 2);
+        QVERIFY(spy.count() > before); // the viewport hears of it
+        QCOMPARE(dock.table()->selectedItems().size(), dock.table()->columnCount());
+        QCOMPARE(dock.table()->selectedItems().first()->row(), 2);
+        dock.setAutoLevel(true);
+        QVERIFY(dock.table()->selectedItems().isEmpty());
+        dock.setAutoLevel(false);
+        QCOMPARE(dock.table()->selectedItems().first()->row(), 2);
     }
     void levelDockMemoryAndRefinementCap() {
         LevelDock dock;

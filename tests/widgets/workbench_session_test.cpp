@@ -17,6 +17,7 @@
 #include <QMouseEvent>
 #include <QSettings>
 #include <QSignalSpy>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTimer>
 #include <QTranslator>
@@ -146,6 +147,7 @@ class WorkbenchSessionTest : public QObject {
         QVERIFY(near(clip->min, box.min) && near(clip->max, box.max));
         QVERIFY(!other.levelDock()->autoLevel());
         QCOMPARE(other.levelDock()->budgetSpinBox()->value(), 50);
+
         QCOMPARE(other.sessionPath(), QFileInfo(path).absoluteFilePath());
         QVERIFY(!other.hasUnsavedChanges());
         QVERIFY(!other.occupancyAction()->isChecked());
@@ -160,6 +162,41 @@ class WorkbenchSessionTest : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(!thirdApplied.isEmpty(), 120000);
         QVERIFY(sameCameraApprox(third.viewport()->camera(), camera));
         QCOMPARE(third.sessionPath(), QFileInfo(path).absoluteFilePath());
+    }
+
+    // Issue 19, bug 6: a session saved with a fixed level reopens on it once the hierarchy has it (while the
+    // hierarchy builds, level 0 is all there is), and keeps its refinement cap.
+    void fixedLevelAndRefinementCapSurviveASession() {
+        const QString data = m_dir.filePath("levels.csv");
+        {
+            std::mt19937 rng(5);
+            std::ofstream out(data.toStdString());
+            out << "x,y,z,f\n";
+            for (int i = 0; i < 6000; ++i) out << rng() % 1000 << ',' << rng() % 1000 << ',' << rng() % 1000 << ',' << i << '\n';
+        }
+        MainWindow window;
+        window.setInteractive(false);
+        window.show();
+        QSignalSpy built(&window, &MainWindow::hierarchyReady);
+        window.openFile(data);
+        QTRY_VERIFY_WITH_TIMEOUT(!built.isEmpty(), 120000);
+        QVERIFY2(built.first().at(0).toInt() >= 2, "6,000 points give at least two levels");
+        window.levelDock()->setFixedLevel(1);
+        window.levelDock()->setRefineCap(1);
+        QCOMPARE(window.levelDock()->fixedLevel(), 1);
+        const QString path = m_dir.filePath("levels.slabcast");
+        QCOMPARE(window.saveSessionAs(path), QString());
+
+        MainWindow other;
+        other.setInteractive(false);
+        other.show();
+        QSignalSpy otherBuilt(&other, &MainWindow::hierarchyReady);
+        QCOMPARE(other.openSession(path), QString());
+        QTRY_VERIFY_WITH_TIMEOUT(!otherBuilt.isEmpty(), 120000);
+        QVERIFY(!other.levelDock()->autoLevel());
+        QCOMPARE(other.levelDock()->fixedLevel(), 1);
+        QCOMPARE(other.levelDock()->refineCap(), 1);
+        QCOMPARE(other.levelDock()->table()->selectedItems().first()->row(), 1);
     }
 
     void corruptSessionLeavesTheStateAndNamesTheFile() {
