@@ -670,7 +670,8 @@ void MainWindow::updateTitle() {
     const QString name = !m_sessionPath.isEmpty() ? QFileInfo(m_sessionPath).fileName() : m_dataTitle;
     // "[*]" is where Qt shows the '*' of windowModified.
     setWindowTitle(name.isEmpty() ? tr("Slabcast") : tr("%1[*] - Slabcast").arg(name));
-    setWindowModified(!name.isEmpty() && hasUnsavedChanges());
+    // A demo scene has no data file, so its session cannot be saved: nothing to mark as unsaved.
+    setWindowModified(!name.isEmpty() && !m_dataPath.isEmpty() && hasUnsavedChanges());
 }
 
 bool MainWindow::maybeSave() {
@@ -705,7 +706,9 @@ QString MainWindow::importParaViewCamera(const QString& path) {
     try {
         const FileBuffer file = FileBuffer::read(path.toStdString());
         const Camera camera = parseParaViewCamera(file.text(), path.toStdString());
+        const Camera before = m_viewport->camera();
         m_viewport->setCamera(camera);
+        commitCamera(before); // an undo step, as a drag is
         return {};
     } catch (const std::exception& e) {
         const QString message = QString::fromUtf8(e.what());

@@ -288,7 +288,14 @@ class WorkbenchSessionTest : public QObject {
         camera.viewAngle = 22.0;
         const QString path = m_dir.filePath("view.pvcc");
         writeFileAtomically(path.toStdString(), paraViewCameraXml(camera));
+        const Camera before = window.viewport()->camera();
         QCOMPARE(window.importParaViewCamera(path), QString());
+        QVERIFY(sameCameraApprox(window.viewport()->camera(), camera));
+        // An undo step (issue 19, bug 10): Undo goes back to the camera before the import, Redo to the import.
+        QVERIFY(window.undoStack()->canUndo());
+        window.undoStack()->undo();
+        QVERIFY(sameCameraApprox(window.viewport()->camera(), before));
+        window.undoStack()->redo();
         QVERIFY(sameCameraApprox(window.viewport()->camera(), camera));
         const QString bad = m_dir.filePath("bad.pvcc");
         writeFileAtomically(bad.toStdString(), "<PVCameraConfiguration>");
@@ -384,6 +391,20 @@ class WorkbenchSessionTest : public QObject {
         QVERIFY(window.isWindowModified());
         window.undoStack()->undo(); // back to the saved state
         QVERIFY(!window.isWindowModified());
+    }
+
+    // Issue 19, bug 10: a demo scene cannot be saved as a session, so a change does not mark it unsaved.
+    void demoSceneIsNeverMarkedUnsaved() {
+        MainWindow window;
+        window.setInteractive(false);
+        window.show();
+        QSignalSpy loaded(&window, &MainWindow::loadFinished);
+        window.openDemo("halos", 3000);
+        QTRY_VERIFY_WITH_TIMEOUT(!loaded.isEmpty(), 120000);
+        QVERIFY(loaded.first().at(0).toBool());
+        window.levelDock()->setBudgetMilliseconds(77);
+        QVERIFY(window.hasUnsavedChanges()); // the state changed...
+        QVERIFY(!window.isWindowModified()); // ...but there is nothing to save it as
     }
 
     void recentFilesKeepTheNewestEight() {
