@@ -59,7 +59,7 @@ ClipBoxDock::ClipBoxDock(QWidget* parent) : QDockWidget(tr("Clip box"), parent) 
         emitChanged();
     });
     connect(m_reset, &QPushButton::clicked, this, [this] {
-        setDataBounds(m_data);
+        fillBounds();
         m_lastKey = 0;
         emitChanged();
     });
@@ -67,8 +67,18 @@ ClipBoxDock::ClipBoxDock(QWidget* parent) : QDockWidget(tr("Clip box"), parent) 
 }
 
 void ClipBoxDock::setDataBounds(const Bounds& bounds) {
+    {
+        // Other data: a box of the data before does not apply (the viewport drops it too).
+        const QSignalBlocker block(m_enable);
+        m_enable->setChecked(false);
+    }
     m_data = bounds;
     setEnabled(!bounds.isEmpty());
+    fillBounds();
+}
+
+void ClipBoxDock::fillBounds() {
+    const Bounds& bounds = m_data;
     if (bounds.isEmpty()) return;
     m_updating = true;
     for (int i = 0; i < 6; ++i) {
@@ -83,6 +93,7 @@ void ClipBoxDock::setDataBounds(const Bounds& bounds) {
         spin->setRange(lo, hi);
         spin->setSingleStep(extent > 0.0 ? extent / 100.0 : 1.0);
         spin->setValue(i < 3 ? lo : hi);
+        m_exact[std::size_t(i)] = i < 3 ? lo : hi;
     }
     syncSliders();
     m_updating = false;
@@ -92,8 +103,8 @@ std::optional<Bounds> ClipBoxDock::clipBox() const {
     if (!m_enable->isChecked() || m_data.isEmpty()) return std::nullopt;
     Bounds b;
     for (int a = 0; a < 3; ++a) {
-        b.min[a] = m_bounds[std::size_t(a)]->value();
-        b.max[a] = m_bounds[std::size_t(a + 3)]->value();
+        b.min[a] = m_exact[std::size_t(a)];
+        b.max[a] = m_exact[std::size_t(a + 3)];
     }
     return b;
 }
@@ -104,10 +115,12 @@ void ClipBoxDock::boundEdited(int index) {
     const int axis = index % 3;
     QDoubleSpinBox* lo = m_bounds[std::size_t(axis)];
     QDoubleSpinBox* hi = m_bounds[std::size_t(axis + 3)];
+    m_exact[std::size_t(index)] = m_bounds[std::size_t(index)]->value();
     if (lo->value() > hi->value()) {
         const QSignalBlocker a(lo), b(hi);
         if (index < 3) hi->setValue(lo->value());
         else lo->setValue(hi->value());
+        m_exact[std::size_t(index < 3 ? axis + 3 : axis)] = m_exact[std::size_t(index)];
     }
     m_lastKey = index + 1;
     syncSliders();
@@ -138,6 +151,7 @@ void ClipBoxDock::setClipBox(const std::optional<Bounds>& box) {
             QDoubleSpinBox* spin = m_bounds[std::size_t(i)];
             const QSignalBlocker block(spin);
             spin->setValue(i < 3 ? box->min[i] : box->max[i % 3]);
+            m_exact[std::size_t(i)] = i < 3 ? box->min[i] : box->max[i % 3];
         }
     }
     syncSliders();

@@ -49,9 +49,15 @@ class ClipBoxDock : public QDockWidget {
     void clipBoxChanged(std::optional<slabcast::Bounds> box);
 
   private:
+    /// The spin boxes, sliders and exact bounds set to the data's bounds (the tick unchanged).
+    void fillBounds();
     void boundEdited(int index);
     void emitChanged();
     Bounds m_data;
+    /// The bounds exactly (min x, y, z, max x, y, z): the spin boxes show them rounded to their decimals, and
+    /// a value set from the data or a session must not lose its last digits (the data's own bounds would
+    /// drop the points on the upper faces). A spin box edited by hand takes its shown value.
+    std::array<double, 6> m_exact{};
     QCheckBox* m_enable;
     std::array<QDoubleSpinBox*, 6> m_bounds{};
     std::array<QSlider*, 6> m_sliders{}; ///< the same bounds, 0..1000 over the data's extent

@@ -173,6 +173,25 @@ class DockTest : public QObject {
         QCOMPARE(dock.boundSlider(2)->value(), ClipBoxDock::kSliderSteps / 4);
         dock.enableCheckBox()->setChecked(false);
         QVERIFY(!spy.takeLast().at(0).value<std::optional<Bounds>>());
+        // Issue 19, bug 2: the data's own bounds are kept exactly (the spin boxes show them rounded), so that
+        // clipping to them drops no point; a session's box too. Bug 3: other data unticks the box.
+        Bounds odd;
+        odd.min = {-0.123456789, 1.0 / 3.0, 2.0};
+        odd.max = {14.3622123, 7.77777777, 1e6 + 0.123};
+        dock.setDataBounds(odd);
+        QVERIFY(!dock.clipBox());
+        dock.enableCheckBox()->setChecked(true);
+        QCOMPARE(dock.clipBox()->min, odd.min);
+        QCOMPARE(dock.clipBox()->max, odd.max);
+        Bounds inner;
+        inner.min = {0.100000001, 1.0 / 3.0 + 1e-9, 2.5};
+        inner.max = {14.3622, 7.0000001, 1e6};
+        dock.setClipBox(inner);
+        QCOMPARE(dock.clipBox()->min, inner.min);
+        QCOMPARE(dock.clipBox()->max, inner.max);
+        dock.setDataBounds(v->bounds());
+        QVERIFY(!dock.enableCheckBox()->isChecked());
+        QVERIFY(!dock.clipBox());
     }
     void statsDockShowsTheFrame() {
         StatsDock dock;
