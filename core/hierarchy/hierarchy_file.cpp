@@ -374,11 +374,12 @@ struct HierarchyStreamReader::Impl {
         const std::size_t vertices = std::size_t(header.boundaryVertices);
         const std::size_t indices = 3 * std::size_t(header.boundaryTriangles);
         const char* data = pending.data() + kBoundaryFixed;
+        // An empty surface has no storage to copy into (memcpy to a null pointer is undefined even for 0 bytes).
         surface->positions.resize(vertices);
-        std::memcpy(surface->positions.data(), data, vertices * sizeof(glm::vec3));
+        if (vertices > 0) std::memcpy(surface->positions.data(), data, vertices * sizeof(glm::vec3));
         surface->triangles.resize(indices);
-        std::memcpy(surface->triangles.data(), data + vertices * sizeof(glm::vec3),
-                    indices * sizeof(std::uint32_t));
+        if (indices > 0)
+            std::memcpy(surface->triangles.data(), data + vertices * sizeof(glm::vec3), indices * sizeof(std::uint32_t));
         for (std::size_t i = 0; i < vertices; ++i) {
             const glm::vec3& p = surface->positions[i];
             if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
