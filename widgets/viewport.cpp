@@ -335,6 +335,8 @@ void Viewport::initializeGL() {
 
 void Viewport::resizeGL(int, int) {}
 
+double Viewport::aspect() const { return height() > 0 ? double(width()) / double(height()) : 1.0; }
+
 Bounds Viewport::dataBounds() const { return m_levels.empty() ? Bounds{} : m_levels.front()->bounds(); }
 
 void Viewport::setLevels(std::vector<std::shared_ptr<const Volume>> levels, bool newData) {
@@ -739,17 +741,17 @@ void Viewport::setCamera(const Camera& camera) {
 }
 
 void Viewport::resetCamera() {
-    m_camera = Camera::axisView(dataBounds(), ViewAxis::MinusZ, m_camera.projection, m_camera.viewAngle);
+    m_camera = Camera::axisView(dataBounds(), ViewAxis::MinusZ, m_camera.projection, m_camera.viewAngle, aspect());
     requestFrame();
 }
 
 void Viewport::viewAlong(ViewAxis axis) {
-    m_camera = Camera::axisView(dataBounds(), axis, m_camera.projection, m_camera.viewAngle);
+    m_camera = Camera::axisView(dataBounds(), axis, m_camera.projection, m_camera.viewAngle, aspect());
     requestFrame();
 }
 
 void Viewport::viewIsometric() {
-    m_camera = Camera::isometric(dataBounds(), m_camera.projection, m_camera.viewAngle);
+    m_camera = Camera::isometric(dataBounds(), m_camera.projection, m_camera.viewAngle, aspect());
     requestFrame();
 }
 

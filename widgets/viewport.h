@@ -181,6 +181,8 @@ class Viewport : public QOpenGLWidget {
     bool compositeChunk();
     void releaseGl();
     void applyBoundary();
+    /// The widget's width / height (1 before it has a size): the views frame the data for it.
+    double aspect() const;
     void contextDestroyed();
     void beginInteraction();
     void endInteraction();

@@ -125,22 +125,24 @@ NearFar Camera::nearFar(const Bounds& bounds) const {
     return {nearDistance, farDistance};
 }
 
-void Camera::frame(const Bounds& bounds) {
+void Camera::frame(const Bounds& bounds, double aspect) {
     const glm::dvec3 dir = viewDirection();
     const glm::dvec3 c = bounds.isEmpty() ? glm::dvec3(0.0) : bounds.centre();
     double radius = 0.5 * bounds.diagonal();
     if (!(radius > 0.0)) radius = 1.0;
-    // Perspective: the bounding sphere touches the view cone's vertical limits. Orthographic: the eye
-    // only needs to stay outside the sphere so that near > 0 is possible.
-    const double dist = projection == Projection::Perspective
-                            ? radius / std::sin(0.5 * glm::radians(viewAngle))
-                            : 2.0 * radius;
+    // A picture narrower than high is limited by its width: the horizontal half-angle is smaller.
+    const double narrow = std::isfinite(aspect) && aspect > 0.0 ? std::min(1.0, aspect) : 1.0;
+    const double halfAngle = std::atan(narrow * std::tan(0.5 * glm::radians(viewAngle)));
+    // Perspective: the bounding sphere touches the view cone's narrower limits. Orthographic: the eye only
+    // needs to stay outside the sphere so that near > 0 is possible.
+    const double dist = projection == Projection::Perspective ? radius / std::sin(halfAngle) : 2.0 * radius;
     centre = c;
     eye = c - dir * dist;
-    parallelScale = radius;
+    parallelScale = radius / narrow;
 }
 
-Camera Camera::axisView(const Bounds& bounds, ViewAxis axis, Projection projection, double viewAngle) {
+Camera Camera::axisView(const Bounds& bounds, ViewAxis axis, Projection projection, double viewAngle,
+                        double aspect) {
     Camera camera;
     camera.projection = projection;
     camera.viewAngle = viewAngle;
@@ -148,18 +150,18 @@ Camera Camera::axisView(const Bounds& bounds, ViewAxis axis, Projection projecti
     camera.up = dir.z != 0.0 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
     camera.centre = glm::dvec3(0.0);
     camera.eye = -dir;
-    camera.frame(bounds);
+    camera.frame(bounds, aspect);
     return camera;
 }
 
-Camera Camera::isometric(const Bounds& bounds, Projection projection, double viewAngle) {
+Camera Camera::isometric(const Bounds& bounds, Projection projection, double viewAngle, double aspect) {
     Camera camera;
     camera.projection = projection;
     camera.viewAngle = viewAngle;
     camera.up = {0, 0, 1};
     camera.centre = glm::dvec3(0.0);
     camera.eye = glm::dvec3(1.0);
-    camera.frame(bounds);
+    camera.frame(bounds, aspect);
     return camera;
 }
 

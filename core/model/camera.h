@@ -58,22 +58,24 @@ class Camera {
     /// Throws RangeError as validate().
     NearFar nearFar(const Bounds& bounds) const;
 
-    /// A camera looking along `axis` at the centre of `bounds`, framing its bounding sphere: for a
-    /// perspective camera the eye is far enough for the sphere to fit the vertical view angle; for an
-    /// orthographic one the parallel scale is the sphere's radius. Up is +z for the x and y views and +y
-    /// for the z views. An empty or single-point box is framed as a sphere of radius 1.
-    /// Throws RangeError for a view angle outside (0, 180).
-    static Camera axisView(const Bounds& bounds, ViewAxis axis,
-                           Projection projection = Projection::Perspective, double viewAngle = 30.0);
+    /// A camera looking along `axis` at the centre of `bounds`, framing its bounding sphere in a picture of
+    /// width / height `aspect`: for a perspective camera the eye is far enough for the sphere to fit the view
+    /// angle (vertical) and, when the picture is narrower than high, the horizontal angle it gives; for an
+    /// orthographic one the parallel scale (half the height) is the sphere's radius, divided by the aspect
+    /// when that is below 1. Up is +z for the x and y views and +y for the z views. An empty or single-point
+    /// box is framed as a sphere of radius 1. Throws RangeError for a view angle outside (0, 180).
+    static Camera axisView(const Bounds& bounds, ViewAxis axis, Projection projection = Projection::Perspective,
+                           double viewAngle = 30.0, double aspect = 1.0);
 
     /// A camera looking along (-1, -1, -1) (the eye towards the +x +y +z corner), up +z, framing `bounds`
     /// as axisView() does.
     static Camera isometric(const Bounds& bounds, Projection projection = Projection::Perspective,
-                            double viewAngle = 30.0);
+                            double viewAngle = 30.0, double aspect = 1.0);
 
     /// Keeps the view direction, up, projection and angle, and moves the eye and centre (and sets the
-    /// parallel scale) to frame `bounds` as axisView() does. Throws RangeError as validate().
-    void frame(const Bounds& bounds);
+    /// parallel scale) to frame `bounds` as axisView() does for a picture of width / height `aspect`.
+    /// Throws RangeError as validate().
+    void frame(const Bounds& bounds, double aspect = 1.0);
 };
 
 /// "+x", "-x", "+y", "-y", "+z", "-z".

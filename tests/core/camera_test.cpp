@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cmath>
+#include <vector>
 #include <limits>
 #include <random>
 
@@ -275,6 +276,33 @@ TEST(Camera, FrameKeepsTheDirection) {
     expectNear(camera.viewDirection(), dir, 1e-12);
     expectNear(camera.centre, {101, 101, 101}, 1e-12);
     EXPECT_NEAR(camera.parallelScale, std::sqrt(3.0), 1e-12);
+}
+
+// Issue 19, bug 5: a picture narrower than high frames the data by its width as well: every corner of the box
+// projects inside the picture, for the isometric and the axis views, both projections; a wide picture frames as
+// a square one (the height limits).
+TEST(Camera, NarrowPicturesFrameTheWholeBox) {
+    const Bounds box{{-1.0, -2.0, 0.0}, {3.0, 1.0, 0.5}};
+    for (Projection projection : {Projection::Perspective, Projection::Orthographic})
+        for (double aspect : {0.4, 0.75, 1.0, 2.5}) {
+            const std::vector<Camera> cameras = {Camera::isometric(box, projection, 30.0, aspect),
+                                                 Camera::axisView(box, ViewAxis::PlusX, projection, 30.0, aspect),
+                                                 Camera::axisView(box, ViewAxis::MinusZ, projection, 30.0, aspect)};
+            for (const Camera& camera : cameras) {
+                const NearFar depth = camera.nearFar(box);
+                const glm::dmat4 m = camera.projectionMatrix(aspect, depth.nearDistance, depth.farDistance) *
+                                     camera.viewMatrix();
+                for (int i = 0; i < 8; ++i) {
+                    const glm::dvec4 p = m * glm::dvec4((i & 1) ? box.max.x : box.min.x, (i & 2) ? box.max.y : box.min.y,
+                                                        (i & 4) ? box.max.z : box.min.z, 1.0);
+                    EXPECT_LE(std::abs(p.x / p.w), 1.0 + 1e-9) << "aspect " << aspect;
+                    EXPECT_LE(std::abs(p.y / p.w), 1.0 + 1e-9) << "aspect " << aspect;
+                }
+            }
+            // Wide pictures: as a square one.
+            if (aspect >= 1.0)
+                EXPECT_EQ(Camera::isometric(box, projection, 30.0, aspect).eye, Camera::isometric(box, projection).eye);
+        }
 }
 
 } // namespace
