@@ -629,6 +629,8 @@ bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
             m_wheelCommit->start();
             break;
         case QEvent::KeyPress: {
+            // Only the view keys move the camera: a bare Ctrl, or Ctrl+Z on its way to Undo, is no camera step.
+            if (!Viewport::isViewKey(*static_cast<QKeyEvent*>(event))) break;
             const Camera before = m_viewport->camera();
             QTimer::singleShot(0, this, [this, before] { commitCamera(before); });
             break;

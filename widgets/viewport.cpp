@@ -885,11 +885,24 @@ void Viewport::wheelEvent(QWheelEvent* event) {
     event->accept();
 }
 
+bool Viewport::isViewKey(const QKeyEvent& event) {
+    // Bare letters (Shift for the minus axes): with Ctrl, Alt or Meta they are shortcuts of the window
+    // (Ctrl+Shift+Z is Redo, not a view along -Z).
+    const Qt::KeyboardModifiers mods = event.modifiers() & ~(Qt::KeypadModifier | Qt::ShiftModifier);
+    if (mods != Qt::NoModifier) return false;
+    switch (event.key()) {
+    case Qt::Key_R:
+    case Qt::Key_X:
+    case Qt::Key_Y:
+    case Qt::Key_Z:
+    case Qt::Key_I:
+    case Qt::Key_O: return true;
+    default: return false;
+    }
+}
+
 void Viewport::keyPressEvent(QKeyEvent* event) {
-    // The view keys are bare letters (Shift for the minus axes): with Ctrl, Alt or Meta they are shortcuts of
-    // the window (Ctrl+Shift+Z is Redo, not a view along -Z).
-    const Qt::KeyboardModifiers mods = event->modifiers() & ~(Qt::KeypadModifier | Qt::ShiftModifier);
-    if (mods != Qt::NoModifier) {
+    if (!isViewKey(*event)) {
         QOpenGLWidget::keyPressEvent(event);
         return;
     }

@@ -21,6 +21,8 @@
 
 class QTimer;
 
+class QKeyEvent;
+
 namespace slabcast {
 
 class GlCompositor;
@@ -101,6 +103,10 @@ class Viewport : public QOpenGLWidget {
     void setPictureSettings(const SlicingParameters& slicing, BoundaryMode boundary, Classification classification);
     BoundaryMode boundaryMode() const { return m_settings.boundary; }
     Classification classification() const { return m_classification; }
+
+    /// A key the viewport turns into a camera move: R, X, Y, Z, I, O, with Shift or none (Ctrl, Alt and Meta
+    /// leave them to the window's shortcuts).
+    static bool isViewKey(const QKeyEvent& event);
 
     const Camera& camera() const { return m_camera; }
     void setCamera(const Camera& camera);

@@ -374,6 +374,51 @@ class WorkbenchSessionTest : public QObject {
         QVERIFY(sameCamera(view->camera(), after));
     }
 
+    // Issue 19, bug 1: keys in the viewport that are no view keys (a bare Ctrl, Ctrl+Z on its way to Undo)
+    // record no camera step, so Undo reaches the edits before the camera moves and Redo stays possible; a view
+    // key is one step.
+    void undoInTheViewportUndoesTheLastEdit() {
+        MainWindow window;
+        openData(window);
+        QUndoStack* undo = window.undoStack();
+        Viewport* view = window.viewport();
+        const auto key = [view](int k, Qt::KeyboardModifiers m) {
+            QKeyEvent press(QEvent::KeyPress, k, m);
+            QApplication::sendEvent(view, &press);
+            QKeyEvent release(QEvent::KeyRelease, k, m);
+            QApplication::sendEvent(view, &release);
+        };
+        const auto settle = [&window] { // the window commits a camera step at the next event-loop turn
+            bool done = false;
+            QTimer::singleShot(0, &window, [&done] { done = true; });
+            QTRY_VERIFY_WITH_TIMEOUT(done, 120000);
+        };
+        const Camera start = view->camera();
+        window.transferFunctionDock()->unitDistanceSpinBox()->setValue(0.5); // an edit
+        QCOMPARE(undo->count(), 1);
+        key(Qt::Key_X, Qt::NoModifier); // a view key: one camera step after it
+        settle();
+        QCOMPARE(undo->count(), 2);
+        key(Qt::Key_Control, Qt::ControlModifier); // the bare modifier: nothing
+        settle();
+        QCOMPARE(undo->count(), 2);
+        // Ctrl+Z: its key press may reach the viewport in the same turn as the shortcut's undo. It used to be
+        // recorded as a camera move from the view after X to the view the undo restored: a new step, Redo gone,
+        // and the next Ctrl+Z flipping back.
+        {
+            QKeyEvent press(QEvent::KeyPress, Qt::Key_Z, Qt::ControlModifier);
+            QApplication::sendEvent(view, &press);
+            undo->undo();
+        }
+        settle();
+        QCOMPARE(undo->count(), 2);
+        QCOMPARE(undo->index(), 1);
+        QVERIFY(undo->canRedo());
+        QVERIFY(sameCamera(view->camera(), start));
+        undo->undo(); // and the edit before it
+        QCOMPARE(undo->index(), 0);
+    }
+
     void titleShowsUnsavedChanges() {
         MainWindow window;
         openData(window);
