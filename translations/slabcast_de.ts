@@ -296,6 +296,22 @@
 <context>
     <name>slabcast::MainWindow</name>
     <message>
+        <source>Open data or a session</source>
+        <translation>Daten oder eine Sitzung öffnen</translation>
+    </message>
+    <message>
+        <source>Volume data and sessions (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy *.slabcast);;Slabcast sessions (*.slabcast);;All files (*)</source>
+        <translation>Volumendaten und Sitzungen (*.slabh *.vtu *.vts *.vtr *.vti *.pvtu *.vtk *.xyz *.bin *.csv *.txt *.msh *.hierarchy *.slabcast);;Slabcast-Sitzungen (*.slabcast);;Alle Dateien (*)</translation>
+    </message>
+    <message>
+        <source>Data &amp;shape (occupancy)</source>
+        <translation>Daten&amp;form (Belegung)</translation>
+    </message>
+    <message>
+        <source>Each slab counts only the part of its depth inside the data&apos;s boundary, so that silhouettes, holes and separate parts keep their shape; off is the paper&apos;s method</source>
+        <translation>Jede Schicht zählt nur den Teil ihrer Tiefe innerhalb des Randes der Daten, sodass Umrisse, Löcher und getrennte Teile ihre Form behalten; aus ist das Verfahren des Artikels</translation>
+    </message>
+    <message>
         <location filename="../app/main_window.cpp" line="55"/>
         <location filename="../app/main_window.cpp" line="326"/>
         <location filename="../app/main_window.cpp" line="362"/>

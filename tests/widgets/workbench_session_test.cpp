@@ -472,6 +472,7 @@ class WorkbenchSessionTest : public QObject {
         QCOMPARE(translator.translate("slabcast::MainWindow", "&File"), QString("&Datei"));
         QCOMPARE(translator.translate("slabcast::MainWindow", "&Undo"), QString::fromUtf8("&Rückgängig"));
         QCOMPARE(translator.translate("slabcast::MainWindow", "Open &Session..."), QString::fromUtf8("&Sitzung öffnen..."));
+        QCOMPARE(translator.translate("slabcast::MainWindow", "Data &shape (occupancy)"), QString("Daten&form (Belegung)"));
     }
 };
 
