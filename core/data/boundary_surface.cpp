@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <iomanip>
 #include <numeric>
 #include <span>
@@ -278,6 +279,45 @@ BoundarySurface boundaryOfCells(const Volume& volume) {
 
 BoundarySurface boundaryOf(const Volume& volume) {
     return volume.cells.empty() ? convexHullOfPoints(volume) : boundaryOfCells(volume);
+}
+
+void SurfaceChoice::validate() const {
+    if (!alpha) return;
+    std::ostringstream text;
+    text << *alpha;
+    if (kind != Kind::Concave)
+        throw RangeError("a concave-hull alpha (" + text.str() + ") with surface " +
+                         std::string(surfaceKindName(kind)) + ": alpha is for concave only");
+    if (!(*alpha > 0.0) || !std::isfinite(*alpha))
+        throw RangeError("concave-hull alpha " + text.str() +
+                         " outside (0, inf) (a squared radius in data units, as CGAL's alpha shapes)");
+}
+
+std::string_view surfaceKindName(SurfaceChoice::Kind kind) {
+    switch (kind) {
+    case SurfaceChoice::Kind::Auto: return "auto";
+    case SurfaceChoice::Kind::Convex: return "convex";
+    case SurfaceChoice::Kind::Concave: return "concave";
+    }
+    return "auto";
+}
+
+std::optional<SurfaceChoice::Kind> surfaceKindFromName(std::string_view name) {
+    for (SurfaceChoice::Kind kind : {SurfaceChoice::Kind::Auto, SurfaceChoice::Kind::Convex, SurfaceChoice::Kind::Concave})
+        if (name == surfaceKindName(kind)) return kind;
+    return std::nullopt;
+}
+
+BoundarySurface boundaryFor(const Volume& volume, const SurfaceChoice& choice) {
+    choice.validate();
+    switch (choice.kind) {
+    case SurfaceChoice::Kind::Auto: return boundaryOf(volume);
+    case SurfaceChoice::Kind::Convex: return convexHullOfPoints(volume);
+    case SurfaceChoice::Kind::Concave: break;
+    }
+    const double alpha = choice.alpha ? *choice.alpha : defaultConcaveAlpha(volume);
+    if (!(alpha > 0.0)) return convexHullOfPoints(volume); // fewer than two distinct points: spans no volume
+    return concaveHullOfPoints(volume, alpha);
 }
 
 } // namespace slabcast

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -108,5 +109,33 @@ double defaultConcaveAlpha(const Volume& volume);
 
 /// The surface the occupancy uses: the cells' boundary when the volume has cells, else the points' convex hull.
 BoundarySurface boundaryOf(const Volume& volume);
+
+/// Which boundary surface the occupancy uses (issue 17): what `slabcast-cli --surface`, a session's
+/// `render.surface` / `render.surfaceAlpha` and the workbench's View > Data shape choose.
+struct SurfaceChoice {
+    enum class Kind : std::uint8_t {
+        Auto,    ///< boundaryOf: the cells' boundary, else the points' convex hull (a .slabh: the surface it stores)
+        Convex,  ///< convexHullOfPoints, even for data with cells
+        Concave, ///< concaveHullOfPoints
+    };
+    Kind kind = Kind::Auto;
+    std::optional<double> alpha; ///< Concave only: a squared radius, data units squared; nullopt: defaultConcaveAlpha
+
+    bool operator==(const SurfaceChoice&) const = default;
+    /// Throws RangeError for an alpha that is not positive and finite, or an alpha with a kind other than Concave.
+    void validate() const;
+};
+
+/// "auto", "convex", "concave": the names the CLI and sessions use.
+std::string_view surfaceKindName(SurfaceChoice::Kind kind);
+/// The kind of one of surfaceKindName's names; nullopt for anything else (case-sensitive).
+std::optional<SurfaceChoice::Kind> surfaceKindFromName(std::string_view name);
+
+/// The boundary surface `choice` gives `volume`: Auto boundaryOf; Convex convexHullOfPoints; Concave
+/// concaveHullOfPoints with the choice's alpha or defaultConcaveAlpha (the convex hull, Source::NoVolume, when
+/// the volume has fewer than two distinct points). A concave hull may come back not usable() (alpha below every
+/// tetrahedron's): the caller says so. Throws RangeError for an invalid choice, Error when the surface does not
+/// fit in memory.
+BoundarySurface boundaryFor(const Volume& volume, const SurfaceChoice& choice);
 
 } // namespace slabcast

@@ -156,6 +156,7 @@ void Session::validate() const {
         throw RangeError("image size " + std::to_string(width) + "x" + std::to_string(height) +
                          " outside [1, 65536] per side");
     if (clipBox && clipBox->isEmpty()) throw RangeError("clip box is inverted");
+    surface.validate();
     for (int c = 0; c < 3; ++c)
         if (!(background[c] >= 0.0 && background[c] <= 1.0))
             throw RangeError("background component " + std::to_string(background[c]) + " outside [0, 1]");
@@ -196,6 +197,8 @@ std::string sessionJson(const Session& s, const std::filesystem::path& sessionPa
                        {"occupancy", s.occupancy},
                        {"background", vec3(s.background)},
                        {"size", QJsonArray{s.width, s.height}}};
+    render.insert("surface", QString::fromLatin1(surfaceKindName(s.surface.kind)));
+    if (s.surface.alpha) render.insert("surfaceAlpha", *s.surface.alpha);
     QJsonObject root{{"format", "slabcast-session"}, {"version", kSessionFormatVersion}, {"data", data},
                      {"level", level},           {"camera", camera},                   {"transferFunction", tf},
                      {"render", render}};
@@ -312,6 +315,19 @@ LoadedSession parseSession(std::string_view json, const std::filesystem::path& s
             throw IoError(sessionPath, std::string("render: ") + e.what());
         }
         s.occupancy = render.boolean("occupancy", true);
+        const std::string surface = render.string("surface", std::string(surfaceKindName(SurfaceChoice::Kind::Auto)));
+        const auto kind = surfaceKindFromName(surface);
+        if (!kind) render.fail("surface", "expected \"auto\", \"convex\" or \"concave\", got \"" + surface + "\"");
+        s.surface.kind = *kind;
+        if (render.has("surfaceAlpha")) {
+            const double alpha = render.number("surfaceAlpha");
+            if (*kind != SurfaceChoice::Kind::Concave)
+                render.fail("surfaceAlpha", "only with \"surface\": \"concave\", not \"" + surface + "\"");
+            if (!(alpha > 0.0))
+                render.fail("surfaceAlpha", "expected a positive number (a squared radius in data units), got " +
+                                                QString::number(alpha).toStdString());
+            s.surface.alpha = alpha;
+        }
         if (render.has("background")) s.background = render.vector3("background");
         if (render.has("size")) {
             const std::vector<double> size = render.numbers("size", 2);

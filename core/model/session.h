@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include "data/boundary_surface.h"
 #include "data/volume.h"
 #include "model/camera.h"
 #include "model/transfer_function.h"
@@ -42,11 +43,14 @@ struct Session {
     /// Each slab counts only its depth inside the data's boundary surface (ImageCompositor::setBoundary); off
     /// is the paper's method. Sessions without the key (written before it existed) get it on.
     bool occupancy = true;
+    /// The boundary surface the occupancy uses (render.surface, render.surfaceAlpha); sessions without the
+    /// keys get Auto: the cells' boundary, else the points' convex hull (a .slabh: the surface it stores).
+    SurfaceChoice surface;
     glm::dvec3 background{0.1, 0.1, 0.1};
     int width = 1024, height = 768; ///< the image size exports default to
 
     /// Throws RangeError naming the member when any part is outside its range (camera, transfer function,
-    /// slicing, level, size, clip box, background).
+    /// slicing, level, size, clip box, background, surface).
     void validate() const;
 };
 

@@ -22,6 +22,7 @@ Session sample(const std::filesystem::path& data) {
     s.boundary = BoundaryMode::Transparent;
     s.classification = Classification::PerVertex;
     s.occupancy = false;
+    s.surface = {SurfaceChoice::Kind::Concave, 0.5};
     s.background = {0.2, 0.3, 0.4};
     s.width = 640;
     s.height = 480;
@@ -62,6 +63,7 @@ void expectEqual(const Session& a, const Session& b) {
     EXPECT_EQ(a.boundary, b.boundary);
     EXPECT_EQ(a.classification, b.classification);
     EXPECT_EQ(a.occupancy, b.occupancy);
+    EXPECT_EQ(a.surface, b.surface);
     EXPECT_EQ(a.background, b.background);
     EXPECT_EQ(a.width, b.width);
     EXPECT_EQ(a.height, b.height);
@@ -110,6 +112,40 @@ TEST(Session, OccupancyDefaultsOnForOlderSessions) {
     EXPECT_EQ(back.session.boundary, BoundaryMode::Transparent);
     EXPECT_TRUE(Session{}.occupancy);
     EXPECT_EQ(Session{}.boundary, BoundaryMode::Nearest);
+}
+
+// Issue 17: the occupancy's boundary surface is part of the picture. Every choice round-trips; a session
+// without the keys (written before they existed) gets auto.
+TEST(Session, Issue17SurfaceChoiceRoundTripsAndDefaultsToAuto) {
+    const auto dir = scratchDir();
+    const auto path = dir / "surface.slabcast";
+    Session s = sample(dir / "halos.vtu");
+    const std::string json = sessionJson(s, path);
+    EXPECT_NE(json.find("\"surface\": \"concave\""), std::string::npos) << json;
+    EXPECT_NE(json.find("\"surfaceAlpha\": 0.5"), std::string::npos) << json;
+    for (const SurfaceChoice& choice : {SurfaceChoice{}, SurfaceChoice{SurfaceChoice::Kind::Convex, std::nullopt},
+                                        SurfaceChoice{SurfaceChoice::Kind::Concave, std::nullopt},
+                                        SurfaceChoice{SurfaceChoice::Kind::Concave, 1e-7}}) {
+        s.surface = choice;
+        saveSession(path, s);
+        const LoadedSession back = loadSession(path);
+        EXPECT_TRUE(back.warnings.empty());
+        EXPECT_EQ(back.session.surface, choice) << surfaceKindName(choice.kind);
+    }
+    s.surface = {};
+    EXPECT_EQ(sessionJson(s, path).find("surfaceAlpha"), std::string::npos);
+
+    // The render object's keys come sorted: the two are its last; cut them with the comma before them.
+    std::string old = sessionJson(sample(dir / "halos.vtu"), path);
+    const auto from = old.find(",\n        \"surface\": \"concave\"");
+    ASSERT_NE(from, std::string::npos) << old;
+    const auto to = old.find("\n    }", from);
+    ASSERT_NE(old.substr(from, to - from).find("\"surfaceAlpha\": 0.5"), std::string::npos) << old;
+    old.erase(from, to - from);
+    const LoadedSession back = parseSession(old, path);
+    EXPECT_TRUE(back.warnings.empty());
+    EXPECT_EQ(back.session.surface, SurfaceChoice{});
+    EXPECT_EQ(Session{}.surface.kind, SurfaceChoice::Kind::Auto);
 }
 
 TEST(Session, UnknownKeysWarnNewerVersionsAreRefused) {
@@ -164,6 +200,34 @@ TEST(Session, BadSessionsNameTheProblem) {
     std::string badOccupancy = good;
     badOccupancy.replace(badOccupancy.find("\"occupancy\": false"), 18, "\"occupancy\": 3");
     EXPECT_NE(errorOf(badOccupancy).find("occupancy"), std::string::npos) << errorOf(badOccupancy);
+    // Issue 17: the surface's keys name themselves and what they expect.
+    std::string badSurface = good;
+    badSurface.replace(badSurface.find("\"concave\""), 9, "\"round\"");
+    EXPECT_NE(errorOf(badSurface).find("render.surface: expected \"auto\", \"convex\" or \"concave\", got \"round\""),
+              std::string::npos)
+        << errorOf(badSurface);
+    std::string badSurfaceType = good;
+    badSurfaceType.replace(badSurfaceType.find("\"concave\""), 9, "7");
+    EXPECT_NE(errorOf(badSurfaceType).find("render.surface: expected a string"), std::string::npos)
+        << errorOf(badSurfaceType);
+    std::string badAlpha = good;
+    badAlpha.replace(badAlpha.find("\"surfaceAlpha\": 0.5"), 19, "\"surfaceAlpha\": -2");
+    EXPECT_NE(errorOf(badAlpha).find("render.surfaceAlpha: expected a positive number"), std::string::npos)
+        << errorOf(badAlpha);
+    std::string alphaText = good;
+    alphaText.replace(alphaText.find("\"surfaceAlpha\": 0.5"), 19, "\"surfaceAlpha\": \"wide\"");
+    EXPECT_NE(errorOf(alphaText).find("render.surfaceAlpha: expected a finite number"), std::string::npos)
+        << errorOf(alphaText);
+    std::string alphaWithConvex = good;
+    alphaWithConvex.replace(alphaWithConvex.find("\"concave\""), 9, "\"convex\"");
+    EXPECT_NE(errorOf(alphaWithConvex).find("render.surfaceAlpha: only with \"surface\": \"concave\""),
+              std::string::npos)
+        << errorOf(alphaWithConvex);
+    Session invalid = sample("/d.vtu");
+    invalid.surface = {SurfaceChoice::Kind::Convex, 0.5};
+    EXPECT_THROW(invalid.validate(), RangeError);
+    invalid.surface = {SurfaceChoice::Kind::Concave, -1.0};
+    EXPECT_THROW(sessionJson(invalid, "/s.slabcast"), RangeError);
     std::string badSize = good;
     badSize.replace(badSize.find("640"), 3, "-64");
     EXPECT_NE(errorOf(badSize).find("image size"), std::string::npos) << errorOf(badSize);
