@@ -35,7 +35,8 @@ const char* const kBenchAccuracyUsage = R"(  bench-accuracy DATA [--views K] [--
          [--tf PRESET.json] [--log] [--unit-distance D] [--min-points N]
          [--slabs 25,50,100,200] [--boundaries hull,nearest,transparent]
          [--classifications fragment,vertex] [--occupancy on,off] [--tilt DEG]
-         [--threads N] [--q SOLUTION.q] [-o PREFIX]
+         [--surface auto|convex|concave[=ALPHA]] [--threads N] [--q SOLUTION.q]
+         [-o PREFIX]
       Run time against error. For K views (default 3: iso, +z, +x; perspective)
       renders the exact reference, then every hierarchy level (--levels N: the N
       finest; built in memory, or read from a .slabh) with every target slab
@@ -43,7 +44,8 @@ const char* const kBenchAccuracyUsage = R"(  bench-accuracy DATA [--views K] [--
       classification, with and without thickness correction (without: every
       slab counts as one unit distance thick, the paper's per-slab opacity), with
       the occupancy on (default; off, or both with --occupancy on,off), on
-      the CPU compositor at --size (default 256x256). --tilt turns the axis views
+      the CPU compositor at --size (default 256x256); --surface chooses the
+      occupancy's boundary surface as for render. --tilt turns the axis views
       by DEG degrees (generic views of gridded data). Writes PREFIX.csv and
       PREFIX.svg (RMSE against time, Pareto front); default PREFIX: accuracy.
 )";
@@ -186,7 +188,7 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
     const Parsed p = parse(args,
                            {"--views", "--size", "--levels", "--field", "--tf", "--unit-distance", "--min-points",
                             "--slabs", "--boundaries", "--classifications", "--threads", "--q", "--points", "--tilt", "-o",
-                            "--output", "--occupancy"},
+                            "--output", "--occupancy", "--surface"},
                            {"--log"});
     if (p.positional.size() != 1) throw UsageError("bench-accuracy takes one DATA file (or demo:halos)");
     const std::string data = p.positional[0];
@@ -213,6 +215,7 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
     std::vector<bool> occupancies;
     for (const std::string& o : splitList("--occupancy", p.value("--occupancy").value_or("on"), {"on", "off"}))
         occupancies.push_back(o == "on");
+    const SurfaceChoice surfaceChoice = surfaceOption(p);
     const int threads = int(integerOption(p, "--threads", 0, 0, 256));
     double tilt = 0.0;
     if (auto text = p.value("--tilt")) {
@@ -238,9 +241,13 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
         if (h.levels.empty()) throw RangeError(data + " holds no level");
         full = h.levels[0];
         levels = h.levels;
-        surface = h.boundary ? h.boundary : std::make_shared<const BoundarySurface>(convexHullOfPoints(*full));
+        // The stored surface is the data's; one chosen by --surface is the finest level's (the data's points).
+        if (surfaceChoice.kind != SurfaceChoice::Kind::Auto)
+            surface = std::make_shared<const BoundarySurface>(boundaryWithWarning(*full, surfaceChoice, out));
+        else
+            surface = h.boundary ? h.boundary : std::make_shared<const BoundarySurface>(convexHullOfPoints(*full));
     } else {
-        full = std::make_shared<const Volume>(loadData(data, p, 0, out, /*keepCells=*/true, &surface));
+        full = std::make_shared<const Volume>(loadData(data, p, 0, out, /*keepCells=*/true, &surface, surfaceChoice));
         if (maxLevels > 1) {
             HierarchyOptions ho;
             ho.minPoints = minPoints;
@@ -265,6 +272,8 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
         << withThousands(full->pointCount()) << " points, " << levels.size() << " level"
         << (levels.size() == 1 ? "" : "s") << ", reference mesh " << withThousands(mesh.tets.size()) << " tets"
         << (mesh.fromDelaunay ? " (Delaunay)" : " (cells)") << ", prepared in " << ms(secondsSince(t0)) << ")\n";
+    if (std::find(occupancies.begin(), occupancies.end(), true) != occupancies.end())
+        out << "Occupancy: " << occupancyDescription(surface.get()) << "\n";
 
     static const std::vector<std::pair<std::string, ViewAxis>> kAxes = {
         {"+z", ViewAxis::PlusZ}, {"+x", ViewAxis::PlusX}, {"+y", ViewAxis::PlusY},

@@ -114,7 +114,7 @@ int build(std::span<const std::string> args, std::ostream& out) {
     Volume volume = readVolume(input, read);
     // The cells (or the points, as --surface says) give the boundary surface the file stores for the occupancy;
     // the levels are points alone.
-    options.boundary = std::make_shared<const BoundarySurface>(boundaryFor(volume, surface, out));
+    options.boundary = std::make_shared<const BoundarySurface>(boundaryWithWarning(volume, surface, out));
     volume.cells = {};
     const double readSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out << "Read " << input << ": " << withThousands(volume.pointCount()) << " points in " << seconds(readSeconds)

@@ -56,7 +56,9 @@ const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-
       the points' convex hull even for data with cells; --surface concave their
       concave hull (CGAL's alpha shape: voids and notches of a point cloud stay
       empty), alpha a squared radius, by default (about 3-4 x the median
-      nearest-neighbour spacing)^2; "Occupancy:" names the surface used.
+      nearest-neighbour spacing)^2; "Occupancy:" names the surface used. A
+      SESSION's surface is used unless --surface overrides it, and
+      --save-session records it.
       --boundary defaults to nearest (each slab covers the box's cut; the
       occupancy trims it to the data).
 )";
@@ -103,7 +105,8 @@ int render(std::span<const std::string> args, std::ostream& out) {
     if (compositorName != "auto" && compositorName != "gl" && compositorName != "cpu")
         throw UsageError("unknown compositor '" + compositorName + "': expected auto, gl or cpu");
     const bool occupancy = occupancyOption(p, session);
-    (void)surfaceOption(p); // a bad --surface is an error even with the occupancy off (loadData reads it)
+    // --surface, else the session's; a bad --surface is an error even with the occupancy off.
+    const SurfaceChoice surfaceChoice = surfaceOption(p, session);
     CompositorSettings cs;
     cs.width = std::min(width, 1024);
     cs.height = std::min(height, 1024);
@@ -151,7 +154,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
         throw IoError(p.positional[0], "its data file " + data + " does not exist (moved?)");
     std::shared_ptr<const BoundarySurface> surface;
     const auto volume =
-        std::make_shared<const Volume>(loadData(data, p, level, out, false, occupancy ? &surface : nullptr));
+        std::make_shared<const Volume>(loadData(data, p, level, out, false, occupancy ? &surface : nullptr, surfaceChoice));
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::size_t field = fieldIndex(p, *volume, data);
     if (session && !p.value("--field") && !session->field.empty()) {
@@ -220,6 +223,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
         saved.boundary = ps.boundary;
         saved.classification = cs.classification;
         saved.occupancy = occupancy;
+        saved.surface = surfaceChoice;
         saved.background = cs.background;
         saved.width = width;
         saved.height = height;

@@ -38,19 +38,18 @@ std::vector<double> numberList(const std::string& option, const std::string& tex
     return out;
 }
 
-SurfaceChoice surfaceOption(const Parsed& p) {
-    SurfaceChoice choice;
+SurfaceChoice surfaceOption(const Parsed& p, const std::optional<Session>& session) {
     const auto value = p.value("--surface");
-    if (!value || *value == "auto") return choice;
-    if (*value == "convex") {
-        choice.kind = SurfaceChoice::Kind::Convex;
-        return choice;
-    }
-    if (value->rfind("concave", 0) != 0 || (value->size() > 7 && (*value)[7] != '='))
+    if (!value) return session ? session->surface : SurfaceChoice{};
+    const std::string::size_type equals = value->find('=');
+    const std::string name = value->substr(0, equals);
+    const auto kind = surfaceKindFromName(name);
+    if (!kind || (equals != std::string::npos && *kind != SurfaceChoice::Kind::Concave))
         throw UsageError("unknown surface '" + *value + "': expected auto, convex, concave or concave=ALPHA");
-    choice.kind = SurfaceChoice::Kind::Concave;
-    if (value->size() > 7) {
-        const std::string text = value->substr(8);
+    SurfaceChoice choice;
+    choice.kind = *kind;
+    if (equals != std::string::npos) {
+        const std::string text = value->substr(equals + 1);
         const auto alpha = TextScanner::parseDouble(text);
         if (!alpha) throw UsageError("--surface concave=ALPHA expects a number, got '" + text + "'");
         if (!(*alpha > 0.0) || !std::isfinite(*alpha))
@@ -61,25 +60,17 @@ SurfaceChoice surfaceOption(const Parsed& p) {
     return choice;
 }
 
-BoundarySurface boundaryFor(const Volume& volume, const SurfaceChoice& choice, std::ostream& out) {
-    switch (choice.kind) {
-    case SurfaceChoice::Kind::Auto: return boundaryOf(volume);
-    case SurfaceChoice::Kind::Convex: return convexHullOfPoints(volume);
-    case SurfaceChoice::Kind::Concave: break;
-    }
-    const double alpha = choice.alpha ? *choice.alpha : defaultConcaveAlpha(volume);
-    if (!(alpha > 0.0)) return convexHullOfPoints(volume); // fewer than two distinct points: spans no volume
-    BoundarySurface surface = concaveHullOfPoints(volume, alpha);
-    if (!surface.usable())
-        out << "warning: the concave hull with alpha " << alpha
+BoundarySurface boundaryWithWarning(const Volume& volume, const SurfaceChoice& choice, std::ostream& out) {
+    BoundarySurface surface = boundaryFor(volume, choice);
+    if (surface.source == BoundarySurface::Source::ConcaveHull && !surface.usable())
+        out << "warning: the concave hull with alpha " << surface.alpha
             << " has no tetrahedron inside (alpha below the points' spacing): the occupancy is off\n";
     return surface;
 }
 
 // A hierarchy file gives its level `--level` (0 = finest); any other file only level 0.
 Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std::ostream& out, bool keepCells,
-                std::shared_ptr<const BoundarySurface>* boundary) {
-    const SurfaceChoice surface = boundary ? surfaceOption(p) : SurfaceChoice{};
+                std::shared_ptr<const BoundarySurface>* boundary, const SurfaceChoice& surface) {
     if (data.rfind("demo:", 0) != 0 && looksLikeHierarchy(data)) {
         const Hierarchy h = readHierarchy(data);
         for (const std::string& w : h.warnings)
@@ -90,7 +81,7 @@ Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std
         Volume v = *h.levels[level];
         // The stored surface is the data's; one chosen by --surface is the finest level's (the data's points).
         if (boundary && surface.kind != SurfaceChoice::Kind::Auto)
-            *boundary = std::make_shared<const BoundarySurface>(boundaryFor(*h.levels[0], surface, out));
+            *boundary = std::make_shared<const BoundarySurface>(boundaryWithWarning(*h.levels[0], surface, out));
         else if (boundary)
             *boundary = h.boundary ? h.boundary : std::make_shared<const BoundarySurface>(convexHullOfPoints(v));
         return v;
@@ -105,7 +96,7 @@ Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std
         d.scene = *scene;
         d.points = std::size_t(integerOption(p, "--points", 200000, 4, 100000000));
         Volume v = generateDemoScene(d);
-        if (boundary) *boundary = std::make_shared<const BoundarySurface>(boundaryFor(v, surface, out));
+        if (boundary) *boundary = std::make_shared<const BoundarySurface>(boundaryWithWarning(v, surface, out));
         return v;
     }
     ReadOptions options;
@@ -113,7 +104,7 @@ Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std
     options.keepCells = keepCells || boundary;
     Volume v = readVolume(data, options);
     if (boundary) {
-        *boundary = std::make_shared<const BoundarySurface>(boundaryFor(v, surface, out));
+        *boundary = std::make_shared<const BoundarySurface>(boundaryWithWarning(v, surface, out));
         if (!keepCells) v.cells = {};
     }
     return v;

@@ -26,33 +26,26 @@ namespace slabcast::cli {
 /// `count` finite numbers separated by commas from the value `text` of `option`. Throws UsageError otherwise.
 std::vector<double> numberList(const std::string& option, const std::string& text, std::size_t count);
 
-/// What --surface chooses as the occupancy's boundary surface.
-struct SurfaceChoice {
-    enum class Kind : std::uint8_t { Auto, Convex, Concave };
-    Kind kind = Kind::Auto;
-    std::optional<double> alpha; ///< concave=ALPHA (a squared radius, data units squared); nullopt: the default
-};
+/// --surface auto|convex|concave[=ALPHA] (names: surfaceKindName), else the session's choice, else auto.
+/// Throws UsageError for another value or an ALPHA that is not a number, RangeError for one that is not
+/// positive and finite.
+SurfaceChoice surfaceOption(const Parsed& p, const std::optional<Session>& session = std::nullopt);
 
-/// --surface auto|convex|concave[=ALPHA], auto without the option. Throws UsageError for another value or an
-/// ALPHA that is not a number, RangeError for one that is not positive and finite.
-SurfaceChoice surfaceOption(const Parsed& p);
-
-/// The boundary surface `choice` gives `volume`: auto the cells' boundary, else the points' convex hull
-/// (boundaryOf); convex the convex hull; concave the points' alpha shape (concaveHullOfPoints) with the given
-/// alpha or defaultConcaveAlpha. A concave hull with no triangles (alpha too small) gets a warning on `out`.
-/// Throws Error when the surface does not fit in memory.
-BoundarySurface boundaryFor(const Volume& volume, const SurfaceChoice& choice, std::ostream& out);
+/// boundaryFor(volume, choice), with a warning on `out` when a concave hull has no triangles (alpha too
+/// small: the occupancy is off). Throws Error when the surface does not fit in memory.
+BoundarySurface boundaryWithWarning(const Volume& volume, const SurfaceChoice& choice, std::ostream& out);
 
 /// Loads DATA: level `level` (0 = finest) of a .slabh hierarchy, a demo scene "demo:NAME" (its point count
 /// from --points, default 200,000) or a data file (--q for a PLOT3D solution), with the file's cells only
 /// when `keepCells`. With `boundary`, also the data's boundary surface for the occupancy: a data file's cells'
 /// boundary (or its points' convex hull), a hierarchy's stored surface (a version-1 file has none: the hull of
-/// the level's points), a demo scene's hull; --surface convex|concave[=ALPHA] (surfaceOption) takes the
-/// points' convex or concave hull instead (a hierarchy's: of its finest level). Warnings go to `out`. Throws UsageError for an unknown demo scene
-/// or a level of a file that is not a hierarchy, RangeError for a level beyond the hierarchy, IoError for
-/// unreadable files.
+/// the level's points), a demo scene's hull; a `surface` other than auto (surfaceOption) takes the points'
+/// convex or concave hull instead (a hierarchy's: of its finest level). Warnings go to `out`. Throws
+/// UsageError for an unknown demo scene or a level of a file that is not a hierarchy, RangeError for a level
+/// beyond the hierarchy, IoError for unreadable files.
 Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std::ostream& out,
-                bool keepCells = false, std::shared_ptr<const BoundarySurface>* boundary = nullptr);
+                bool keepCells = false, std::shared_ptr<const BoundarySurface>* boundary = nullptr,
+                const SurfaceChoice& surface = {});
 
 /// The occupancy of --occupancy on|off, else the session's, else on. Throws UsageError for other values.
 bool occupancyOption(const Parsed& p, const std::optional<Session>& session);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "cli/cli.h"
 #include "io/exr_writer.h"
+#include "model/session.h"
 #include "run_cli.h"
 #include "test_support.h"
 
@@ -251,6 +252,52 @@ TEST(CliRender, Issue17SurfaceOptionChoosesTheConvexOrConcaveHull) {
     ASSERT_EQ(hull.code, 0) << hull.err;
     EXPECT_NE(hull.out.find("Occupancy: the convex hull of the points, "), std::string::npos) << hull.out;
     EXPECT_EQ(runCli({"build", data, "--surface", "wobbly", "-o", slabh}).code, cli::kExitBadInput);
+}
+
+// Issue 17: the surface is part of what makes a picture. render --save-session records it, render SESSION uses
+// it unless --surface overrides it, and bench-accuracy takes --surface as render does.
+TEST(CliRender, Issue17SessionsRecordTheSurfaceAndBenchAccuracyTakesIt) {
+    const auto dir = test::scratchDir();
+    const std::string data = (dir / "cloud.vtu").string(), session = (dir / "cloud.slabcast").string();
+    ASSERT_EQ(runCli({"generate", "--scene", "halos", "--points", "3000", "-o", data}).code, 0);
+    const auto render = [&](const std::string& input, std::vector<std::string> options, const std::string& out) {
+        std::vector<std::string> args = {"render", input, "--compositor", "cpu", "--size", "48x48", "-o",
+                                         (dir / out).string()};
+        args.insert(args.end(), options.begin(), options.end());
+        return runCli(args);
+    };
+    const Result saved = render(data, {"--surface", "concave=0.5", "--save-session", session}, "a.png");
+    ASSERT_EQ(saved.code, 0) << saved.err;
+    const LoadedSession loaded = loadSession(session);
+    EXPECT_EQ(loaded.session.surface, (SurfaceChoice{SurfaceChoice::Kind::Concave, 0.5}));
+    const Result again = render(session, {}, "b.exr");
+    ASSERT_EQ(again.code, 0) << again.err;
+    EXPECT_NE(again.out.find("Occupancy: the concave hull of the points (alpha 0.5), "), std::string::npos) << again.out;
+    std::map<std::string, std::string> attributes;
+    for (const auto& [k, v] : readExrInfo((dir / "b.exr").string()).attributes) attributes[k] = v;
+    EXPECT_NE(attributes["slabcast.occupancy"].find("the concave hull of the points (alpha 0.5)"), std::string::npos);
+    const Result overridden = render(session, {"--surface", "convex"}, "c.png");
+    ASSERT_EQ(overridden.code, 0) << overridden.err;
+    EXPECT_NE(overridden.out.find("Occupancy: the convex hull of the points, "), std::string::npos) << overridden.out;
+    // A bad --surface beside a session is still an error, and the session's choice does not hide it.
+    EXPECT_EQ(render(session, {"--surface", "round"}, "d.png").code, cli::kExitBadInput);
+
+    const std::vector<std::string> bench = {"bench-accuracy", data, "--views", "1", "--levels", "1", "--slabs", "25",
+                                            "--boundaries", "nearest", "--classifications", "fragment", "--size",
+                                            "32x32", "-o", (dir / "acc").string()};
+    std::vector<std::string> concave = bench;
+    concave.insert(concave.end(), {"--surface", "concave=0.5"});
+    const Result b = runCli(concave);
+    ASSERT_EQ(b.code, 0) << b.err;
+    EXPECT_NE(b.out.find("Occupancy: the concave hull of the points (alpha 0.5), "), std::string::npos) << b.out;
+    const Result plain = runCli(bench);
+    ASSERT_EQ(plain.code, 0) << plain.err;
+    EXPECT_NE(plain.out.find("Occupancy: the convex hull of the points, "), std::string::npos) << plain.out;
+    std::vector<std::string> bad = bench;
+    bad.insert(bad.end(), {"--surface", "concave=wide"});
+    const Result r = runCli(bad);
+    EXPECT_EQ(r.code, cli::kExitBadInput);
+    EXPECT_NE(r.err.find("--surface concave=ALPHA expects a number, got 'wide'"), std::string::npos) << r.err;
 }
 
 // The occupancy is on by default: data with cells gets the boundary of its cells (and a different picture
