@@ -388,11 +388,117 @@ Volume generateMarschnerLobb(const DemoOptions& options) {
     return volume;
 }
 
+
+// ---- Boundary layer -----------------------------------------------------------------------------------
+// Flow past a heated post: the disc a <= r <= R, |z| <= h around a cylinder of radius a along z, as a
+// structured grid of hexahedra in (r, theta, z), periodic in theta. The radial spacing grows geometrically
+// from the post's wall (first cell a quarter of the thinnest thermal layer) to the rim. The fields:
+//  - potential flow past a cylinder, free stream U = 1 along +x: u_r = (1 - a^2/r^2) cos t,
+//    u_t = -(1 + a^2/r^2) sin t, times a wall layer 1 - exp(-(r - a)/delta(t)) so that it is 0 at the wall;
+//  - its pressure coefficient 1 - |u_potential|^2 (no layer; 1 at the stagnation point, -3 at the flanks);
+//  - temperature 300 + 400 exp(-(r - a)/delta(t)): the post is at 700, the thermal layer is
+//    delta(t) = delta0 (1.5 + 0.5 cos t), twice as thick downstream (t = 0) as upstream.
+// Nothing random: the seed is ignored.
+
+struct BoundaryLayerGrid {
+    std::size_t nr = 4, nt = 12, nz = 2;
+};
+
+BoundaryLayerGrid boundaryLayerGrid(std::size_t points) {
+    // nr : nt : nz = 1 : 3 : 1/2, so nr^3 * 3/2 points.
+    BoundaryLayerGrid g;
+    const double nr = std::cbrt(static_cast<double>(points) / 1.5);
+    g.nr = std::max<std::size_t>(4, static_cast<std::size_t>(std::lround(nr)));
+    g.nt = std::max<std::size_t>(12, 3 * g.nr);
+    g.nz = std::max<std::size_t>(2, static_cast<std::size_t>(std::lround(0.5 * static_cast<double>(g.nr))));
+    return g;
+}
+
+/// Radii of `n` nodes from a to R, the first step `first` (or uniform when that cannot reach R), growing by
+/// a constant ratio.
+std::vector<double> gradedRadii(std::size_t n, double a, double rim, double first) {
+    const double span = rim - a;
+    const double steps = static_cast<double>(n - 1);
+    double ratio = 1.0;
+    if (first * steps < span) {
+        // Solve first * (q^steps - 1) / (q - 1) = span for q > 1 by bisection.
+        double lo = 1.0, hi = 2.0;
+        auto reach = [&](double q) { return first * (std::pow(q, steps) - 1.0) / (q - 1.0); };
+        while (reach(hi) < span) hi *= 2.0;
+        for (int i = 0; i < 200; ++i) {
+            const double mid = 0.5 * (lo + hi);
+            (reach(mid) < span ? lo : hi) = mid;
+        }
+        ratio = 0.5 * (lo + hi);
+    } else {
+        first = span / steps;
+    }
+    std::vector<double> r(n);
+    double step = first, at = a;
+    for (std::size_t i = 0; i < n; ++i) {
+        r[i] = at;
+        at += step;
+        step *= ratio;
+    }
+    r.back() = rim;
+    return r;
+}
+
+Volume generateBoundaryLayer(const DemoOptions& options) {
+    constexpr double kA = 0.25, kRim = 1.0, kHalfHeight = 0.2, kDelta0 = 0.005;
+    const BoundaryLayerGrid g = boundaryLayerGrid(options.points);
+    const std::vector<double> radii = gradedRadii(g.nr, kA, kRim, kDelta0 / 4.0);
+    auto node = [&](std::size_t i, std::size_t j, std::size_t k) {
+        return static_cast<std::uint32_t>((k * g.nt + j) * g.nr + i);
+    };
+    const std::size_t n = g.nr * g.nt * g.nz;
+    Volume volume;
+    volume.setPositions(n, [&](std::size_t p) {
+        const std::size_t i = p % g.nr, j = (p / g.nr) % g.nt, k = p / (g.nr * g.nt);
+        const double t = 2.0 * kPi * static_cast<double>(j) / static_cast<double>(g.nt);
+        const double z = -kHalfHeight + 2.0 * kHalfHeight * static_cast<double>(k) / static_cast<double>(g.nz - 1);
+        return glm::dvec3(radii[i] * std::cos(t), radii[i] * std::sin(t), z);
+    });
+    std::vector<float> temperature(n), speed(n), pressure(n);
+    for (std::size_t p = 0; p < n; ++p) {
+        const glm::dvec3 x = volume.absolutePosition(p); // the stored (float) position
+        const double r = std::max(kA, std::hypot(x.x, x.y));
+        const double t = std::atan2(x.y, x.x);
+        const double delta = kDelta0 * (1.5 + 0.5 * std::cos(t));
+        const double wall = std::exp(-(r - kA) / delta);
+        const double q = kA * kA / (r * r);
+        const double ur = (1.0 - q) * std::cos(t), ut = -(1.0 + q) * std::sin(t);
+        const double potential2 = ur * ur + ut * ut;
+        temperature[p] = static_cast<float>(300.0 + 400.0 * wall);
+        speed[p] = static_cast<float>(std::sqrt(potential2) * (1.0 - wall));
+        pressure[p] = static_cast<float>(1.0 - potential2);
+    }
+    volume.addField("temperature", std::move(temperature));
+    volume.addField("speed", std::move(speed));
+    volume.addField("pressure", std::move(pressure));
+
+    // Hexahedra in VTK's order: the face at k counter-clockwise seen from +z (r, then theta), then the face
+    // at k + 1. Theta wraps around.
+    volume.cells.types.reserve((g.nr - 1) * g.nt * (g.nz - 1));
+    for (std::size_t k = 0; k + 1 < g.nz; ++k)
+        for (std::size_t j = 0; j < g.nt; ++j) {
+            const std::size_t j1 = (j + 1) % g.nt;
+            for (std::size_t i = 0; i + 1 < g.nr; ++i) {
+                const std::array<std::uint32_t, 8> c{node(i, j, k),      node(i + 1, j, k),      node(i + 1, j1, k),
+                                                     node(i, j1, k),     node(i, j, k + 1),      node(i + 1, j, k + 1),
+                                                     node(i + 1, j1, k + 1), node(i, j1, k + 1)};
+                volume.cells.add(CellType::Hexahedron, c);
+            }
+        }
+    return volume;
+}
+
 } // namespace
 
 std::optional<DemoScene> demoSceneFromName(std::string_view name) {
     if (name == "halos") return DemoScene::Halos;
     if (name == "marschner-lobb") return DemoScene::MarschnerLobb;
+    if (name == "boundary-layer") return DemoScene::BoundaryLayer;
     return std::nullopt;
 }
 
@@ -400,6 +506,7 @@ std::string_view demoSceneName(DemoScene scene) {
     switch (scene) {
     case DemoScene::Halos: return "halos";
     case DemoScene::MarschnerLobb: return "marschner-lobb";
+    case DemoScene::BoundaryLayer: return "boundary-layer";
     }
     return "unknown";
 }
@@ -407,10 +514,17 @@ std::string_view demoSceneName(DemoScene scene) {
 Volume generateDemoScene(const DemoOptions& options) {
     if (options.points < kMinPoints || options.points > kMaxPoints)
         throw RangeError("demo scene points " + std::to_string(options.points) + " outside [4, 10^8]");
-    Volume volume = options.scene == DemoScene::Halos ? generateHalos(options) : generateMarschnerLobb(options);
+    Volume volume = [&] {
+        switch (options.scene) {
+        case DemoScene::Halos: return generateHalos(options);
+        case DemoScene::MarschnerLobb: return generateMarschnerLobb(options);
+        case DemoScene::BoundaryLayer: return generateBoundaryLayer(options);
+        }
+        throw RangeError("unknown demo scene");
+    }();
     volume.sourcePath = describe(options);
     volume.format = "Slabcast demo scene";
-    if (options.tetrahedra) {
+    if (options.tetrahedra && volume.cells.types.empty()) {
         const Tetrahedra tets = delaunayTetrahedra(volume.positions);
         volume.cells.types.reserve(tets.cells.size());
         volume.cells.offsets.reserve(tets.cells.size() + 1);

@@ -18,21 +18,33 @@ enum class DemoScene {
     Halos,
     /// The Marschner-Lobb test function over [-1,1]^3 on a jittered grid, field "marschner_lobb" in [0,1].
     MarschnerLobb,
+    /// Flow past a heated post: a disc of hexahedral cells around a cylinder (the post is a hole through
+    /// the disc), radially graded so that the cells at the post's wall are about 60 times thinner than at
+    /// the rim, with thin boundary layers there. Fields "temperature" (a thermal layer of 2-4% of the post's
+    /// radius, thicker downstream), "speed" (potential flow past the cylinder, zero at its wall) and
+    /// "pressure" (its pressure coefficient). A mesh with cells, the kind of CFD data whose thin opaque
+    /// layers a slab preview smears.
+    BoundaryLayer,
 };
 
-/// "halos" -> Halos, "marschner-lobb" -> MarschnerLobb; nullopt for anything else.
+/// "halos" -> Halos, "marschner-lobb" -> MarschnerLobb, "boundary-layer" -> BoundaryLayer; nullopt for
+/// anything else.
 std::optional<DemoScene> demoSceneFromName(std::string_view name);
-/// "halos", "marschner-lobb".
+/// "halos", "marschner-lobb", "boundary-layer".
 std::string_view demoSceneName(DemoScene scene);
 
 struct DemoOptions {
     DemoScene scene = DemoScene::Halos;
-    std::size_t points = 200000; ///< exact number of points, in [4, 10^8]
+    /// Number of points, in [4, 10^8]: exact for the point clouds; BoundaryLayer is a whole grid, the one
+    /// nearest to it (at least 4 x 12 x 2 points).
+    std::size_t points = 200000;
     std::uint32_t seed = 1;      ///< same seed, same options: the same bytes on the same platform
-    bool tetrahedra = false;     ///< also store the 3D Delaunay tetrahedra (for the exact reference renderer)
+    /// Point clouds: also store the 3D Delaunay tetrahedra (for the exact reference renderer). BoundaryLayer
+    /// always has its cells.
+    bool tetrahedra = false;
 };
 
-/// Generates a demo scene: exactly `options.points` points, deterministic given the options (std::mt19937
+/// Generates a demo scene: `options.points` points (see DemoOptions::points), deterministic given the options (std::mt19937
 /// raw draws, no standard distributions). Linear in the points (a few hundred ms per million) unless
 /// `tetrahedra` is set (then about 7 s per million more, for CGAL). The result is finalized; its
 /// sourcePath describes the options ("demo:halos?points=200000&seed=1"). Throws RangeError for a point

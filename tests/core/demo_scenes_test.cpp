@@ -2,6 +2,7 @@
 // Tests of the 3D Delaunay wrapper (hierarchy/delaunay_3d) and of the demo scenes (demo/demo_scenes).
 #include "test_support.h"
 
+#include "data/boundary_surface.h"
 #include "data/error.h"
 #include "demo/demo_scenes.h"
 #include "hierarchy/delaunay_3d.h"
@@ -371,9 +372,11 @@ TEST(Delaunay3d, Timing100kPoints) {
 // ---- Demo scenes ----------------------------------------------------------------------------------------
 
 TEST(DemoScenes, NamesRoundTrip) {
-    for (DemoScene s : {DemoScene::Halos, DemoScene::MarschnerLobb}) EXPECT_EQ(demoSceneFromName(demoSceneName(s)), s);
+    for (DemoScene s : {DemoScene::Halos, DemoScene::MarschnerLobb, DemoScene::BoundaryLayer})
+        EXPECT_EQ(demoSceneFromName(demoSceneName(s)), s);
     EXPECT_EQ(demoSceneName(DemoScene::Halos), "halos");
     EXPECT_EQ(demoSceneName(DemoScene::MarschnerLobb), "marschner-lobb");
+    EXPECT_EQ(demoSceneName(DemoScene::BoundaryLayer), "boundary-layer");
     EXPECT_FALSE(demoSceneFromName("Halos").has_value());
     EXPECT_FALSE(demoSceneFromName("").has_value());
     EXPECT_FALSE(demoSceneFromName("marschner_lobb").has_value());
@@ -612,6 +615,83 @@ TEST(DemoScenes, TimingOneMillionHalos) {
     EXPECT_EQ(v.pointCount(), 1000000u);
     EXPECT_EQ(ml.pointCount(), 1000000u);
     EXPECT_EQ(small.pointCount(), 100000u);
+}
+
+// ---- Boundary layer -------------------------------------------------------------------------------------
+
+TEST(DemoScenes, BoundaryLayerIsAGradedDiscOfHexahedraAroundAPost) {
+    const Volume v = generateDemoScene({.scene = DemoScene::BoundaryLayer, .points = 200000});
+    // A whole (nr, 3 nr, nr / 2) grid near the request: nr = 51 gives 51 x 153 x 26 = 202,878 points.
+    EXPECT_EQ(v.pointCount(), 202878u);
+    EXPECT_EQ(v.cells.size(), 50u * 153u * 25u);
+    EXPECT_EQ(v.sourcePath, "demo:boundary-layer?points=200000&seed=1");
+    // Every cell a hexahedron in VTK's order: corner 0's edges to corners 1, 3 and 4 are right-handed.
+    for (std::size_t c = 0; c < v.cells.size(); ++c) {
+        ASSERT_EQ(v.cells.types[c], CellType::Hexahedron);
+        const std::uint32_t* k = v.cells.connectivity.data() + v.cells.offsets[c];
+        const glm::dvec3 p0 = v.absolutePosition(k[0]);
+        const double jacobian = glm::dot(glm::cross(v.absolutePosition(k[1]) - p0, v.absolutePosition(k[3]) - p0),
+                                         v.absolutePosition(k[4]) - p0);
+        ASSERT_GT(jacobian, 0.0) << "cell " << c;
+    }
+    // Radii from the post (0.25) to the rim (1), the first step a quarter of the thinnest thermal layer, the
+    // steps growing to the rim.
+    std::vector<double> radii;
+    for (std::size_t i = 0; i < 51; ++i) radii.push_back(glm::length(glm::dvec2(v.absolutePosition(i))));
+    EXPECT_NEAR(radii.front(), 0.25, 1e-6);
+    EXPECT_NEAR(radii.back(), 1.0, 1e-6);
+    EXPECT_NEAR(radii[1] - radii[0], 0.00125, 1e-6);
+    EXPECT_GT((radii[50] - radii[49]) / (radii[1] - radii[0]), 30.0);
+    for (std::size_t i = 1; i + 1 < radii.size(); ++i) EXPECT_GT(radii[i + 1] - radii[i], radii[i] - radii[i - 1]);
+    // Its boundary: the rim, the post's wall and the two annular faces, no seam where theta wraps. The
+    // polygonal cylinders of 153 sides hold 1 - sin(2 pi / 153) / (2 pi / 153) = 0.03% less area.
+    const BoundarySurface s = boundaryOfCells(v);
+    double area = 0.0;
+    for (std::size_t t = 0; t < s.triangles.size(); t += 3) {
+        const glm::dvec3 a = s.positions[s.triangles[t]], b = s.positions[s.triangles[t + 1]],
+                         c = s.positions[s.triangles[t + 2]];
+        area += 0.5 * glm::length(glm::cross(b - a, c - a));
+    }
+    const double exact = 2.0 * M_PI * (1.0 + 0.25) * 0.4 + 2.0 * M_PI * (1.0 - 0.0625);
+    EXPECT_NEAR(area / exact, 1.0, 1e-3);
+    EXPECT_EQ(s.triangles.size() / 3, 2u * (2u * 153u * 25u + 2u * 153u * 50u));
+}
+
+TEST(DemoScenes, BoundaryLayerFields) {
+    const Volume v = generateDemoScene({.scene = DemoScene::BoundaryLayer, .points = 20000});
+    const Field* temperature = v.findField("temperature");
+    const Field* speed = v.findField("speed");
+    const Field* pressure = v.findField("pressure");
+    ASSERT_TRUE(temperature && speed && pressure);
+    EXPECT_EQ(v.fields.front().name, "temperature"); // the default field shows the thin layer
+    for (std::size_t p = 0; p < v.pointCount(); ++p) {
+        const glm::dvec3 x = v.absolutePosition(p);
+        const double r = glm::length(glm::dvec2(x));
+        const double t = std::atan2(x.y, x.x);
+        if (r < 0.25 + 1e-6) { // the post's wall: hottest, at rest
+            EXPECT_NEAR(temperature->values[p], 700.0, 0.1);
+            EXPECT_NEAR(speed->values[p], 0.0, 1e-3);
+            // Potential flow's pressure coefficient on a cylinder: 1 - 4 sin^2 t.
+            EXPECT_NEAR(pressure->values[p], 1.0 - 4.0 * std::sin(t) * std::sin(t), 1e-3);
+        }
+        if (r > 1.0 - 1e-6) { // the rim: the free stream's temperature, about its speed
+            EXPECT_NEAR(temperature->values[p], 300.0, 1e-3);
+            EXPECT_NEAR(speed->values[p], 1.0, 0.07);
+        }
+    }
+    // The thermal layer is twice as thick downstream (t = 0) as upstream (t = pi): at the same radius the
+    // downstream point is hotter.
+    const std::size_t nr = 24, nt = 72; // 20,000 requested: nr = round(cbrt(20000 / 1.5)) = 24
+    ASSERT_EQ(v.pointCount(), nr * nt * 12);
+    const std::size_t i = 3; // a few cells off the wall
+    EXPECT_GT(temperature->values[i], temperature->values[(nt / 2) * nr + i] + 20.0f);
+    EXPECT_TRUE(v.warnings.empty());
+}
+
+TEST(DemoScenes, BoundaryLayerSmallestGrid) {
+    const Volume v = generateDemoScene({.scene = DemoScene::BoundaryLayer, .points = 4});
+    EXPECT_EQ(v.pointCount(), 4u * 12u * 2u);
+    EXPECT_EQ(v.cells.size(), 3u * 12u * 1u);
 }
 
 } // namespace
