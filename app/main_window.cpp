@@ -22,6 +22,7 @@
 #include "undo_commands.h"
 #include "viewport.h"
 
+#include <QActionGroup>
 #include <QApplication>
 #include <QCloseEvent>
 #include <QDragEnterEvent>
@@ -89,6 +90,7 @@ MainWindow::MainWindow(QWidget* parent)
                 if (first) {
                     ++m_generation;
                     cancelHierarchy();
+                    forgetChosenSurface();
                     setBoundary(m_incomingBoundary);
                 }
                 // A version-1 file holds no surface: the hull of the finest level that has arrived.
@@ -104,6 +106,7 @@ MainWindow::MainWindow(QWidget* parent)
         updateLevelFigures(0);
         if (!message.isEmpty()) statusBar()->showMessage(message, 8000);
         m_incoming.clear();
+        updateSurface(); // a convex or concave hull of the finest level, now that it is there
         Q_EMIT loadFinished(true, QString());
     });
     resize(1200, 800);
@@ -285,6 +288,33 @@ void MainWindow::createActions() {
     connect(m_occupancyAction, &QAction::toggled, this, [this](bool on) {
         m_viewport->setOccupancy(on);
         m_settings.occupancy = on;
+        if (!m_applying) markModified(); // not an undo step, but the session has changed
+    });
+    QMenu* surface = m_viewMenu->addMenu(tr("Data shape s&urface"));
+    surface->setToolTipsVisible(true);
+    m_surfaceGroup = new QActionGroup(this);
+    m_surfaceGroup->setExclusive(true);
+    const std::array<std::pair<QString, QString>, 3> entries{{
+        {tr("&Cells' boundary, else convex hull (auto)"),
+         tr("The boundary of the data's cells; for a point cloud, the convex hull of its points; for a .slabh "
+            "hierarchy, the surface it stores")},
+        {tr("Con&vex hull"), tr("The convex hull of the points, even for data with cells")},
+        {tr("Con&cave hull"), tr("The concave hull of the points (an alpha shape, alpha from their spacing): a "
+                                 "point cloud's voids and notches stay empty. Computed in the background")},
+    }};
+    for (std::size_t kind = 0; kind < entries.size(); ++kind) {
+        QAction* action = surface->addAction(entries[kind].first);
+        action->setToolTip(entries[kind].second);
+        action->setCheckable(true);
+        action->setData(int(kind));
+        m_surfaceGroup->addAction(action);
+        m_surfaceActions[kind] = action;
+    }
+    m_surfaceActions[std::size_t(m_settings.surface.kind)]->setChecked(true);
+    connect(m_surfaceGroup, &QActionGroup::triggered, this, [this](QAction* action) {
+        const auto kind = SurfaceChoice::Kind(action->data().toInt());
+        if (kind == m_settings.surface.kind) return; // the same kind keeps a session's alpha
+        setSurfaceChoice({kind, std::nullopt});
     });
 }
 
@@ -399,8 +429,80 @@ void MainWindow::hullInBackground(std::shared_ptr<const Volume> level) {
 
 void MainWindow::setBoundary(std::shared_ptr<const BoundarySurface> boundary) {
     m_hullPoints = 0;
+    m_autoBoundary = std::move(boundary);
+    // Until the chosen surface is computed the data's own stands in, so that the picture has a shape at once.
+    if (m_boundaryChoice.kind == SurfaceChoice::Kind::Auto) showBoundary(m_autoBoundary, SurfaceChoice{});
+}
+
+void MainWindow::showBoundary(std::shared_ptr<const BoundarySurface> boundary, const SurfaceChoice& choice) {
     m_boundary = std::move(boundary);
+    m_boundaryChoice = choice;
     m_viewport->setBoundary(m_boundary);
+    Q_EMIT boundaryChanged();
+}
+
+void MainWindow::forgetChosenSurface() {
+    m_boundaryChoice = {};
+    m_boundaryPoints = 0;
+    m_surfacePending.reset();
+    ++m_surfaceGeneration;
+}
+
+void MainWindow::setSurfaceChoice(const SurfaceChoice& choice) {
+    choice.validate();
+    const bool changed = choice != m_settings.surface;
+    m_settings.surface = choice;
+    m_surfaceActions[std::size_t(choice.kind)]->setChecked(true);
+    // Not an undo step, as the occupancy is not one; but the session has changed.
+    if (changed && !m_applying) markModified();
+    updateSurface();
+}
+
+void MainWindow::updateSurface() {
+    if (m_levels.empty() || m_slabhLoader->isLoading()) return; // a .slabh's levels: once they are all there
+    const SurfaceChoice choice = m_settings.surface;
+    if (choice.kind == SurfaceChoice::Kind::Auto) {
+        m_surfacePending.reset();
+        ++m_surfaceGeneration; // a hull in flight is not wanted any more
+        if (m_boundaryChoice != choice || m_boundary != m_autoBoundary) showBoundary(m_autoBoundary, choice);
+        return;
+    }
+    // The finest level holds all the data's points: its hull is the data's (every level shares it).
+    const std::shared_ptr<const Volume> level = m_levels.front();
+    const std::pair<SurfaceChoice, std::size_t> wanted{choice, level->pointCount()};
+    if ((m_boundaryChoice == choice && m_boundaryPoints == wanted.second) || m_surfacePending == wanted) return;
+    m_surfacePending = wanted;
+    const quint64 generation = ++m_surfaceGeneration, data = m_generation;
+    statusBar()->showMessage(choice.kind == SurfaceChoice::Kind::Concave ? tr("Computing the concave hull ...")
+                                                                         : tr("Computing the convex hull ..."));
+    struct Computed {
+        std::shared_ptr<const BoundarySurface> surface;
+        QString error;
+    };
+    // An alpha shape of 300,000 points takes seconds: never on the GUI thread.
+    QtConcurrent::run([level, choice]() -> Computed {
+        try {
+            return {std::make_shared<const BoundarySurface>(boundaryFor(*level, choice)), {}};
+        } catch (const std::exception& e) {
+            return {nullptr, QString::fromStdString(e.what())};
+        }
+    }).then(this, [this, generation, data, choice, points = wanted.second](Computed computed) {
+        // Only the latest choice for the data still shown.
+        if (generation != m_surfaceGeneration || data != m_generation) return;
+        m_surfacePending.reset();
+        if (!computed.surface) {
+            statusBar()->showMessage(tr("Cannot compute the data's surface: %1").arg(computed.error), 8000);
+            return;
+        }
+        showBoundary(std::move(computed.surface), choice);
+        m_boundaryPoints = points;
+        statusBar()->showMessage(
+            m_boundary->usable()
+                ? tr("Data shape: %1").arg(QString::fromStdString(occupancyDescription(m_boundary.get())))
+                : tr("The concave hull has no tetrahedron inside (alpha below the points' spacing): the data "
+                     "shape is off"),
+            8000);
+    });
 }
 
 void MainWindow::loadFailed(const QString& error) {
@@ -423,8 +525,10 @@ void MainWindow::loadingFinished() {
     }
     ++m_generation;
     cancelHierarchy();
+    forgetChosenSurface();
     setBoundary(std::move(result.boundary));
     showData({std::shared_ptr<const Volume>(std::move(result.volume))}, true);
+    updateSurface(); // the choice of the session applied, or the one made before
     statusBar()->showMessage(tr("%1: %2 points").arg(m_loadingTitle).arg(m_levels.front()->pointCount()), 5000);
     Q_EMIT loadFinished(true, QString());
     buildHierarchyInBackground();
@@ -562,7 +666,13 @@ void MainWindow::saveHierarchyInteractive() {
 
 bool MainWindow::saveHierarchy(const QString& path) {
     if (!canSaveHierarchy() || m_hierarchySaver->isRunning()) return false;
-    const std::shared_ptr<const Hierarchy> hierarchy = m_builtHierarchy;
+    std::shared_ptr<const Hierarchy> hierarchy = m_builtHierarchy;
+    if (m_boundary && m_boundary->usable() && hierarchy->boundary != m_boundary) {
+        // The file stores the surface drawn (as build --surface does): the build began with the data's own.
+        auto withSurface = std::make_shared<Hierarchy>(*hierarchy);
+        withSurface->boundary = m_boundary;
+        hierarchy = std::move(withSurface);
+    }
     const std::filesystem::path source = m_builtHierarchySource.toStdString();
     const std::filesystem::path target = path.toStdString();
     m_hierarchySavingTo = path;
@@ -901,6 +1011,7 @@ void MainWindow::applySession(const Session& session, const QString& path) {
     m_viewport->setOccupancy(session.occupancy);
     m_viewport->setPictureSettings(session.slicing, session.boundary, session.classification);
     m_settings = session;
+    setSurfaceChoice(session.surface); // validated by loadSession; computed in the background when needed
     m_applying = false;
     m_lastTf = m_tfDock->transferFunction();
     m_lastClip = m_clipDock->clipBox();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include "data/boundary_surface.h"
 #include "data/volume.h"
 #include "hierarchy/hierarchy.h"
 #include "model/camera.h"
@@ -10,6 +11,7 @@
 #include <QFutureWatcher>
 #include <QMainWindow>
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -17,6 +19,7 @@
 #include <vector>
 
 class QAction;
+class QActionGroup;
 class QLabel;
 class QProgressBar;
 class QPushButton;
@@ -68,8 +71,19 @@ public:
     QAction* boundingBoxAction() const { return m_boundingBoxAction; }
     /// View > Data shape (occupancy): checked, each slab counts only its depth inside the data's boundary.
     QAction* occupancyAction() const { return m_occupancyAction; }
-    /// The boundary surface of the data shown (null before any data, or while a hierarchy file's is unknown).
+    /// The boundary surface the viewport draws with (null before any data, or while a hierarchy file's is
+    /// unknown): the one surfaceChoice() gives once it is computed, the data's own (auto) until then.
     const std::shared_ptr<const BoundarySurface>& boundary() const { return m_boundary; }
+    /// View > Data shape surface: the checkable, exclusive action of each choice (triggering one chooses it).
+    QAction* surfaceAction(SurfaceChoice::Kind kind) const { return m_surfaceActions[std::size_t(kind)]; }
+    /// The boundary surface chosen (View > Data shape surface, or the session's render.surface).
+    const SurfaceChoice& surfaceChoice() const { return m_settings.surface; }
+    /// Chooses the occupancy's boundary surface: auto (the cells' boundary, else the convex hull; a .slabh's
+    /// stored surface) at once, convex or concave computed from the finest level on a worker (a .slabh's once
+    /// all its levels are there), shown when it is done (boundaryChanged) unless another choice or other data
+    /// came meanwhile. Saved in sessions; a change marks the session unsaved. Throws RangeError for an
+    /// invalid choice (SurfaceChoice::validate).
+    void setSurfaceChoice(const SurfaceChoice& choice);
 
     /// Where the hierarchy built for the plain data file shown is offered to be saved: beside the data,
     /// NAME.slabh (NAME: the file name without its last suffix); empty for a demo scene or a `.slabh`.
@@ -116,6 +130,8 @@ Q_SIGNALS:
     void hierarchySaved(const QString& path, const QString& error);
     /// A session was applied to the data shown (after openSession(), once its data is shown).
     void sessionApplied(const QString& path);
+    /// boundary() changed: new data's surface, or the one a surface choice gives, now drawn.
+    void boundaryChanged();
 
 protected:
     void dragEnterEvent(QDragEnterEvent* event) override;
@@ -130,7 +146,14 @@ private:
     void createStatusBar();
     void startLoading(const QString& title, std::function<Volume()> load);
     void loadingFinished();
+    /// The data's own (auto) surface; drawn unless the surface of another choice is drawn already.
     void setBoundary(std::shared_ptr<const BoundarySurface> boundary);
+    /// Draws `boundary`, the surface of `choice`.
+    void showBoundary(std::shared_ptr<const BoundarySurface> boundary, const SurfaceChoice& choice);
+    /// New data: its own surface is drawn until the chosen one is computed; surfaces in flight are dropped.
+    void forgetChosenSurface();
+    /// Draws the surface m_settings.surface gives the data shown, computing it on a worker when needed.
+    void updateSurface();
     /// The convex hull of `level`'s points, computed on a worker and made the boundary when it is done.
     void hullInBackground(std::shared_ptr<const Volume> level);
     void loadFailed(const QString& error);
@@ -192,6 +215,8 @@ private:
     QMenu* m_viewMenu = nullptr;
     QAction* m_boundingBoxAction = nullptr;
     QAction* m_occupancyAction = nullptr;
+    QActionGroup* m_surfaceGroup = nullptr;
+    std::array<QAction*, 3> m_surfaceActions{}; ///< by SurfaceChoice::Kind
     QPushButton* m_saveHierarchyButton = nullptr; ///< in the status bar, shown when a built hierarchy can be saved
     std::shared_ptr<const Hierarchy> m_builtHierarchy; ///< of the plain data file shown, null when none
     QString m_builtHierarchySource; ///< the data file it was built from (absolute)
@@ -206,7 +231,12 @@ private:
     QString m_loadingTitle;
     bool m_interactive = true;
     std::vector<std::shared_ptr<const Volume>> m_levels; ///< finest first
-    std::shared_ptr<const BoundarySurface> m_boundary;   ///< of the data shown, for every level
+    std::shared_ptr<const BoundarySurface> m_boundary;   ///< drawn, for every level
+    std::shared_ptr<const BoundarySurface> m_autoBoundary; ///< the data's own: its cells', its hull, a .slabh's
+    SurfaceChoice m_boundaryChoice;  ///< the choice m_boundary is the surface of
+    std::size_t m_boundaryPoints = 0; ///< the points of the level it was computed from (not auto)
+    quint64 m_surfaceGeneration = 0; ///< of the latest surface asked for; a surface computed for another is dropped
+    std::optional<std::pair<SurfaceChoice, std::size_t>> m_surfacePending; ///< in flight: choice, level points
     std::shared_ptr<const BoundarySurface> m_incomingBoundary; ///< a hierarchy file's, while it loads
     std::size_t m_hullPoints = 0; ///< points of the level whose hull m_boundary is (0: not a hull of a level)
     FrameExportJob* m_exportJob = nullptr;

@@ -312,6 +312,54 @@
         <translation>Jede Schicht zählt nur den Teil ihrer Tiefe innerhalb des Randes der Daten, sodass Umrisse, Löcher und getrennte Teile ihre Form behalten; aus ist das Verfahren des Artikels</translation>
     </message>
     <message>
+        <source>Data shape s&amp;urface</source>
+        <translation>&amp;Rand der Datenform</translation>
+    </message>
+    <message>
+        <source>&amp;Cells&apos; boundary, else convex hull (auto)</source>
+        <translation>Rand der &amp;Zellen, sonst konvexe Hülle (automatisch)</translation>
+    </message>
+    <message>
+        <source>The boundary of the data&apos;s cells; for a point cloud, the convex hull of its points; for a .slabh hierarchy, the surface it stores</source>
+        <translation>Der Rand der Zellen der Daten; bei einer Punktwolke die konvexe Hülle ihrer Punkte; bei einer .slabh-Hierarchie die Oberfläche, die sie speichert</translation>
+    </message>
+    <message>
+        <source>Con&amp;vex hull</source>
+        <translation>K&amp;onvexe Hülle</translation>
+    </message>
+    <message>
+        <source>The convex hull of the points, even for data with cells</source>
+        <translation>Die konvexe Hülle der Punkte, auch bei Daten mit Zellen</translation>
+    </message>
+    <message>
+        <source>Con&amp;cave hull</source>
+        <translation>&amp;Konkave Hülle</translation>
+    </message>
+    <message>
+        <source>The concave hull of the points (an alpha shape, alpha from their spacing): a point cloud&apos;s voids and notches stay empty. Computed in the background</source>
+        <translation>Die konkave Hülle der Punkte (eine Alpha-Form, Alpha aus ihrem Abstand): Hohlräume und Einkerbungen einer Punktwolke bleiben leer. Wird im Hintergrund berechnet</translation>
+    </message>
+    <message>
+        <source>Computing the concave hull ...</source>
+        <translation>Die konkave Hülle wird berechnet ...</translation>
+    </message>
+    <message>
+        <source>Computing the convex hull ...</source>
+        <translation>Die konvexe Hülle wird berechnet ...</translation>
+    </message>
+    <message>
+        <source>Cannot compute the data&apos;s surface: %1</source>
+        <translation>Die Oberfläche der Daten kann nicht berechnet werden: %1</translation>
+    </message>
+    <message>
+        <source>Data shape: %1</source>
+        <translation>Datenform: %1</translation>
+    </message>
+    <message>
+        <source>The concave hull has no tetrahedron inside (alpha below the points&apos; spacing): the data shape is off</source>
+        <translation>Die konkave Hülle enthält kein Tetraeder (Alpha unter dem Abstand der Punkte): die Datenform ist aus</translation>
+    </message>
+    <message>
         <location filename="../app/main_window.cpp" line="55"/>
         <location filename="../app/main_window.cpp" line="326"/>
         <location filename="../app/main_window.cpp" line="362"/>

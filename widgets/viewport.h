@@ -96,6 +96,7 @@ class Viewport : public QOpenGLWidget {
     /// then counts only its depth inside the data (ImageCompositor::setBoundary), in every frame, navigation
     /// frames at reduced resolution included. On by default; a null surface turns it off.
     void setBoundary(std::shared_ptr<const BoundarySurface> surface);
+    const std::shared_ptr<const BoundarySurface>& boundary() const { return m_boundary; }
     void setOccupancy(bool on);
     bool occupancy() const { return m_occupancy; }
     /// The slicing, boundary mode and classification frames are drawn with (a session's: the same as its

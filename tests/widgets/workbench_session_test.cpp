@@ -5,7 +5,9 @@
 #include "clip_box_dock.h"
 #include "level_dock.h"
 #include "main_window.h"
+#include "hierarchy/hierarchy_file.h"
 #include "io/atomic_file.h"
+#include "io/volume_reader.h"
 #include "model/preset_export.h"
 #include "tf_curve_scene.h"
 #include "transfer_function_dock.h"
@@ -19,6 +21,7 @@
 #include <QSignalSpy>
 #include <QTableWidget>
 #include <QTemporaryDir>
+#include <QThreadPool>
 #include <QTimer>
 #include <QTranslator>
 #include <QUndoStack>
@@ -162,6 +165,100 @@ class WorkbenchSessionTest : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(!thirdApplied.isEmpty(), 120000);
         QVERIFY(sameCameraApprox(third.viewport()->camera(), camera));
         QCOMPARE(third.sessionPath(), QFileInfo(path).absoluteFilePath());
+    }
+
+    // Issue 17: View > Data shape surface is part of what makes a picture. The concave hull is computed on a
+    // worker and then drawn; the session records it; reopening the session restores it.
+    void surfaceChoiceIsSavedAndRestored() {
+        using Kind = SurfaceChoice::Kind;
+        MainWindow window;
+        openData(window);
+        QCOMPARE(window.surfaceChoice().kind, Kind::Auto);
+        QVERIFY(window.surfaceAction(Kind::Auto)->isChecked());
+        QVERIFY(window.boundary());
+        QCOMPARE(window.boundary()->source, BoundarySurface::Source::ConvexHull); // a CSV: no cells
+        const std::shared_ptr<const BoundarySurface> own = window.boundary();
+        QVERIFY(!window.hasUnsavedChanges());
+
+        window.surfaceAction(Kind::Concave)->trigger();
+        QVERIFY(window.surfaceAction(Kind::Concave)->isChecked());
+        QVERIFY(!window.surfaceAction(Kind::Auto)->isChecked());
+        QCOMPARE(window.surfaceChoice().kind, Kind::Concave);
+        QVERIFY(!window.surfaceChoice().alpha);
+        QVERIFY(window.hasUnsavedChanges());
+        QTRY_VERIFY_WITH_TIMEOUT(window.boundary()->source == BoundarySurface::Source::ConcaveHull, 120000);
+        QVERIFY(window.boundary()->usable());
+        QCOMPARE(window.viewport()->boundary(), window.boundary());
+
+        const QString path = m_dir.filePath("concave.slabcast");
+        QCOMPARE(window.saveSessionAs(path), QString());
+        QVERIFY(!window.hasUnsavedChanges());
+        const LoadedSession saved = loadSession(path.toStdString());
+        QCOMPARE(saved.session.surface.kind, Kind::Concave);
+        QVERIFY(!saved.session.surface.alpha);
+        // Turning the occupancy off and on again changes the session too (it is saved in it).
+        window.occupancyAction()->setChecked(false);
+        QVERIFY(window.hasUnsavedChanges());
+        window.occupancyAction()->setChecked(true);
+        QCOMPARE(window.saveSessionAs(path), QString());
+
+        // Back to auto: the data's own surface at once, nothing to compute.
+        window.surfaceAction(Kind::Auto)->trigger();
+        QCOMPARE(window.boundary(), own);
+        QVERIFY(window.hasUnsavedChanges());
+        // A choice overtaken by another before its worker is done is dropped: wait for the workers and the
+        // continuations they posted, then only the latest choice is drawn.
+        window.surfaceAction(Kind::Concave)->trigger();
+        window.surfaceAction(Kind::Convex)->trigger();
+        QThreadPool::globalInstance()->waitForDone();
+        QCoreApplication::sendPostedEvents();
+        QCoreApplication::processEvents();
+        QCOMPARE(window.boundary()->source, BoundarySurface::Source::ConvexHull);
+        QVERIFY(window.boundary() != own); // the one computed for Convex
+        QCOMPARE(window.surfaceChoice().kind, Kind::Convex);
+
+        MainWindow other;
+        other.setInteractive(false);
+        other.show();
+        QSignalSpy applied(&other, &MainWindow::sessionApplied);
+        QCOMPARE(other.openSession(path), QString());
+        QTRY_VERIFY_WITH_TIMEOUT(!applied.isEmpty(), 120000);
+        QCOMPARE(other.surfaceChoice().kind, Kind::Concave);
+        QVERIFY(other.surfaceAction(Kind::Concave)->isChecked());
+        QTRY_VERIFY_WITH_TIMEOUT(other.boundary() && other.boundary()->source == BoundarySurface::Source::ConcaveHull,
+                                 120000);
+        QCOMPARE(other.viewport()->boundary(), other.boundary());
+        QVERIFY(!other.hasUnsavedChanges());
+    }
+
+    // Issue 17: a .slabh's stored surface is its auto surface (here the concave hull it was built with, as
+    // build --surface concave stores it); another choice is computed from its finest level once it is loaded.
+    void slabhStoredSurfaceIsTheAutoSurface() {
+        using Kind = SurfaceChoice::Kind;
+        const Volume volume = readVolume(m_data.toStdString());
+        HierarchyOptions options;
+        options.minPoints = 100;
+        options.boundary = std::make_shared<const BoundarySurface>(boundaryFor(volume, {Kind::Concave, std::nullopt}));
+        QCOMPARE(options.boundary->source, BoundarySurface::Source::ConcaveHull);
+        const QString slabh = m_dir.filePath("concave.slabh");
+        writeHierarchy(slabh.toStdString(), buildHierarchy(volume, options), {"points.csv", 0, 0});
+
+        MainWindow window;
+        window.setInteractive(false);
+        window.show();
+        QSignalSpy loaded(&window, &MainWindow::loadFinished);
+        window.openFile(slabh);
+        QTRY_VERIFY_WITH_TIMEOUT(!loaded.isEmpty(), 120000);
+        QVERIFY2(loaded.first().at(0).toBool(), qPrintable(loaded.first().at(1).toString()));
+        QCOMPARE(window.surfaceChoice().kind, Kind::Auto);
+        QVERIFY(window.boundary());
+        QCOMPARE(window.boundary()->source, BoundarySurface::Source::ConcaveHull);
+        const std::shared_ptr<const BoundarySurface> stored = window.boundary();
+        window.surfaceAction(Kind::Convex)->trigger();
+        QTRY_VERIFY_WITH_TIMEOUT(window.boundary()->source == BoundarySurface::Source::ConvexHull, 120000);
+        QCOMPARE(window.viewport()->boundary(), window.boundary());
+        window.surfaceAction(Kind::Auto)->trigger();
+        QCOMPARE(window.boundary(), stored);
     }
 
     // Issue 19, bug 6: a session saved with a fixed level reopens on it once the hierarchy has it (while the
@@ -473,6 +570,7 @@ class WorkbenchSessionTest : public QObject {
         QCOMPARE(translator.translate("slabcast::MainWindow", "&Undo"), QString::fromUtf8("&Rückgängig"));
         QCOMPARE(translator.translate("slabcast::MainWindow", "Open &Session..."), QString::fromUtf8("&Sitzung öffnen..."));
         QCOMPARE(translator.translate("slabcast::MainWindow", "Data &shape (occupancy)"), QString("Daten&form (Belegung)"));
+        QCOMPARE(translator.translate("slabcast::MainWindow", "Con&cave hull"), QString::fromUtf8("&Konkave Hülle"));
     }
 };
 
