@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // slabcast: the exploration workbench. `slabcast [FILE|SESSION.slabcast]` or
-// `slabcast --demo halos|marschner-lobb [--points N]`; `--lang de` overrides the system locale.
+// `slabcast --demo halos|marschner-lobb|boundary-layer [--points N]`; `--lang de` overrides the system locale.
 #include "data/memory_budget.h"
 #include "main_window.h"
 #include "demo/demo_scenes.h"
@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
         parser.setApplicationDescription("Interactive previewer for volume data on arbitrary meshes");
         parser.addHelpOption();
         parser.addVersionOption();
-        QCommandLineOption demo("demo", "Open a built-in demo scene: halos or marschner-lobb.", "scene", "halos");
+        QCommandLineOption demo("demo", "Open a built-in demo scene: halos, marschner-lobb or boundary-layer.", "scene", "halos");
         QCommandLineOption points("points", "Points of the demo scene.", "count", "200000");
         QCommandLineOption screenshot("screenshot", "Save the window as an image once the data is shown, then quit.",
                                       "image");
@@ -58,7 +58,9 @@ int main(int argc, char** argv) {
             return 2;
         };
         if (parser.isSet(demo) && !slabcast::demoSceneFromName(parser.value(demo).toStdString()))
-            return usageError(QString("unknown demo scene '%1': expected halos or marschner-lobb").arg(parser.value(demo)));
+            return usageError(QString("unknown demo scene '%1': expected %2")
+                                  .arg(parser.value(demo), QString::fromUtf8(slabcast::kDemoSceneNames.data(),
+                                                                             qsizetype(slabcast::kDemoSceneNames.size()))));
         bool pointsOk = false;
         const qulonglong demoPoints = parser.value(points).toULongLong(&pointsOk);
         if (!pointsOk || demoPoints < 4 || demoPoints > 100000000)

@@ -39,7 +39,7 @@ Commands:
   info FILE [--json] [--q SOLUTION.q] [--no-cells]
       Format, points, cells by type, fields with ranges and NaN counts, bounds,
       nearest-neighbour spacing and memory of a data file.
-  generate --scene halos|marschner-lobb [--points N] [--seed S] [--tets]
+  generate --scene halos|marschner-lobb|boundary-layer [--points N] [--seed S] [--tets]
            [--encoding appended|binary|ascii] [--no-compress] -o OUT.vtu
       Writes a built-in demo scene as a VTK XML unstructured grid; --tets adds
       the 3D Delaunay tetrahedra of its points.
@@ -184,7 +184,7 @@ int generate(std::span<const std::string> args, std::ostream& out) {
     DemoOptions options;
     const std::string sceneName = p.value("--scene").value_or("halos");
     const auto scene = demoSceneFromName(sceneName);
-    if (!scene) throw UsageError("unknown scene '" + sceneName + "': expected halos or marschner-lobb");
+    if (!scene) throw UsageError("unknown scene '" + sceneName + "': expected " + std::string(kDemoSceneNames));
     options.scene = *scene;
     options.points = static_cast<std::size_t>(integerOption(p, "--points", 200000, 4, 100000000));
     options.seed = static_cast<std::uint32_t>(integerOption(p, "--seed", 1, 0, 0xffffffffLL));

@@ -41,7 +41,7 @@ const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-
          [--occupancy on|off] [--surface auto|convex|concave[=ALPHA]] [--q SOLUTION.q]
          -o OUT.exr|OUT.png
       Renders one frame. DATA is a file, a .slabh hierarchy (--level N, 0 the
-      finest) or demo:halos / demo:marschner-lobb (with --points N). The transfer function is a ParaView preset (--tf) or a default
+      finest) or demo:halos / demo:marschner-lobb / demo:boundary-layer (with --points N). The transfer function is a ParaView preset (--tf) or a default
       ramp over the field's range (log scale with --log, or when the field spans
       more than 3 decades above 0). --compositor auto picks gl when a display is
       there, cpu otherwise. EXR: premultiplied RGBA in the transfer function's

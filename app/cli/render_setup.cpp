@@ -91,7 +91,7 @@ Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std
                          " is not a hierarchy; build one with slabcast-cli build");
     if (data.rfind("demo:", 0) == 0) {
         const auto scene = demoSceneFromName(data.substr(5));
-        if (!scene) throw UsageError("unknown demo scene '" + data.substr(5) + "': expected halos or marschner-lobb");
+        if (!scene) throw UsageError("unknown demo scene '" + data.substr(5) + "': expected " + std::string(kDemoSceneNames));
         DemoOptions d;
         d.scene = *scene;
         d.points = std::size_t(integerOption(p, "--points", 200000, 4, 100000000));

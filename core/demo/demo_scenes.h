@@ -32,6 +32,8 @@ enum class DemoScene {
 std::optional<DemoScene> demoSceneFromName(std::string_view name);
 /// "halos", "marschner-lobb", "boundary-layer".
 std::string_view demoSceneName(DemoScene scene);
+/// The names, for messages: "halos, marschner-lobb or boundary-layer".
+inline constexpr std::string_view kDemoSceneNames = "halos, marschner-lobb or boundary-layer";
 
 struct DemoOptions {
     DemoScene scene = DemoScene::Halos;

@@ -54,9 +54,29 @@ TEST(Cli, GenerateThenInfoRoundTrip) {
     EXPECT_NE(info.out.find("\"points\": 5000"), std::string::npos) << info.out;
     EXPECT_NE(info.out.find("\"tetra\": "), std::string::npos) << info.out;
     EXPECT_NE(info.out.find("marschner_lobb"), std::string::npos) << info.out;
-    EXPECT_EQ(runCli({"generate", "--scene", "nope", "-o", out}).code, cli::kExitBadInput);
+    const Result nope = runCli({"generate", "--scene", "nope", "-o", out});
+    EXPECT_EQ(nope.code, cli::kExitBadInput);
+    EXPECT_NE(nope.err.find("expected halos, marschner-lobb or boundary-layer"), std::string::npos) << nope.err;
     EXPECT_EQ(runCli({"generate", "--points", "3", "-o", out}).code, cli::kExitBadInput);
     EXPECT_EQ(runCli({"generate", "--points", "many", "-o", out}).code, cli::kExitBadInput);
+}
+
+TEST(Cli, BoundaryLayerSceneKeepsItsHexahedra) {
+    const auto dir = test::scratchDir();
+    const std::string out = (dir / "bl.vtu").string();
+    const Result g = runCli({"generate", "--scene", "boundary-layer", "--points", "5000", "-o", out});
+    ASSERT_EQ(g.code, 0) << g.err;
+    const Result info = runCli({"info", out, "--json"});
+    ASSERT_EQ(info.code, 0) << info.err;
+    // 5000 requested: nr = round(cbrt(5000 / 1.5)) = 15, a 15 x 45 x 8 grid, 14 x 45 x 7 hexahedra.
+    EXPECT_NE(info.out.find("\"points\": 5400"), std::string::npos) << info.out;
+    EXPECT_NE(info.out.find("\"hexahedron\": 4410"), std::string::npos) << info.out;
+    EXPECT_NE(info.out.find("temperature"), std::string::npos) << info.out;
+    // As a demo: the occupancy takes the cells' boundary, so rays through the post draw nothing.
+    const Result r = runCli({"render", "demo:boundary-layer", "--points", "5000", "--size", "64x64", "--compositor",
+                             "cpu", "-o", (dir / "bl.png").string()});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("Occupancy: the boundary of the cells"), std::string::npos) << r.out;
 }
 
 TEST(Cli, InfoOnRealFiles) {
