@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <vector>
+
 namespace slabcast {
 namespace {
 
@@ -201,28 +204,20 @@ TEST(Session, BadSessionsNameTheProblem) {
     badOccupancy.replace(badOccupancy.find("\"occupancy\": false"), 18, "\"occupancy\": 3");
     EXPECT_NE(errorOf(badOccupancy).find("occupancy"), std::string::npos) << errorOf(badOccupancy);
     // Issue 17: the surface's keys name themselves and what they expect.
-    std::string badSurface = good;
-    badSurface.replace(badSurface.find("\"concave\""), 9, "\"round\"");
-    EXPECT_NE(errorOf(badSurface).find("render.surface: expected \"auto\", \"convex\" or \"concave\", got \"round\""),
-              std::string::npos)
-        << errorOf(badSurface);
-    std::string badSurfaceType = good;
-    badSurfaceType.replace(badSurfaceType.find("\"concave\""), 9, "7");
-    EXPECT_NE(errorOf(badSurfaceType).find("render.surface: expected a string"), std::string::npos)
-        << errorOf(badSurfaceType);
-    std::string badAlpha = good;
-    badAlpha.replace(badAlpha.find("\"surfaceAlpha\": 0.5"), 19, "\"surfaceAlpha\": -2");
-    EXPECT_NE(errorOf(badAlpha).find("render.surfaceAlpha: expected a positive number"), std::string::npos)
-        << errorOf(badAlpha);
-    std::string alphaText = good;
-    alphaText.replace(alphaText.find("\"surfaceAlpha\": 0.5"), 19, "\"surfaceAlpha\": \"wide\"");
-    EXPECT_NE(errorOf(alphaText).find("render.surfaceAlpha: expected a finite number"), std::string::npos)
-        << errorOf(alphaText);
-    std::string alphaWithConvex = good;
-    alphaWithConvex.replace(alphaWithConvex.find("\"concave\""), 9, "\"convex\"");
-    EXPECT_NE(errorOf(alphaWithConvex).find("render.surfaceAlpha: only with \"surface\": \"concave\""),
-              std::string::npos)
-        << errorOf(alphaWithConvex);
+    const auto errorWith = [&good](const std::string& from, const std::string& to) {
+        std::string json = good;
+        json.replace(json.find(from), from.size(), to);
+        return errorOf(json);
+    };
+    const std::vector<std::array<std::string, 3>> surfaceErrors = {
+        {"\"concave\"", "\"round\"", "render.surface: expected \"auto\", \"convex\" or \"concave\", got \"round\""},
+        {"\"concave\"", "7", "render.surface: expected a string"},
+        {"\"surfaceAlpha\": 0.5", "\"surfaceAlpha\": -2", "render.surfaceAlpha: expected a positive number"},
+        {"\"surfaceAlpha\": 0.5", "\"surfaceAlpha\": \"wide\"", "render.surfaceAlpha: expected a finite number"},
+        {"\"concave\"", "\"convex\"", "render.surfaceAlpha: only with \"surface\": \"concave\""},
+    };
+    for (const auto& [from, to, expected] : surfaceErrors)
+        EXPECT_NE(errorWith(from, to).find(expected), std::string::npos) << errorWith(from, to);
     Session invalid = sample("/d.vtu");
     invalid.surface = {SurfaceChoice::Kind::Convex, 0.5};
     EXPECT_THROW(invalid.validate(), RangeError);

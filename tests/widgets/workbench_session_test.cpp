@@ -75,19 +75,30 @@ class WorkbenchSessionTest : public QObject {
     QTemporaryDir m_dir;
     QString m_data;
 
-    /// Opens m_data and waits until it is shown and its background hierarchy build has ended, so that no
-    /// load or build lands in a later event-loop turn of the test.
-    void openData(MainWindow& window) {
+    /// Opens m_data (or `path`) and waits until it is shown and, for a plain data file, its background
+    /// hierarchy build has ended, so that no load or build lands in a later event-loop turn of the test.
+    void openData(MainWindow& window, const QString& path = {}) {
         window.setInteractive(false);
         window.resize(900, 600);
         window.show();
         QSignalSpy spy(&window, &MainWindow::loadFinished);
         QSignalSpy built(&window, &MainWindow::hierarchyReady);
-        window.openFile(m_data);
+        const QString file = path.isEmpty() ? m_data : path;
+        window.openFile(file);
         QTRY_VERIFY_WITH_TIMEOUT(!spy.isEmpty(), 120000);
         QVERIFY2(spy.first().at(0).toBool(), qPrintable(spy.first().at(1).toString()));
+        if (file.endsWith(".slabh")) return; // a hierarchy file is loaded, not built
         QTRY_VERIFY_WITH_TIMEOUT(!built.isEmpty(), 120000);
         QVERIFY(built.first().at(0).toInt() >= 1);
+    }
+
+    /// Opens the session `path` in `window` (shown, not interactive) and waits until it is applied.
+    static void openSession(MainWindow& window, const QString& path) {
+        window.setInteractive(false);
+        window.show();
+        QSignalSpy applied(&window, &MainWindow::sessionApplied);
+        QCOMPARE(window.openSession(path), QString());
+        QTRY_VERIFY_WITH_TIMEOUT(!applied.isEmpty(), 120000);
     }
 
   private Q_SLOTS:
@@ -133,11 +144,8 @@ class WorkbenchSessionTest : public QObject {
         QVERIFY(!window.hasUnsavedChanges());
 
         MainWindow other;
-        other.setInteractive(false);
-        other.show();
-        QSignalSpy applied(&other, &MainWindow::sessionApplied);
-        QCOMPARE(other.openSession(path), QString());
-        QTRY_VERIFY_WITH_TIMEOUT(!applied.isEmpty(), 120000);
+        openSession(other, path);
+        if (QTest::currentTestFailed()) return;
         QVERIFY(sameCameraApprox(other.viewport()->camera(), camera));
         const TransferFunction back = other.transferFunctionDock()->transferFunction();
         QCOMPARE(back.opacities.size(), std::size_t(3));
@@ -218,11 +226,8 @@ class WorkbenchSessionTest : public QObject {
         QCOMPARE(window.surfaceChoice().kind, Kind::Convex);
 
         MainWindow other;
-        other.setInteractive(false);
-        other.show();
-        QSignalSpy applied(&other, &MainWindow::sessionApplied);
-        QCOMPARE(other.openSession(path), QString());
-        QTRY_VERIFY_WITH_TIMEOUT(!applied.isEmpty(), 120000);
+        openSession(other, path);
+        if (QTest::currentTestFailed()) return;
         QCOMPARE(other.surfaceChoice().kind, Kind::Concave);
         QVERIFY(other.surfaceAction(Kind::Concave)->isChecked());
         QTRY_VERIFY_WITH_TIMEOUT(other.boundary() && other.boundary()->source == BoundarySurface::Source::ConcaveHull,
@@ -244,12 +249,8 @@ class WorkbenchSessionTest : public QObject {
         writeHierarchy(slabh.toStdString(), buildHierarchy(volume, options), {"points.csv", 0, 0});
 
         MainWindow window;
-        window.setInteractive(false);
-        window.show();
-        QSignalSpy loaded(&window, &MainWindow::loadFinished);
-        window.openFile(slabh);
-        QTRY_VERIFY_WITH_TIMEOUT(!loaded.isEmpty(), 120000);
-        QVERIFY2(loaded.first().at(0).toBool(), qPrintable(loaded.first().at(1).toString()));
+        openData(window, slabh);
+        if (QTest::currentTestFailed()) return;
         QCOMPARE(window.surfaceChoice().kind, Kind::Auto);
         QVERIFY(window.boundary());
         QCOMPARE(window.boundary()->source, BoundarySurface::Source::ConcaveHull);
