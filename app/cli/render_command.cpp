@@ -213,7 +213,9 @@ int render(std::span<const std::string> args, std::ostream& out) {
 
     if (auto sessionPath = p.value("--save-session")) {
         Session saved;
-        saved.dataFile = demo ? std::filesystem::path(data) : std::filesystem::absolute(data);
+        // A demo scene is recorded with its options ("demo:halos?points=200000&seed=1"), so that the session
+        // reproduces the frame.
+        saved.dataFile = demo ? std::filesystem::path(volume->sourcePath) : std::filesystem::absolute(data);
         saved.field = volume->fields[field].name;
         saved.level = {false, int(level), 33.0, 0};
         saved.camera = camera;

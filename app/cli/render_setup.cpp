@@ -90,11 +90,14 @@ Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std
         throw UsageError("--level " + std::to_string(level) + ": " + data +
                          " is not a hierarchy; build one with slabcast-cli build");
     if (data.rfind("demo:", 0) == 0) {
-        const auto scene = demoSceneFromName(data.substr(5));
-        if (!scene) throw UsageError("unknown demo scene '" + data.substr(5) + "': expected " + std::string(kDemoSceneNames));
+        // "demo:halos", or a session's "demo:halos?points=200000&seed=1"; --points overrides the count.
         DemoOptions d;
-        d.scene = *scene;
-        d.points = std::size_t(integerOption(p, "--points", 200000, 4, 100000000));
+        try {
+            d = demoOptionsFromDescription(std::string_view(data).substr(5));
+        } catch (const RangeError& e) {
+            throw UsageError(e.what());
+        }
+        if (p.value("--points")) d.points = std::size_t(integerOption(p, "--points", 200000, 4, 100000000));
         Volume v = generateDemoScene(d);
         if (boundary) *boundary = std::make_shared<const BoundarySurface>(boundaryWithWarning(v, surface, out));
         return v;

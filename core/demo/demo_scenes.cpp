@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -509,6 +510,42 @@ std::string_view demoSceneName(DemoScene scene) {
     case DemoScene::BoundaryLayer: return "boundary-layer";
     }
     return "unknown";
+}
+
+DemoOptions demoOptionsFromDescription(std::string_view description, const DemoOptions& defaults) {
+    DemoOptions options = defaults;
+    const std::size_t query = description.find('?');
+    const std::string_view name = description.substr(0, query);
+    const auto scene = demoSceneFromName(name);
+    if (!scene)
+        throw RangeError("unknown demo scene '" + std::string(name) + "': expected " + std::string(kDemoSceneNames));
+    options.scene = *scene;
+    if (query == std::string_view::npos) return options;
+    std::string_view rest = description.substr(query + 1);
+    while (!rest.empty()) {
+        const std::size_t amp = rest.find('&');
+        const std::string_view pair = rest.substr(0, amp);
+        rest = amp == std::string_view::npos ? std::string_view{} : rest.substr(amp + 1);
+        const std::size_t eq = pair.find('=');
+        const std::string_view key = pair.substr(0, eq);
+        const std::string_view text = eq == std::string_view::npos ? std::string_view{} : pair.substr(eq + 1);
+        auto number = [&](std::uint64_t lo, std::uint64_t hi) {
+            std::uint64_t value = 0;
+            const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+            if (text.empty() || error != std::errc{} || end != text.data() + text.size() || value < lo || value > hi)
+                throw RangeError("demo scene option '" + std::string(pair) + "': expected " + std::string(key) +
+                                 "=N with N a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                 "]");
+            return value;
+        };
+        if (key == "points") options.points = static_cast<std::size_t>(number(kMinPoints, kMaxPoints));
+        else if (key == "seed") options.seed = static_cast<std::uint32_t>(number(0, 0xffffffffu));
+        else if (key == "tetrahedra") options.tetrahedra = number(0, 1) == 1;
+        else
+            throw RangeError("demo scene option '" + std::string(pair) +
+                             "': expected points=N, seed=N or tetrahedra=0|1");
+    }
+    return options;
 }
 
 Volume generateDemoScene(const DemoOptions& options) {

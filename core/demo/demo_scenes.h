@@ -19,8 +19,8 @@ enum class DemoScene {
     /// The Marschner-Lobb test function over [-1,1]^3 on a jittered grid, field "marschner_lobb" in [0,1].
     MarschnerLobb,
     /// Flow past a heated post: a disc of hexahedral cells around a cylinder (the post is a hole through
-    /// the disc), radially graded so that the cells at the post's wall are about 60 times thinner than at
-    /// the rim, with thin boundary layers there. Fields "temperature" (a thermal layer of 2-4% of the post's
+    /// the disc), radially graded so that the cells at the post's wall are about 46 times thinner than at
+    /// the rim (at 200,000 points), with thin boundary layers there. Fields "temperature" (a thermal layer of 2-4% of the post's
     /// radius, thicker downstream), "speed" (potential flow past the cylinder, zero at its wall) and
     /// "pressure" (its pressure coefficient). A mesh with cells, the kind of CFD data whose thin opaque
     /// layers a slab preview smears.
@@ -45,6 +45,12 @@ struct DemoOptions {
     /// always has its cells.
     bool tetrahedra = false;
 };
+
+/// The options a demo scene's description names, the inverse of Volume::sourcePath of a generated scene:
+/// "halos", "boundary-layer?points=5000", "halos?points=200000&seed=1&tetrahedra=1" (without the "demo:").
+/// Options it does not name keep `defaults`. Throws RangeError naming the part it cannot read: an unknown
+/// scene or key, or a value that is not a whole number in range.
+DemoOptions demoOptionsFromDescription(std::string_view description, const DemoOptions& defaults = {});
 
 /// Generates a demo scene: `options.points` points (see DemoOptions::points), deterministic given the options (std::mt19937
 /// raw draws, no standard distributions). Linear in the points (a few hundred ms per million) unless

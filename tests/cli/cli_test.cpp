@@ -79,6 +79,23 @@ TEST(Cli, BoundaryLayerSceneKeepsItsHexahedra) {
     EXPECT_NE(r.out.find("Occupancy: the boundary of the cells"), std::string::npos) << r.out;
 }
 
+TEST(Cli, DemoSessionRecordsThePointCount) {
+    const auto dir = test::scratchDir();
+    const std::string session = (dir / "demo.slabcast").string();
+    const std::string first = (dir / "first.png").string(), again = (dir / "again.png").string();
+    const Result r = runCli({"render", "demo:halos", "--points", "3000", "--size", "48x48", "--compositor", "cpu",
+                             "-o", first, "--save-session", session});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(test::readFileBytes(session).find("\"demo:halos?points=3000&seed=1\""), std::string::npos);
+    const Result replay = runCli({"render", session, "-o", again});
+    ASSERT_EQ(replay.code, 0) << replay.err;
+    EXPECT_NE(replay.out.find("3,000 points"), std::string::npos) << replay.out;
+    EXPECT_EQ(test::readFileBytes(first), test::readFileBytes(again));
+    const Result bad = runCli({"render", "demo:halos?points=many", "-o", again});
+    EXPECT_EQ(bad.code, cli::kExitBadInput);
+    EXPECT_NE(bad.err.find("points=many"), std::string::npos) << bad.err;
+}
+
 TEST(Cli, InfoOnRealFiles) {
     SLABCAST_REQUIRE_DATA(post, "post/post.vtk");
     const Result r = runCli({"info", post.string()});

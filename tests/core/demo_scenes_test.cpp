@@ -392,6 +392,37 @@ TEST(DemoScenes, ExactPointCounts) {
         }
 }
 
+TEST(DemoScenes, DescriptionsReadBackAsTheirOptions) {
+    const DemoOptions options{.scene = DemoScene::MarschnerLobb, .points = 5000, .seed = 9, .tetrahedra = true};
+    const Volume v = generateDemoScene({.scene = DemoScene::MarschnerLobb, .points = 500, .seed = 9});
+    EXPECT_EQ(v.sourcePath, "demo:marschner-lobb?points=500&seed=9");
+    const DemoOptions back = demoOptionsFromDescription(std::string_view(v.sourcePath).substr(5));
+    EXPECT_EQ(back.scene, DemoScene::MarschnerLobb);
+    EXPECT_EQ(back.points, 500u);
+    EXPECT_EQ(back.seed, 9u);
+    EXPECT_FALSE(back.tetrahedra);
+    const DemoOptions all = demoOptionsFromDescription("marschner-lobb?points=5000&seed=9&tetrahedra=1");
+    EXPECT_EQ(all.points, options.points);
+    EXPECT_TRUE(all.tetrahedra);
+    // A bare name keeps the defaults it is given.
+    const DemoOptions bare = demoOptionsFromDescription("boundary-layer", {.points = 1234, .seed = 3});
+    EXPECT_EQ(bare.scene, DemoScene::BoundaryLayer);
+    EXPECT_EQ(bare.points, 1234u);
+    EXPECT_EQ(bare.seed, 3u);
+    for (const char* bad : {"nebula", "halos?points=3", "halos?points=abc", "halos?points=", "halos?points=5e3",
+                            "halos?colour=red", "halos?tetrahedra=2", "halos?seed=-1", "halos?points=100000001"}) {
+        try {
+            demoOptionsFromDescription(bad);
+            ADD_FAILURE() << "no error for " << bad;
+        } catch (const RangeError& e) {
+            const std::string what = e.what();
+            const std::string_view text(bad);
+            const std::string part(text.substr(text.find('?') == std::string_view::npos ? 0 : text.find('?') + 1));
+            EXPECT_NE(what.find(part), std::string::npos) << what;
+        }
+    }
+}
+
 TEST(DemoScenes, PointCountOutsideRangeThrows) {
     for (std::size_t n : {std::size_t{0}, std::size_t{3}, std::size_t{100'000'001}})
         for (DemoScene s : {DemoScene::Halos, DemoScene::MarschnerLobb}) {
