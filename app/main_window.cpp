@@ -230,6 +230,9 @@ void MainWindow::createActions() {
     demo->addAction(tr("Marschner-Lobb (200K points)"), this, [this] {
         if (maybeSave()) openDemo("marschner-lobb", 200000);
     });
+    demo->addAction(tr("Boundary layer (flow past a post, 200K points, hexahedra)"), this, [this] {
+        if (maybeSave()) openDemo("boundary-layer", 200000);
+    });
     m_recentMenu = file->addMenu(tr("Open &Recent"));
     connect(m_recentMenu, &QMenu::aboutToShow, this, &MainWindow::fillRecentMenu);
     file->addSeparator();
@@ -389,11 +392,21 @@ void MainWindow::openDemo(const QString& scene, qulonglong points) {
         statusBar()->showMessage(tr("Still loading %1").arg(m_loadingTitle), 3000);
         return;
     }
-    m_pendingDataPath.clear();
     DemoOptions options;
     options.scene = *kind;
     options.points = points;
-    startLoading(tr("Demo scene: %1").arg(scene), [options] { return generateDemoScene(options); });
+    openDemo(options);
+}
+
+void MainWindow::openDemo(const DemoOptions& options) {
+    if (busy()) {
+        statusBar()->showMessage(tr("Still loading %1").arg(m_loadingTitle), 3000);
+        return;
+    }
+    m_pendingDataPath.clear();
+    const auto name = demoSceneName(options.scene);
+    startLoading(tr("Demo scene: %1").arg(QString::fromUtf8(name.data(), qsizetype(name.size()))),
+                 [options] { return generateDemoScene(options); });
 }
 
 void MainWindow::startLoading(const QString& title, std::function<Volume()> load) {
@@ -949,6 +962,20 @@ QString MainWindow::openSession(const QString& path) {
             QMessageBox::information(this, tr("Slabcast"), tr("Session %1:\n%2").arg(path, lines.join('\n')));
     }
     Session session = loaded.session;
+    const std::string data = session.dataFile.generic_string();
+    if (data.rfind("demo:", 0) == 0) {
+        // A session of a demo scene (slabcast-cli render demo:... --save-session): the scene with its options.
+        DemoOptions options;
+        try {
+            options = demoOptionsFromDescription(std::string_view(data).substr(5));
+        } catch (const std::exception& e) {
+            return fail(tr("Cannot open session %1:\n%2").arg(path, QString::fromStdString(e.what())));
+        }
+        m_pendingSession = session;
+        m_pendingSessionPath = QFileInfo(path).absoluteFilePath();
+        openDemo(options);
+        return {};
+    }
     std::error_code ec;
     if (!std::filesystem::exists(session.dataFile, ec)) {
         const QString missing = QString::fromStdString(session.dataFile.string());

@@ -30,6 +30,7 @@ class QUndoStack;
 namespace slabcast {
 
 class FrameExportJob;
+struct DemoOptions;
 
 class ClipBoxDock;
 class HierarchyLoader;
@@ -53,6 +54,7 @@ public:
     void openFile(const QString& path);
     /// Generates a built-in demo scene in the background.
     void openDemo(const QString& scene, qulonglong points);
+    void openDemo(const DemoOptions& options);
     /// Without interaction (scripted screenshots) errors go to the signal only, not to a message box.
     void setInteractive(bool interactive) { m_interactive = interactive; }
     /// Restores the window geometry and dock layout saved when the window last closed (QSettings).

@@ -407,6 +407,11 @@
         <translation>Marschner-Lobb (200K Punkte)</translation>
     </message>
     <message>
+        <location filename="../app/main_window.cpp" line="233"/>
+        <source>Boundary layer (flow past a post, 200K points, hexahedra)</source>
+        <translation>Grenzschicht (Umströmung eines Pfostens, 200K Punkte, Hexaeder)</translation>
+    </message>
+    <message>
         <location filename="../app/main_window.cpp" line="223"/>
         <source>&amp;Quit</source>
         <translation>&amp;Beenden</translation>

@@ -5,6 +5,7 @@
 #include "clip_box_dock.h"
 #include "level_dock.h"
 #include "main_window.h"
+#include "demo/demo_scenes.h"
 #include "hierarchy/hierarchy_file.h"
 #include "io/atomic_file.h"
 #include "io/volume_reader.h"
@@ -548,6 +549,34 @@ class WorkbenchSessionTest : public QObject {
         window.levelDock()->setBudgetMilliseconds(77);
         QVERIFY(window.hasUnsavedChanges()); // the state changed...
         QVERIFY(!window.isWindowModified()); // ...but there is nothing to save it as
+    }
+
+    // A session of a demo scene, as slabcast-cli render demo:... --save-session writes it, opens with the
+    // scene's options and the session's view.
+    void demoSessionOpensTheSceneItNames() {
+        const Volume scene = generateDemoScene({.scene = DemoScene::BoundaryLayer, .points = 2000});
+        Session session = defaultSession(scene, 1);
+        session.dataFile = scene.sourcePath; // "demo:boundary-layer?points=2000&seed=1"
+        QCOMPARE(QString::fromStdString(session.field), QString("speed"));
+        session.camera = Camera::axisView(Bounds{{-1, -1, -0.2}, {1, 1, 0.2}}, ViewAxis::MinusZ);
+        const QString path = m_dir.filePath("demo.slabcast");
+        saveSession(path.toStdString(), session);
+        MainWindow window;
+        openSession(window, path);
+        QVERIFY(window.currentVolume());
+        QCOMPARE(window.currentVolume()->pointCount(), std::size_t(11 * 33 * 6)); // the grid nearest 2000
+        // The cells' boundary: the post stays a hole (the workbench keeps the surface, not the cells).
+        QTRY_VERIFY_WITH_TIMEOUT(window.viewport()->boundary(), 120000);
+        QCOMPARE(window.viewport()->boundary()->source, BoundarySurface::Source::Cells);
+        const int field = window.transferFunctionDock()->currentField();
+        QCOMPARE(QString::fromStdString(window.currentVolume()->fields[std::size_t(field)].name), QString("speed"));
+        QVERIFY(sameCameraApprox(window.viewport()->camera(), session.camera));
+        // A description it cannot read changes nothing and says what is wrong.
+        session.dataFile = "demo:boundary-layer?points=lots";
+        saveSession(path.toStdString(), session);
+        const QString error = window.openSession(path);
+        QVERIFY2(error.contains("points=lots"), qPrintable(error));
+        QCOMPARE(window.currentVolume()->pointCount(), std::size_t(11 * 33 * 6));
     }
 
     void recentFilesKeepTheNewestEight() {
