@@ -87,7 +87,7 @@ TEST(Cli, DemoSessionRecordsThePointCount) {
                              "-o", first, "--save-session", session});
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(test::readFileBytes(session).find("\"demo:halos?points=3000&seed=1\""), std::string::npos);
-    const Result replay = runCli({"render", session, "-o", again});
+    const Result replay = runCli({"render", session, "--compositor", "cpu", "-o", again});
     ASSERT_EQ(replay.code, 0) << replay.err;
     EXPECT_NE(replay.out.find("3,000 points"), std::string::npos) << replay.out;
     EXPECT_EQ(test::readFileBytes(first), test::readFileBytes(again));
@@ -370,9 +370,9 @@ TEST(CliRender, OccupancyIsOnByDefaultAndUsesTheCellsBoundary) {
                                  "--save-session", demoSession, "-o", (dir / "cloud.exr").string()});
     ASSERT_EQ(cloud.code, 0) << cloud.err;
     EXPECT_NE(cloud.out.find("Occupancy: the convex hull of the points, "), std::string::npos) << cloud.out;
-    // A demo scene's session names the scene, not a file of that name in the working folder.
-    EXPECT_NE(test::readFileBytes(demoSession).find("\"demo:halos\""), std::string::npos);
-    const Result demoAgain = runCli({"render", demoSession, "--points", "3000", "--compositor", "cpu", "-o",
+    // A demo scene's session names the scene and its options, not a file of that name in the working folder.
+    EXPECT_NE(test::readFileBytes(demoSession).find("\"demo:halos?points=3000&seed=1\""), std::string::npos);
+    const Result demoAgain = runCli({"render", demoSession, "--compositor", "cpu", "-o",
                                      (dir / "cloud2.exr").string()});
     ASSERT_EQ(demoAgain.code, 0) << demoAgain.err;
     EXPECT_EQ(readExr((dir / "cloud2.exr").string()).pixels(), readExr((dir / "cloud.exr").string()).pixels());
