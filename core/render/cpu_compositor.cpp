@@ -27,6 +27,9 @@ namespace {
 // that the fill rule decides every pixel centre on a shared edge or vertex the same way for both sides.
 constexpr int kSubpixelBits = 8;
 constexpr std::int64_t kSubpixels = std::int64_t{1} << kSubpixelBits;
+// The batch (FrameState::passes) is drawn once it holds this many triangles or vertices, and at the frame's end:
+// about 17 MB of set-up triangles at most, whatever the frame's size.
+constexpr std::size_t kBatchTriangles = std::size_t{1} << 17;
 // Triangles reaching further than this beyond the image are clipped to that band first, which keeps the
 // snapped coordinates below 2^28 and the edge-function products below 2^58. The clip edges lie far outside
 // the image, so they never decide a pixel.
@@ -40,7 +43,6 @@ struct ScreenVertex {
     std::int64_t qx = 0, qy = 0; // snapped, in 1/256 pixel; valid when inGuard
     bool finite = false;
     bool inGuard = false;
-    glm::vec4 premultiplied{0.0f}; // per-vertex classification only
 };
 
 // One triangle ready to rasterize. The coverage corners (snapped, counter-clockwise in a y-down frame, i.e.
@@ -48,7 +50,8 @@ struct ScreenVertex {
 // always belong to the whole mesh triangle with corners v[0], v[1], v[2].
 struct RasterTriangle {
     std::array<std::int64_t, 3> x{}, y{};
-    std::array<std::uint32_t, 3> v{};
+    std::array<std::uint32_t, 3> v{}; // into the batch's vertex arrays (FrameState::values, colours)
+    std::uint32_t pass = 0;           // the batch's slab it belongs to (FrameState::passes)
     int col0 = 0, col1 = -1, row0 = 0, row1 = -1; // inclusive pixel bounds, clamped to the image
     double ox = 0.0, oy = 0.0;                     // plane origin, pixels
     double a1 = 0.0, c1 = 0.0, a2 = 0.0, c2 = 0.0; // b1 = a1 dx + c1 dy, b2 = a2 dx + c2 dy, b0 = 1 - b1 - b2
@@ -144,7 +147,15 @@ bool setPlanes(RasterTriangle& t, Point p0, Point p1, Point p2) {
 
 namespace {
 
-// What a frame and its current slab need, shared by the setup and the tile rasterizer.
+// What the rasterizer needs of one slab of the batch.
+struct SlabPass {
+    float depthScale = 0.0f; // thickness / unitDistance
+    float planeViewZ = 0.0f; // the slab's plane in view space, for the wireframes' depth
+    float zFar = 0.0f, zNear = 0.0f; // the slab's range in view space, for the clamp
+    float thickness = 1.0f;
+};
+
+// What a frame and its batch of slabs need, shared by the setup and the tile rasterizer.
 struct FrameState {
     // Our own work-stealing pool rather than TBB's: the same speed here, and ThreadSanitizer sees all of it
     // (libtbb is not instrumented, so TSan reports its internal hand-offs as races).
@@ -158,7 +169,15 @@ struct FrameState {
     int tilesX = 0, tilesY = 0;
     std::vector<float> tanX2, tanY2; // squared tangents of the pixel rays' angles to the view axis, per column/row
 
-    std::vector<ScreenVertex> vertices;
+    std::vector<ScreenVertex> vertices; // the slab being set up
+
+    // The batch: slabs set up (projected, clipped, binned) but not yet drawn. Drawing slab by slab streamed the
+    // whole image (16 bytes a pixel) and the crossing lists through the cache once per slab; a batch is drawn
+    // tile by tile, every slab of it over a tile while that tile is in cache (flushBatch). Back-to-front order
+    // holds per pixel: a tile's bin lists the triangles in slab order.
+    std::vector<SlabPass> passes;
+    std::vector<float> values;          // per vertex of the batch: the slab's value
+    std::vector<glm::vec4> colours;     // per vertex of the batch, per-vertex classification: premultiplied
     std::vector<RasterTriangle> triangles;
     // Wireframes: the view-space z of the nearest line at each pixel (-inf where there is none). A slab
     // fragment behind a line is hidden by it, one in front covers it, as the GL compositor's depth test does.
@@ -172,6 +191,8 @@ struct FrameState {
     bool occupancy = false;
     std::vector<std::uint32_t> crossingStart;
     std::vector<float> crossings;
+    // Per row: the first and the last column whose ray crosses the surface (first > last: none does).
+    std::vector<int> occupiedFirst, occupiedLast;
     // With a clip box: per pixel, the view-space depths where its ray enters (near) and leaves (far) the box;
     // NaN where it misses the box. The data inside is the inside of the surface and of the box.
     bool clipped = false;
@@ -181,6 +202,16 @@ struct FrameState {
 } // namespace
 
 struct CpuCompositor::Impl : FrameState {
+    std::shared_ptr<const TransferTable> table; ///< the frame's (setTransferTable takes effect at beginFrame)
+
+    void clearBatch() {
+        passes.clear();
+        values.clear();
+        colours.clear();
+        triangles.clear();
+        for (auto& bin : bins) bin.clear();
+    }
+
     /// body(i) for every i in [0, n), in chunks of `grain` on the pool (inline when there is one chunk).
     template <typename F>
     void parallel(std::size_t n, std::size_t grain, F&& body) {
@@ -200,24 +231,19 @@ struct CpuCompositor::Impl : FrameState {
 namespace {
 
 struct RasterContext {
-    const MeshedSlab& slab;
     const TransferTable& table;
     const FrameState& d;
-    float depthScale; // thickness / unitDistance
-    float planeViewZ; // the slab's plane in view space, for the wireframes' depth
     const DepthExtent* extent = nullptr; // clamp each pixel's path to the data's depth range (or null)
     bool occupancy = false;              // clamp it to the intervals inside the boundary surface (FrameState)
-    float zFar = 0.0f, zNear = 0.0f;     // the slab's range in view space, for the clamp
-    float thickness = 1.0f;
 };
 
 // The fraction of the slab's thickness that lies inside the data along this pixel's ray; 0 when the ray
 // misses the data. Only called with an extent or the occupancy.
-inline float insideFraction(const RasterContext& ctx, std::size_t pixel) {
+inline float insideFraction(const RasterContext& ctx, const SlabPass& sp, std::size_t pixel) {
     if (ctx.occupancy) {
         const std::uint32_t begin = ctx.d.crossingStart[pixel], end = ctx.d.crossingStart[pixel + 1];
         const float* z = ctx.d.crossings.data();
-        float zFar = ctx.zFar, zNear = ctx.zNear;
+        float zFar = sp.zFar, zNear = sp.zNear;
         if (ctx.d.clipped) {
             const float boxNear = ctx.d.clipNear[pixel], boxFar = ctx.d.clipFar[pixel];
             if (!(boxNear >= boxFar)) return 0.0f; // NaN: the ray misses the clip box
@@ -233,12 +259,12 @@ inline float insideFraction(const RasterContext& ctx, std::size_t pixel) {
             const float lo = std::max(zFar, exit), hi = std::min(zNear, entry);
             if (hi > lo) inside += hi - lo;
         }
-        return std::min(1.0f, inside / ctx.thickness);
+        return std::min(1.0f, inside / sp.thickness);
     }
     const float front = ctx.extent->front[pixel], back = ctx.extent->back[pixel];
     if (!(front >= back)) return 0.0f; // NaN: no data on this ray
-    const float lo = std::max(ctx.zFar, back), hi = std::min(ctx.zNear, front);
-    return hi > lo ? (hi - lo) / ctx.thickness : 0.0f;
+    const float lo = std::max(sp.zFar, back), hi = std::min(sp.zNear, front);
+    return hi > lo ? (hi - lo) / sp.thickness : 0.0f;
 }
 
 // The pixel rectangle [col0, col1] x [row0, row1] of a tile (clipped to the image).
@@ -343,7 +369,8 @@ void rasterizeTilePerFragment(const RasterContext& ctx, std::size_t tile, ImageR
         const int r0 = std::max(rt.row0, tileRow0), r1 = std::min(rt.row1, tileRow1);
         if (c0 > c1 || r0 > r1) continue;
         const EdgeFunctions edges(rt, c0, r0);
-        const float v0 = ctx.slab.values[rt.v[0]], v1 = ctx.slab.values[rt.v[1]], v2 = ctx.slab.values[rt.v[2]];
+        const SlabPass& sp = d.passes[rt.pass];
+        const float v0 = d.values[rt.v[0]], v1 = d.values[rt.v[1]], v2 = d.values[rt.v[2]];
         // A linear table maps values affinely to coordinates, so the coordinate itself is interpolated: one
         // multiply-add per pixel instead of three barycentrics and the mapping. It is clamped to the range of
         // the corners' coordinates, as the clamped barycentrics of the general path keep the value in range.
@@ -366,9 +393,19 @@ void rasterizeTilePerFragment(const RasterContext& ctx, std::size_t tile, ImageR
             const double b1Row = rt.a1 * fx0 + rt.c1 * fy, b2Row = rt.a2 * fx0 + rt.c2 * fy;
             [[maybe_unused]] const float tanY2 = kPerspective ? d.tanY2[std::size_t(row)] : 0.0f;
             const std::size_t rowStart = std::size_t(row) * std::size_t(d.width);
-            for (int col = c0 + int(kMin); col <= c0 + int(kMax); ++col) {
+            // With the occupancy, only the row's columns whose rays cross the data (the others draw nothing).
+            const int colFirst = ctx.occupancy ? std::max(c0 + int(kMin), d.occupiedFirst[std::size_t(row)]) : c0 + int(kMin);
+            const int colLast = ctx.occupancy ? std::min(c0 + int(kMax), d.occupiedLast[std::size_t(row)]) : c0 + int(kMax);
+            for (int col = colFirst; col <= colLast; ++col) {
                 const double step = double(col - c0);
                 const std::size_t pixel = rowStart + std::size_t(col);
+                // The pixel's share of the slab first: it is cheaper than the value, and a zero skips the rest.
+                float fraction = 1.0f;
+                if (ctx.extent || ctx.occupancy) {
+                    fraction = insideFraction(ctx, sp, pixel);
+                    if (fraction <= 0.0f) continue;
+                }
+                if (d.lines && d.lineDepth[pixel] > sp.planeViewZ) continue; // behind an opaque wireframe line
                 double c;
                 float weight = 1.0f;
                 if (direct) {
@@ -394,16 +431,10 @@ void rasterizeTilePerFragment(const RasterContext& ctx, std::size_t tile, ImageR
                 }
                 const glm::vec4 s = sampleAt(samples, tableSize, c);
                 if (!(s.w > 0.0f)) continue;
-                float fraction = 1.0f;
-                if (ctx.extent || ctx.occupancy) {
-                    fraction = insideFraction(ctx, pixel);
-                    if (fraction <= 0.0f) continue;
-                }
-                if (d.lines && d.lineDepth[pixel] > ctx.planeViewZ) continue; // behind an opaque wireframe line
                 const std::size_t k = batch.count++;
                 batch.pixel[k] = std::uint32_t(pixel);
                 batch.sample[k] = s;
-                float length = ctx.depthScale * fraction;
+                float length = sp.depthScale * fraction;
                 if constexpr (kPerspective) length *= std::sqrt(1.0f + d.tanX2[std::size_t(col)] + tanY2);
                 batch.depth[k] = s.w * length;
                 batch.weight[k] = weight;
@@ -426,14 +457,16 @@ void rasterizeTilePerVertex(const RasterContext& ctx, std::size_t tile, ImageRgb
         const int r0 = std::max(rt.row0, tileRow0), r1 = std::min(rt.row1, tileRow1);
         if (c0 > c1 || r0 > r1) continue;
         const EdgeFunctions edges(rt, c0, r0);
-        const glm::vec4 pv0 = d.vertices[rt.v[0]].premultiplied, pv1 = d.vertices[rt.v[1]].premultiplied,
-                        pv2 = d.vertices[rt.v[2]].premultiplied;
+        const SlabPass& sp = d.passes[rt.pass];
+        const glm::vec4 pv0 = d.colours[rt.v[0]], pv1 = d.colours[rt.v[1]], pv2 = d.colours[rt.v[2]];
         for (int row = r0; row <= r1; ++row) {
             glm::vec4* out = &image.at(0, row);
             const double fy = row + 0.5 - rt.oy, fx0 = c0 + 0.5 - rt.ox;
             const double b1Row = rt.a1 * fx0 + rt.c1 * fy, b2Row = rt.a2 * fx0 + rt.c2 * fy;
             const auto [kMin, kMax] = edges.columns(row - r0, c1 - c0);
-            for (int col = c0 + int(kMin); col <= c0 + int(kMax); ++col) {
+            const int colFirst = ctx.occupancy ? std::max(c0 + int(kMin), d.occupiedFirst[std::size_t(row)]) : c0 + int(kMin);
+            const int colLast = ctx.occupancy ? std::min(c0 + int(kMax), d.occupiedLast[std::size_t(row)]) : c0 + int(kMax);
+            for (int col = colFirst; col <= colLast; ++col) {
                 const double step = double(col - c0);
                 const double b1 = std::clamp(b1Row + rt.a1 * step, 0.0, 1.0);
                 const double b2 = std::clamp(b2Row + rt.a2 * step, 0.0, 1.0);
@@ -441,7 +474,7 @@ void rasterizeTilePerVertex(const RasterContext& ctx, std::size_t tile, ImageRgb
                 glm::vec4 src;
                 float fraction = 1.0f;
                 if (ctx.extent || ctx.occupancy) {
-                    fraction = insideFraction(ctx, std::size_t(row) * std::size_t(d.width) + std::size_t(col));
+                    fraction = insideFraction(ctx, sp, std::size_t(row) * std::size_t(d.width) + std::size_t(col));
                     if (fraction <= 0.0f) continue;
                 }
                 src = pv0 * float(b0) + pv1 * float(b1) + pv2 * float(b2);
@@ -451,7 +484,7 @@ void rasterizeTilePerVertex(const RasterContext& ctx, std::size_t tile, ImageRgb
                     src *= a / src.w;
                 }
                 if (d.lines && d.lineDepth[std::size_t(row) * std::size_t(d.width) + std::size_t(col)] >
-                                   ctx.planeViewZ)
+                                   sp.planeViewZ)
                     continue; // behind an opaque wireframe line
                 glm::vec4& dst = out[col];
                 dst = src + (1.0f - src.w) * dst;
@@ -663,6 +696,18 @@ void computeOccupancy(FrameState& d, const BoundarySurface& surface, double near
     if (total > 0xffffffffu) throw RangeError("occupancy: more than 2^32 boundary crossings in one frame");
     d.crossingStart[pixels] = std::uint32_t(total);
     d.crossings.resize(std::size_t(total));
+    d.occupiedFirst.assign(std::size_t(d.height), d.width);
+    d.occupiedLast.assign(std::size_t(d.height), -1);
+    for (std::size_t row = 0; row < std::size_t(d.height); ++row) {
+        const std::uint32_t* c = &count[row * std::size_t(d.width)];
+        int first = 0, last = d.width - 1;
+        while (first < d.width && c[first] == 0) ++first;
+        while (last > first && c[last] == 0) --last;
+        if (first < d.width) {
+            d.occupiedFirst[row] = first;
+            d.occupiedLast[row] = last;
+        }
+    }
     const auto fillTile = [&](std::size_t tile) {
         forEachFragment(tile, [&](std::size_t pixel, const DepthTriangle& t, int col, int row) {
             const RasterTriangle& rt = t.rt;
@@ -749,6 +794,8 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
     d.tilesX = (s.width + kTileSize - 1) / kTileSize;
     d.tilesY = (s.height + kTileSize - 1) / kTileSize;
     d.bins.resize(std::size_t(d.tilesX) * std::size_t(d.tilesY));
+    d.clearBatch(); // what a cancelled or failed frame left
+    d.table = m_table;
 
     // Pixel ray through NDC (nx, ny): view-space direction (nx / P00, ny / P11, -1) for the symmetric
     // frustum of Camera::projectionMatrix; 1 / cos(angle) = sqrt(1 + tan^2 x + tan^2 y).
@@ -801,6 +848,7 @@ void CpuCompositor::setWireframes(bool boundingBox, bool clipBox) {
 
 
 void CpuCompositor::endFrame(bool complete) {
+    if (m_inFrame) flushBatch();
     m_inFrame = false;
     m_complete = complete;
 }
@@ -826,15 +874,18 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
         return;
     ++m_slabCount;
 
-    const TransferTable& table = *m_table;
+    const TransferTable& table = *d.table;
     const bool perVertex = m_frameSettings.classification == Classification::PerVertex;
     const int width = d.width, height = d.height;
     const glm::dmat4& P = d.projection;
     // Optical depth per unit opacity along the view axis: thickness / unitDistance.
     const double depthScale = slab.thickness / table.unitDistance();
 
-    // 1. Vertices: screen position, snapped position, per-vertex colour.
+    // 1. Vertices: screen position, snapped position; the values (and per-vertex colours) join the batch.
+    const std::size_t vBase = d.values.size();
     d.vertices.resize(nv);
+    d.values.insert(d.values.end(), slab.values.begin(), slab.values.end());
+    if (perVertex) d.colours.resize(vBase + nv);
     d.parallel(nv, 2048, [&](std::size_t i) {
         ScreenVertex& sv = d.vertices[i];
         const glm::dvec3 p(origin.x + double(slab.positions[i].x), origin.y + double(slab.positions[i].y), z);
@@ -850,29 +901,39 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
         }
         if (perVertex) {
             const float value = slab.values[i];
-            sv.premultiplied = glm::vec4(0.0f);
+            glm::vec4 premultiplied(0.0f);
             if (!std::isnan(value)) {
                 const glm::vec4 c = table.lookup(value);
                 const double length = depthScale * (d.perspective ? glm::length(p) / -z : 1.0);
                 const double alpha = slabAlpha(c.w, 1.0, length);
-                sv.premultiplied = glm::vec4(glm::vec3(c) * float(alpha), float(alpha));
+                premultiplied = glm::vec4(glm::vec3(c) * float(alpha), float(alpha));
             }
+            d.colours[vBase + i] = premultiplied;
         }
     });
 
     // 2. Triangle setup, in parallel; the rare triangles reaching beyond the guard band are clipped after.
+    const std::uint32_t pass = std::uint32_t(d.passes.size());
+    SlabPass& sp = d.passes.emplace_back();
+    sp.depthScale = float(depthScale);
+    sp.planeViewZ = float(z);
+    sp.zFar = float(origin.z + slab.zFar);
+    sp.zNear = float(origin.z + slab.zNear);
+    sp.thickness = float(slab.thickness);
     const std::size_t nt = slab.triangles.size() / 3;
-    d.triangles.resize(nt);
+    const std::size_t tBase = d.triangles.size();
+    d.triangles.resize(tBase + nt);
     d.parallel(nt, 1024, [&](std::size_t t) {
-        RasterTriangle& rt = d.triangles[t];
+        RasterTriangle& rt = d.triangles[tBase + t];
         rt = RasterTriangle{};
-        for (int k = 0; k < 3; ++k) rt.v[k] = slab.triangles[3 * t + k];
-        const ScreenVertex& a = d.vertices[rt.v[0]];
-        const ScreenVertex& b = d.vertices[rt.v[1]];
-        const ScreenVertex& c = d.vertices[rt.v[2]];
+        rt.pass = pass;
+        const std::uint32_t i0 = slab.triangles[3 * t], i1 = slab.triangles[3 * t + 1], i2 = slab.triangles[3 * t + 2];
+        rt.v = {std::uint32_t(vBase + i0), std::uint32_t(vBase + i1), std::uint32_t(vBase + i2)};
+        const ScreenVertex& a = d.vertices[i0];
+        const ScreenVertex& b = d.vertices[i1];
+        const ScreenVertex& c = d.vertices[i2];
         if (!a.finite || !b.finite || !c.finite) return;
-        rt.anyNan = std::isnan(slab.values[rt.v[0]]) || std::isnan(slab.values[rt.v[1]]) ||
-                    std::isnan(slab.values[rt.v[2]]);
+        rt.anyNan = std::isnan(slab.values[i0]) || std::isnan(slab.values[i1]) || std::isnan(slab.values[i2]);
         if (!a.inGuard || !b.inGuard || !c.inGuard) {
             rt.needsClip = true;
             return;
@@ -885,11 +946,12 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
         rt.valid = setCoverage(rt, {a.qx, b.qx, c.qx}, {a.qy, b.qy, c.qy}, width, height);
     });
     const double gx0 = -kGuardPixels, gy0 = -kGuardPixels, gx1 = width + kGuardPixels, gy1 = height + kGuardPixels;
-    for (std::size_t t = 0; t < nt; ++t) {
+    for (std::size_t t = tBase; t < tBase + nt; ++t) {
         if (!d.triangles[t].needsClip) continue;
         RasterTriangle base = d.triangles[t];
         d.triangles[t].valid = false;
-        const ScreenVertex* sv[3] = {&d.vertices[base.v[0]], &d.vertices[base.v[1]], &d.vertices[base.v[2]]};
+        const ScreenVertex* sv[3] = {&d.vertices[base.v[0] - vBase], &d.vertices[base.v[1] - vBase],
+                                     &d.vertices[base.v[2] - vBase]};
         const Point p0{sv[0]->x, sv[0]->y}, p1{sv[1]->x, sv[1]->y}, p2{sv[2]->x, sv[2]->y};
         if (!setPlanes(base, p0, p1, p2)) continue;
         const std::vector<Point> poly = clipToRect({p0, p1, p2}, gx0, gy0, gx1, gy1);
@@ -904,9 +966,8 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
         }
     }
 
-    // 3. Binning by bounding box, in triangle order.
-    for (auto& bin : d.bins) bin.clear();
-    for (std::size_t t = 0; t < d.triangles.size(); ++t) {
+    // 3. Binning by bounding box, in triangle order (after the batch's earlier slabs).
+    for (std::size_t t = tBase; t < d.triangles.size(); ++t) {
         const RasterTriangle& rt = d.triangles[t];
         if (!rt.valid) continue;
         ++m_triangleCount;
@@ -914,16 +975,19 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
             for (int tx = rt.col0 / kTileSize; tx <= rt.col1 / kTileSize; ++tx)
                 d.bins[std::size_t(ty) * std::size_t(d.tilesX) + std::size_t(tx)].push_back(std::uint32_t(t));
     }
+    if (d.triangles.size() >= kBatchTriangles || d.values.size() >= kBatchTriangles) flushBatch();
+}
 
-    // 4. Tiles in parallel: every pixel is written by the task of its tile alone.
-    RasterContext ctx{slab, table, d, float(depthScale), float(d.frame.origin.z + slab.planeZ)};
-    ctx.zFar = float(d.frame.origin.z + slab.zFar);
-    ctx.zNear = float(d.frame.origin.z + slab.zNear);
-    ctx.thickness = float(slab.thickness);
+void CpuCompositor::flushBatch() {
+    Impl& d = *m_impl;
+    if (d.passes.empty()) return;
+    // 4. Tiles in parallel, each drawing every slab of the batch: every pixel is written by its tile's task alone.
+    RasterContext ctx{*d.table, d};
     if (d.occupancy) ctx.occupancy = true;
     else if (m_extent && m_extent->width == d.width && m_extent->height == d.height &&
              m_frameSettings.fullWidth() == d.width && m_frameSettings.fullHeight() == d.height)
         ctx.extent = m_extent.get();
+    const bool perVertex = m_frameSettings.classification == Classification::PerVertex;
     d.parallel(d.bins.size(), 1, [&](std::size_t tile) {
         if (perVertex) {
             rasterizeTilePerVertex(ctx, tile, m_image);
@@ -936,6 +1000,7 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
         else
             rasterizeTilePerFragment<false>(ctx, tile, m_image, *batch);
     });
+    d.clearBatch();
 }
 
 } // namespace slabcast

@@ -33,7 +33,10 @@ namespace slabcast {
 ///   the premultiplied colours are interpolated.
 ///
 /// Parallel over 64 x 64 tiles, each pixel written by one task, so images are bitwise identical for any
-/// thread count. Not thread-safe itself: one frame at a time, from one thread.
+/// thread count. Slabs are drawn in batches: consumeSlab() projects, sets up and bins a slab (copying what it
+/// needs, so its spans need not outlive the call), and a batch of slabs (about 128K triangles) is drawn tile by
+/// tile, all its slabs over a tile while that tile is in cache, when it is full and at endFrame(); the image is
+/// the same as drawing slab by slab. Not thread-safe itself: one frame at a time, from one thread.
 class CpuCompositor : public ImageCompositor {
   public:
     static constexpr int kTileSize = 64;
@@ -54,13 +57,14 @@ class CpuCompositor : public ImageCompositor {
     /// Clears the image to transparent black at the settings' size. Throws RangeError when no transfer table
     /// is set or the frame's camera is invalid.
     void beginFrame(const FrameInfo& frame) override;
-    /// Composites one slab over the image. Slabs with a non-positive thickness, or (perspective) whose plane
+    /// Composites one slab over the image (drawn with its batch, by endFrame() at the latest). Slabs with a non-positive thickness, or (perspective) whose plane
     /// is not in front of the eye, draw nothing. Throws RangeError when called outside a frame, or when
     /// values and positions differ in size or a triangle index is out of range (nothing is drawn then).
     void consumeSlab(const MeshedSlab& slab) override;
     void endFrame(bool complete) override;
 
-    /// The last frame: the volume's premultiplied RGBA over transparent black (partial while a frame runs).
+    /// The last frame: the volume's premultiplied RGBA over transparent black (while a frame runs: the batches
+    /// drawn so far).
     const ImageRgba& image() const { return m_image; }
     /// image() over the settings' background, opaque.
     ImageRgba flattened() const { return m_image.flattenOver(m_frameSettings.background); }
@@ -93,6 +97,9 @@ class CpuCompositor : public ImageCompositor {
     std::size_t triangleCount() const { return m_triangleCount; }
 
   private:
+    /// Draws the slabs set up since the last flush, tile by tile, and empties the batch.
+    void flushBatch();
+
     struct Impl;
     CompositorSettings m_settings;
     CompositorSettings m_frameSettings; ///< the settings the current frame runs with

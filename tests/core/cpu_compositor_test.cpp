@@ -14,6 +14,7 @@
 #include <cstring>
 #include <memory>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace slabcast {
@@ -308,6 +309,55 @@ TEST(CpuCompositor, OverIsBackToFront) {
     EXPECT_NEAR(p.y, a, 1e-6);                  // green in front
     EXPECT_NEAR(p.x, (1.0 - a) * a, 1e-6);      // red behind, attenuated
     EXPECT_NEAR(p.w, 1.0 - (1.0 - a) * (1.0 - a), 1e-6);
+}
+
+// Slabs are drawn in batches of about 128K triangles (one batch here holds two slabs, the third is drawn at
+// endFrame): the picture is the closed form of "over" back to front, per pixel, for both classifications, and
+// a slab's arrays need not outlive consumeSlab (the compositor keeps what it needs).
+TEST(CpuCompositor, SlabsDrawnInSeveralBatchesKeepTheirOrder) {
+    Scene scene(64, 64, Projection::Orthographic);
+    TransferFunction tf;
+    tf.colors = {{0.0, {1, 0, 0}}, {0.5, {0, 1, 0}}, {1.0, {0, 0, 1}}};
+    tf.opacities = {{0.0, 0.5}, {1.0, 0.5}};
+    const auto table = std::make_shared<TransferTable>(tf);
+    // 230 x 230 cells of two triangles each: 105,800 triangles a slab, three slabs.
+    const auto grid = [&](float value) {
+        Mesh m;
+        constexpr int n = 230;
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i) m.add(scene.slabPoint(-1.0 + 66.0 * i / n, -1.0 + 66.0 * j / n), value);
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const std::uint32_t a = std::uint32_t(j * (n + 1) + i), b = a + 1, c = a + n + 2, d = a + n + 1;
+                m.triangle(a, c, b);
+                m.triangle(a, d, c);
+            }
+        return m;
+    };
+    for (const Classification classification : {Classification::PerFragment, Classification::PerVertex}) {
+        CompositorSettings settings;
+        settings.width = settings.height = 64;
+        settings.classification = classification;
+        CpuCompositor compositor(settings);
+        compositor.setTransferTable(table);
+        compositor.beginFrame(scene.frame);
+        const float values[3] = {0.0f, 0.5f, 1.0f}; // red far, green, blue near
+        for (int k = 0; k < 3; ++k) {
+            auto mesh = std::make_unique<Mesh>(grid(values[k]));
+            compositor.consumeSlab(mesh->slab(-1.0 + k, 1.0, std::size_t(k)));
+            mesh.reset(); // the slab's spans point into freed memory from here on
+        }
+        compositor.endFrame(true);
+        EXPECT_GE(compositor.triangleCount(), 3u * 64u * 64u); // those that cover a pixel centre
+        const double a = 1.0 - std::exp(-0.5); // (the table and the fast exponential are good to about 1e-4)
+        for (const auto& [col, row] : {std::pair{0, 0}, std::pair{31, 17}, std::pair{63, 63}}) {
+            const glm::vec4 p = compositor.image().at(col, row);
+            EXPECT_NEAR(p.z, a, 1e-3);                         // blue in front
+            EXPECT_NEAR(p.y, (1.0 - a) * a, 1e-3);             // green behind it
+            EXPECT_NEAR(p.x, (1.0 - a) * (1.0 - a) * a, 1e-3); // red at the back
+            EXPECT_NEAR(p.w, 1.0 - std::pow(1.0 - a, 3.0), 1e-3);
+        }
+    }
 }
 
 TEST(CpuCompositor, PerVertexAndPerFragmentAgreeOnLinearColourAndDifferOnOpacityRamp) {
