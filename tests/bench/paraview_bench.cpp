@@ -6,6 +6,8 @@
 //
 //   paraview_bench SESSION.slabcast HIERARCHY.slabh REFERENCE.exr --name NAME [--frames N] [--budget-ms 33]
 //                  [--paraview RESULT.json]... [--images FOLDER] [--summary FILE]
+// Also prints (stderr) where each Slabcast row's new view spent its time, and writes its float image as EXR
+// beside the PNGs in FOLDER (to compare two builds exactly).
 //
 // A new view: the camera turned about its up vector through the centre by 360/N degrees (as the pvpython
 // side's camera.Azimuth), so every frame transforms, slices, meshes and composites again; time until the
@@ -144,6 +146,8 @@ struct Timing {
     std::vector<double> frames;
     std::size_t triangles = 0;
     ImageRgba image; ///< of the session's camera
+    // Per new view, where its time went (FrameStats and the compositor's occupancy timer): medians printed.
+    std::vector<double> transform, slice, mesh, cull, consume, occupancy, read;
 };
 
 // `pipeline` set up for `level` as the session draws it (slicing, boundary, clip box, field, table, and the
@@ -171,13 +175,25 @@ Timing timeLevel(const std::shared_ptr<const Volume>& level, std::size_t field, 
     auto frame = [&](const Camera& camera) {
         const auto t0 = Clock::now();
         const FrameStats stats = pipeline.render(camera, compositor);
+        const auto t1 = Clock::now();
         compositor.readImage(image);
         t.triangles = stats.triangles;
-        return secondsSince(t0);
+        const double seconds = secondsSince(t0);
+        t.transform.push_back(stats.transformSeconds);
+        t.slice.push_back(stats.sliceSeconds);
+        t.mesh.push_back(stats.meshSeconds);
+        t.cull.push_back(stats.cullSeconds);
+        t.consume.push_back(stats.consumeSeconds);
+        t.occupancy.push_back(compositor.occupancyStats().seconds);
+        t.read.push_back(secondsSince(t1));
+        return seconds;
     };
     t.first = frame(azimuth(s.camera, 180.0 / frames)); // not a view the loop draws
+    for (auto* v : {&t.transform, &t.slice, &t.mesh, &t.cull, &t.consume, &t.occupancy, &t.read}) v->clear();
     for (int i = 1; i <= frames; ++i)
         t.frames.push_back(frame(azimuth(s.camera, 360.0 * i / frames)));
+    for (auto* v : {&t.transform, &t.slice, &t.mesh, &t.cull, &t.consume, &t.occupancy, &t.read})
+        v->resize(std::size_t(frames));
     frame(azimuth(s.camera, 0.5)); // the session's own view must be new to the pipeline too
     frame(s.camera);
     t.image = image;
@@ -326,15 +342,29 @@ int main(int argc, char** argv) {
                 r.frame = median(t.frames);
                 r.spread = spread(t.frames);
                 r.error = errorOf(t.image, reference, s.background);
+                // Where a new view's time goes (medians; mesh and cull are summed over the pipeline's threads,
+                // consume is the calling thread inside the compositor, occupancy pass included).
+                std::fprintf(stderr,
+                             "%s: %s: new view %s ms: transform %s, slice %s, mesh %s (all threads), cull %s, "
+                             "composite %s (occupancy pass %s), read-back %s\n",
+                             name.c_str(), r.renderer.c_str() + 9, msText(median(t.frames)).c_str(),
+                             msText(median(t.transform)).c_str(), msText(median(t.slice)).c_str(),
+                             msText(median(t.mesh)).c_str(), msText(median(t.cull)).c_str(),
+                             msText(median(t.consume)).c_str(), msText(median(t.occupancy)).c_str(),
+                             msText(median(t.read)).c_str());
                 if (level == 0) {
                     (isGl ? finestGl : finestCpu) = r.frame;
                     if (isGl || !gl) finestError = r.error;
                 }
                 rows.push_back(r);
-                if (images)
-                    writeComparedPng(t.image.flattenOver(s.background),
-                                     *images / (name + "_level" + std::to_string(level) + (isGl ? "_gl" : "_cpu") +
-                                                ".png"));
+                if (images) {
+                    const std::string stem = name + "_level" + std::to_string(level) + (isGl ? "_gl" : "_cpu");
+                    writeComparedPng(t.image.flattenOver(s.background), *images / (stem + ".png"));
+                    // The float image too, to compare two builds exactly (compare_images A.exr B.exr 0.1 0).
+                    ExrWriteOptions exr;
+                    exr.pixelType = ExrPixelType::Float;
+                    writeExr(*images / (stem + ".exr"), t.image, exr);
+                }
             }
         }
         if (images) writeComparedPng(reference, *images / (name + "_reference.png"));

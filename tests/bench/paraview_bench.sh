@@ -7,7 +7,9 @@
 #   BUILD_DIR holds app/slabcast-cli, tests/bench/paraview_bench and tests/interop/compare_images (configure with
 #   -DSLABCAST_BUILD_BENCHMARKS=ON; cmake --build BUILD_DIR --target slabcast-cli paraview_bench compare_images).
 # Environment: SIZE (512x512), FRAMES (5 new views per renderer), POINTS (150000: the marschner-lobb scene,
-#   about 1M Delaunay tetrahedra), BUDGET_MS (33, the workbench's default Auto budget), DATASETS ("bluntfin ml").
+#   about 1M Delaunay tetrahedra), BUDGET_MS (33, the workbench's default Auto budget), DATASETS ("bluntfin ml
+#   twist98k twist976k": the last two are ParaView's kind of test grid, a wavelet on a jittered, twisted box of
+#   tetrahedra, 98K and 976K tets, that paraview_bench_twisted_grid.py writes with pvpython into WORK_DIR).
 # Skips (exit 0, with a message) without pvpython or the data. Runs Xvfb (xvfb-run) when DISPLAY is unset.
 #
 # Per data set: `render --save-session` fixes the session (isometric perspective camera, the default transfer
@@ -22,7 +24,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 build=$(cd "${1:?usage: paraview_bench.sh BUILD_DIR [WORK_DIR]}" && pwd)
 work=${2:-$build/paraview_bench}
 size=${SIZE:-512x512} frames=${FRAMES:-5} points=${POINTS:-150000} budget=${BUDGET_MS:-33}
-datasets=${DATASETS:-bluntfin ml}
+datasets=${DATASETS:-bluntfin ml twist98k twist976k}
 cli=$build/app/slabcast-cli bench=$build/tests/bench/paraview_bench compare=$build/tests/interop/compare_images
 shared=$here/../../../shared/data
 
@@ -43,7 +45,10 @@ for name in $datasets; do
         bluntfin) data=$shared/bluntfin/bluntfin_tets.vtu ;;
         ml) data=$work/marschner_lobb_$points.vtu
             [[ -f $data ]] || "$cli" generate --scene marschner-lobb --points "$points" --tets -o "$data" >> "$log" ;;
-        *) echo "paraview_bench: unknown data set $name (bluntfin, ml)" >&2; exit 2 ;;
+        twist98k|twist976k) data=$work/$name.vtu # 28^3 or 59^3 points, 5 tets per voxel
+            [[ -f $data ]] || pvpython "$here/paraview_bench_twisted_grid.py" "$([[ $name == twist98k ]] && echo 28 || echo 59)" \
+                "$data" >> "$log" ;;
+        *) echo "paraview_bench: unknown data set $name (bluntfin, ml, twist98k, twist976k)" >&2; exit 2 ;;
     esac
     [[ -f $data ]] || { echo "paraview_bench: $data not found: $name skipped"; continue; }
     dir=$work/$name && mkdir -p "$dir"
