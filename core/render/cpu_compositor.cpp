@@ -4,6 +4,7 @@
 #include "data/boundary_surface.h"
 #include "data/error.h"
 #include "pipeline/worker_pool.h"
+#include "render/boundary_crossings.h"
 #include "render/fast_exp.h"
 
 #include <glm/geometric.hpp>
@@ -628,7 +629,8 @@ void computeClipRanges(FrameState& d, const Bounds& box) {
 // Fills d.crossingStart and d.crossings for this frame from the boundary surface: every surface triangle
 // rasterized with the slabs' exact edge functions and fill rule, so that a closed surface gives every pixel an
 // even count of crossings (the eye outside the data) and a ray along a shared edge is counted once.
-void computeOccupancy(FrameState& d, const BoundarySurface& surface, double nearDistance) {
+void computeOccupancy(FrameState& d, const BoundarySurface& surface, double nearDistance, WorkerPool* pool,
+                      std::uint32_t* maxCount = nullptr) {
     const std::size_t pixels = std::size_t(d.width) * std::size_t(d.height);
     std::vector<glm::dvec3> view(surface.positions.size());
     for (std::size_t i = 0; i < view.size(); ++i)
@@ -684,9 +686,10 @@ void computeOccupancy(FrameState& d, const BoundarySurface& surface, double near
     const auto countTile = [&](std::size_t tile) {
         forEachFragment(tile, [&](std::size_t pixel, const DepthTriangle&, int, int) { ++count[pixel]; });
     };
-    if (d.pool) d.pool->parallelFor(bins.size(), countTile);
+    if (pool) pool->parallelFor(bins.size(), countTile);
     else
         for (std::size_t tile = 0; tile < bins.size(); ++tile) countTile(tile);
+    if (maxCount) *maxCount = pixels ? *std::max_element(count.begin(), count.end()) : 0;
     d.crossingStart.resize(pixels + 1);
     std::uint64_t total = 0;
     for (std::size_t p = 0; p < pixels; ++p) {
@@ -725,7 +728,7 @@ void computeOccupancy(FrameState& d, const BoundarySurface& surface, double near
                           std::greater<float>()); // nearest (largest z) first
             }
     };
-    if (d.pool) d.pool->parallelFor(bins.size(), fillTile);
+    if (pool) pool->parallelFor(bins.size(), fillTile);
     else
         for (std::size_t tile = 0; tile < bins.size(); ++tile) fillTile(tile);
 }
@@ -816,7 +819,7 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
     m_occupancy = {};
     if (d.occupancy) {
         const auto t0 = std::chrono::steady_clock::now();
-        computeOccupancy(d, *m_boundary, depth.nearDistance);
+        computeOccupancy(d, *m_boundary, depth.nearDistance, d.pool.get());
         d.clipped = frame.clipBox.has_value();
         if (d.clipped) computeClipRanges(d, *frame.clipBox);
         m_occupancy.on = true;
@@ -1001,6 +1004,29 @@ void CpuCompositor::flushBatch() {
             rasterizeTilePerFragment<false>(ctx, tile, m_image, *batch);
     });
     d.clearBatch();
+}
+
+void computeBoundaryCrossings(const BoundarySurface& surface, const glm::dmat4& view, const glm::dmat4& projection,
+                              bool perspective, double nearDistance, int width, int height, WorkerPool* pool,
+                              BoundaryCrossings& out) {
+    FrameState d; // what computeOccupancy reads of a frame
+    d.frame.view = view;
+    d.projection = projection;
+    d.perspective = perspective;
+    d.width = width;
+    d.height = height;
+    d.tilesX = (width + CpuCompositor::kTileSize - 1) / CpuCompositor::kTileSize;
+    d.tilesY = (height + CpuCompositor::kTileSize - 1) / CpuCompositor::kTileSize;
+    d.bins.resize(std::size_t(d.tilesX) * std::size_t(d.tilesY));
+    d.crossingStart = std::move(out.start); // re-use the storage
+    d.crossings = std::move(out.depths);
+    computeOccupancy(d, surface, nearDistance, pool, &out.maxCount);
+    out.width = width;
+    out.height = height;
+    out.start = std::move(d.crossingStart);
+    out.depths = std::move(d.crossings);
+    out.rowFirst = std::move(d.occupiedFirst);
+    out.rowLast = std::move(d.occupiedLast);
 }
 
 } // namespace slabcast

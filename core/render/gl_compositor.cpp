@@ -3,6 +3,8 @@
 
 #include "data/boundary_surface.h"
 #include "data/error.h"
+#include "pipeline/worker_pool.h"
+#include "render/boundary_crossings.h"
 
 #include <QOffscreenSurface>
 #include <QOpenGLContext>
@@ -15,9 +17,12 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/matrix.hpp>
 
+#include <algorithm>
 #include <array>
+#include <cctype>
 #include <chrono>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 namespace slabcast {
@@ -49,6 +54,11 @@ struct GlCompositor::Gl {
     int layerCapacity = 0; ///< layers the array holds: four per array layer (its RGBA channels)
     OccupancyStats occupancy; ///< the open or last frame's
     bool convexPass = false;  ///< the layers hold the nearest and the farthest crossing (peelBoundary)
+    bool software = false;    ///< the renderer is a software rasterizer (initialize)
+    // OccupancySource::Cpu: the crossings, rasterized on `pool`, and their upload in the layers' layout.
+    std::unique_ptr<WorkerPool> pool;
+    BoundaryCrossings crossings;
+    std::vector<float> layerUpload;
 };
 
 namespace {
@@ -134,7 +144,14 @@ void GlCompositor::initialize() {
     f.glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
     f.glBindVertexArray(0);
     f.glGenQueries(1, &g.query);
+
+    std::string r = renderer();
+    std::transform(r.begin(), r.end(), r.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    g.software = r.find("llvmpipe") != std::string::npos || r.find("softpipe") != std::string::npos ||
+                 r.find("swiftshader") != std::string::npos || r.find("software") != std::string::npos;
 }
+
+bool GlCompositor::softwareRenderer() const { return m_gl->software; }
 
 int GlCompositor::maxFramebufferSize() const {
     if (!m_gl->f) return 0;
@@ -340,6 +357,23 @@ void GlCompositor::peelBoundary() {
         f.glGenTextures(1, &g.layers);
         f.glGenTextures(2, g.keys.data());
     }
+    // A convex surface (a point cloud's hull) seen from outside its bounds has at most two crossings per ray, the
+    // nearest and the farthest: one pass with MAX blending finds both (no depth test, no query), which is what
+    // navigation frames of point clouds need. From inside (an eye in the bounds) its near plane may cut the
+    // surface: then the general peeling, which counts the crossings, or the CPU's crossings.
+    const Bounds& box = m_frame.bounds;
+    const glm::dvec3 eye = m_frame.camera.eye;
+    const bool eyeInBounds = eye.x >= box.min.x && eye.x <= box.max.x && eye.y >= box.min.y &&
+                             eye.y <= box.max.y && eye.z >= box.min.z && eye.z <= box.max.z;
+    const bool convex = surface.source == BoundarySurface::Source::ConvexHull &&
+                        (m_frame.camera.projection == Projection::Orthographic || !eyeInBounds);
+    if (m_occupancySource == OccupancySource::Cpu ||
+        (m_occupancySource == OccupancySource::Auto && g.software && !convex)) {
+        uploadCpuCrossings();
+        o.on = true;
+        o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return;
+    }
     const int width = m_settings.width, height = m_settings.height;
     // Four layers per texel (RGBA), so that a slab fragment reads a pixel's first four in one fetch.
     const auto allocateLayers = [&](int capacity) {
@@ -388,16 +422,7 @@ void GlCompositor::peelBoundary() {
     g.boundary.setUniformValue("uPrevious", 1);
     f.glBindVertexArray(g.surfaceVao);
 
-    // A convex surface (a point cloud's hull) seen from outside its bounds has at most two crossings per ray, the
-    // nearest and the farthest: one pass with MAX blending finds both (no depth test, no query), which is what
-    // navigation frames of point clouds need. From inside (an eye in the bounds) its near plane may cut the
-    // surface: then the general peeling, which counts the crossings.
-    const Bounds& box = m_frame.bounds;
-    const glm::dvec3 eye = m_frame.camera.eye;
-    const bool eyeInBounds = eye.x >= box.min.x && eye.x <= box.max.x && eye.y >= box.min.y &&
-                             eye.y <= box.max.y && eye.z >= box.min.z && eye.z <= box.max.z;
-    g.convexPass = surface.source == BoundarySurface::Source::ConvexHull &&
-                   (m_frame.camera.projection == Projection::Orthographic || !eyeInBounds);
+    g.convexPass = convex;
     g.boundary.setUniformValue("uConvex", g.convexPass);
     if (g.convexPass) {
         f.glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, g.layers, 0, 0);
@@ -466,6 +491,71 @@ void GlCompositor::peelBoundary() {
     f.glDisable(GL_DEPTH_TEST);
     o.on = true;
     o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void GlCompositor::uploadCpuCrossings() {
+    Gl& g = *m_gl;
+    QOpenGLFunctions_3_3_Core& f = *g.f;
+    OccupancyStats& o = g.occupancy;
+    const int width = m_settings.width, height = m_settings.height;
+    if (!g.pool && std::thread::hardware_concurrency() > 1) g.pool = std::make_unique<WorkerPool>(0);
+    // The frame's projection and near plane exactly as CpuCompositor::beginFrame takes them.
+    NearFar depth = m_frame.depth;
+    const bool perspective = m_frame.camera.projection == Projection::Perspective;
+    if (!(depth.nearDistance < depth.farDistance) || !std::isfinite(depth.nearDistance) ||
+        !std::isfinite(depth.farDistance) || (perspective && !(depth.nearDistance > 0.0)))
+        depth = {1.0, 2.0};
+    const double aspect = double(m_settings.fullWidth()) / double(m_settings.fullHeight());
+    const glm::dmat4 projection = m_settings.regionMatrix() *
+                                  m_frame.camera.projectionMatrix(aspect, depth.nearDistance, depth.farDistance);
+    BoundaryCrossings& x = g.crossings;
+    computeBoundaryCrossings(*m_boundary, m_frame.view, projection, perspective, depth.nearDistance, width, height,
+                             g.pool.get(), x);
+
+    // Layer k of a pixel is channel k % 4 of array layer k / 4, GL's row 0 at the bottom; the layer after a pixel's
+    // last holds kNoLayer. A pixel beyond the cap gets cap + 1 layers, which the slab shader reads as overflow.
+    constexpr float kNoLayer = 1e30f;
+    const int stored = int(std::min<std::uint32_t>(x.maxCount, std::uint32_t(m_maxLayers + 1)));
+    const int capacity = std::max(4, (stored + 3) / 4 * 4);
+    const std::size_t plane = std::size_t(width) * std::size_t(height) * 4;
+    g.layerUpload.assign(plane * std::size_t(capacity / 4), kNoLayer);
+    std::vector<std::size_t> overflow(std::size_t(height), 0);
+    const auto packRow = [&](std::size_t row) {
+        float* out = g.layerUpload.data() + (std::size_t(height) - 1 - row) * std::size_t(width) * 4;
+        for (int col = x.rowFirst[row]; col <= x.rowLast[row]; ++col) {
+            const std::size_t p = row * std::size_t(width) + std::size_t(col);
+            const std::uint32_t begin = x.start[p], n = x.start[p + 1] - begin;
+            overflow[row] += n > std::uint32_t(m_maxLayers);
+            const std::uint32_t m = std::min(n, std::uint32_t(m_maxLayers + 1));
+            for (std::uint32_t k = 0; k < m; ++k)
+                out[std::size_t(k / 4) * plane + std::size_t(col) * 4 + k % 4] = x.depths[begin + k];
+        }
+    };
+    if (g.pool) g.pool->parallelFor(std::size_t(height), packRow);
+    else
+        for (std::size_t row = 0; row < std::size_t(height); ++row) packRow(row);
+
+    f.glBindTexture(GL_TEXTURE_2D_ARRAY, g.layers);
+    f.glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    f.glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    if (g.layerCapacity != capacity || g.peelWidth != -width || g.peelHeight != -height) {
+        f.glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGBA32F, width, height, capacity / 4, 0, GL_RGBA, GL_FLOAT,
+                       g.layerUpload.data());
+        f.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        f.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        g.layerCapacity = capacity;
+        // Negative: the layers are this size but the peeling's keys and depth are not (it re-allocates them).
+        g.peelWidth = -width;
+        g.peelHeight = -height;
+    } else {
+        f.glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, width, height, capacity / 4, GL_RGBA, GL_FLOAT,
+                          g.layerUpload.data());
+    }
+    f.glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+    o.layers = int(std::min<std::uint32_t>(x.maxCount, std::uint32_t(m_maxLayers)));
+    o.overflowPixels = 0;
+    for (std::size_t n : overflow) o.overflowPixels += n;
+    g.convexPass = false;
 }
 
 void GlCompositor::resumeFrame() {

@@ -51,6 +51,18 @@ class GlCompositor : public ImageCompositor {
     static constexpr int kMaxBoundaryLayers = 32;
     void setMaxBoundaryLayers(int layers);
     int maxBoundaryLayers() const { return m_maxLayers; }
+    /// Where the occupancy's layers come from. GpuPeeling: depth peeling as above, one pass per layer, each
+    /// waiting for its occlusion query. Cpu: the crossings CpuCompositor rasterizes (its exact edge functions
+    /// and fill rule, on this machine's cores), uploaded into the same layers; the same cap and overflow rule.
+    /// Auto (the default): Cpu on a software rasterizer (llvmpipe, softpipe, SwiftShader), whose "GPU" is those
+    /// same cores and where the peeling's query waits cost most of the pass (bluntfin at 512x512 on llvmpipe:
+    /// 5 passes, about 26 ms, against about 5 ms on the CPU), except for a convex hull seen from outside its
+    /// bounds (one GPU pass, no query); GpuPeeling on a GPU.
+    enum class OccupancySource { Auto, GpuPeeling, Cpu };
+    void setOccupancySource(OccupancySource source) { m_occupancySource = source; }
+    OccupancySource occupancySource() const { return m_occupancySource; }
+    /// True when Auto takes the CPU's crossings: the context's renderer is a software rasterizer (after initialize).
+    bool softwareRenderer() const;
 
     void beginFrame(const FrameInfo& frame) override;
     void consumeSlab(const MeshedSlab& slab) override;
@@ -86,6 +98,7 @@ class GlCompositor : public ImageCompositor {
     void drawWireframes();
     void bindSlabState();
     void peelBoundary();
+    void uploadCpuCrossings();
     std::unique_ptr<Gl> m_gl;
     CompositorSettings m_settings;
     std::shared_ptr<const TransferTable> m_table;
@@ -100,6 +113,7 @@ class GlCompositor : public ImageCompositor {
     std::shared_ptr<const BoundarySurface> m_boundary;
     bool m_boundaryDirty = false;
     int m_maxLayers = 32;
+    OccupancySource m_occupancySource = OccupancySource::Auto;
 };
 
 /// An offscreen OpenGL 3.3 core context made current on the calling thread, for headless rendering (the CLI,

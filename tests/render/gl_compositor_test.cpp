@@ -409,7 +409,8 @@ ImageDifference occupancyGlAgainstCpu(GlCompositor& gl, const OccupancyCase& c, 
     EXPECT_GT(meanAlpha(g), 0.02) << c.name << ": the test scene must draw something (mean alpha " << meanAlpha(g)
                                   << ")";
     const ImageDifference d = difference(g, cpu.image());
-    std::printf("  occupancy GL vs CPU, %s (class %d): RMSE %.2e, max %.2e, %d layers\n", c.name,
+    std::printf("  occupancy GL (%s) vs CPU, %s (class %d): RMSE %.2e, max %.2e, %d layers\n",
+                gl.occupancySource() == GlCompositor::OccupancySource::Cpu ? "CPU crossings" : "peeled", c.name,
                 int(classification), d.rmse, d.max, gl.occupancyStats().layers);
     gl.setBoundary(nullptr);
     return d;
@@ -441,31 +442,59 @@ std::vector<OccupancyCase> occupancyCases() {
     };
 }
 
+// Both sources of the occupancy's layers: the GPU's depth peeling and the CPU compositor's crossings (Auto takes
+// the latter on llvmpipe).
+constexpr GlCompositor::OccupancySource kOccupancySources[] = {GlCompositor::OccupancySource::GpuPeeling,
+                                                              GlCompositor::OccupancySource::Cpu};
+
 TEST_F(GlCompositorTest, OccupancyMatchesTheCpuCompositorOnShapes) {
-    for (const OccupancyCase& c : occupancyCases())
-        for (Classification classification : {Classification::PerFragment, Classification::PerVertex}) {
-            OccupancyStats stats;
-            const ImageDifference d = occupancyGlAgainstCpu(*m_gl, c, classification, &stats);
-            EXPECT_TRUE(stats.on) << c.name;
-            EXPECT_EQ(stats.overflowPixels, 0u) << c.name;
-            EXPECT_LT(d.rmse, 5e-4) << c.name;
-            EXPECT_LT(d.max, 0.05) << c.name;
-        }
+    for (const auto source : kOccupancySources) {
+        m_gl->setOccupancySource(source);
+        for (const OccupancyCase& c : occupancyCases())
+            for (Classification classification : {Classification::PerFragment, Classification::PerVertex}) {
+                OccupancyStats stats;
+                const ImageDifference d = occupancyGlAgainstCpu(*m_gl, c, classification, &stats);
+                EXPECT_TRUE(stats.on) << c.name;
+                EXPECT_EQ(stats.overflowPixels, 0u) << c.name;
+                EXPECT_LT(d.rmse, 5e-4) << c.name;
+                EXPECT_LT(d.max, 0.05) << c.name;
+            }
+    }
+    m_gl->setOccupancySource(GlCompositor::OccupancySource::Auto);
 }
 
 TEST_F(GlCompositorTest, OccupancyBeyondTheLayerCapKeepsWholeSlabsAndCountsThePixels) {
     const OccupancyCase ring = occupancyCases()[2]; // isometric: rays through the ring cross it four times
-    OccupancyStats stats;
-    occupancyGlAgainstCpu(*m_gl, ring, Classification::PerFragment, &stats);
-    EXPECT_EQ(stats.layers, 4);
-    EXPECT_EQ(stats.overflowPixels, 0u);
-    EXPECT_THROW(m_gl->setMaxBoundaryLayers(1), RangeError);
+    for (const auto source : kOccupancySources) {
+        m_gl->setOccupancySource(source);
+        OccupancyStats stats;
+        occupancyGlAgainstCpu(*m_gl, ring, Classification::PerFragment, &stats);
+        EXPECT_EQ(stats.layers, 4);
+        EXPECT_EQ(stats.overflowPixels, 0u);
+        EXPECT_THROW(m_gl->setMaxBoundaryLayers(1), RangeError);
+        m_gl->setMaxBoundaryLayers(2);
+        const ImageDifference capped = occupancyGlAgainstCpu(*m_gl, ring, Classification::PerFragment, &stats);
+        EXPECT_EQ(stats.layers, 2);
+        EXPECT_GT(stats.overflowPixels, 100u);
+        EXPECT_GT(capped.max, 0.05) << "the pixels beyond the cap keep whole slabs";
+        m_gl->setMaxBoundaryLayers(32);
+    }
+    m_gl->setOccupancySource(GlCompositor::OccupancySource::Auto);
+}
+
+// The two sources give the same pixels beyond the cap: they count the same overflow pixels.
+TEST_F(GlCompositorTest, OccupancySourcesAgreeBeyondTheLayerCap) {
+    const OccupancyCase ring = occupancyCases()[2];
     m_gl->setMaxBoundaryLayers(2);
-    const ImageDifference capped = occupancyGlAgainstCpu(*m_gl, ring, Classification::PerFragment, &stats);
-    EXPECT_EQ(stats.layers, 2);
-    EXPECT_GT(stats.overflowPixels, 100u);
-    EXPECT_GT(capped.max, 0.05) << "the pixels beyond the cap keep whole slabs";
+    OccupancyStats peeled, cpu;
+    m_gl->setOccupancySource(GlCompositor::OccupancySource::GpuPeeling);
+    occupancyGlAgainstCpu(*m_gl, ring, Classification::PerFragment, &peeled);
+    m_gl->setOccupancySource(GlCompositor::OccupancySource::Cpu);
+    occupancyGlAgainstCpu(*m_gl, ring, Classification::PerFragment, &cpu);
+    EXPECT_EQ(peeled.layers, cpu.layers);
+    EXPECT_NEAR(double(peeled.overflowPixels), double(cpu.overflowPixels), 0.02 * double(cpu.overflowPixels) + 4.0);
     m_gl->setMaxBoundaryLayers(32);
+    m_gl->setOccupancySource(GlCompositor::OccupancySource::Auto);
 }
 
 TEST_F(GlCompositorTest, OccupancyMatchesTheCpuCompositorOnBluntfinAndAPointCloud) {
@@ -488,11 +517,15 @@ TEST_F(GlCompositorTest, OccupancyMatchesTheCpuCompositorOnBluntfinAndAPointClou
     } else {
         std::printf("  real data not found: %s\n", path.c_str());
     }
-    for (const OccupancyCase& c : cases) {
-        const ImageDifference d = occupancyGlAgainstCpu(*m_gl, c, Classification::PerFragment);
-        EXPECT_LT(d.rmse, 5e-4) << c.name;
-        EXPECT_LT(d.max, 0.05) << c.name;
+    for (const auto source : kOccupancySources) {
+        m_gl->setOccupancySource(source);
+        for (const OccupancyCase& c : cases) {
+            const ImageDifference d = occupancyGlAgainstCpu(*m_gl, c, Classification::PerFragment);
+            EXPECT_LT(d.rmse, 5e-4) << c.name;
+            EXPECT_LT(d.max, 0.05) << c.name;
+        }
     }
+    m_gl->setOccupancySource(GlCompositor::OccupancySource::Auto);
 }
 
 } // namespace
