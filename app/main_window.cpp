@@ -160,6 +160,7 @@ void MainWindow::createDocks() {
     });
     connect(m_tfDock, &TransferFunctionDock::fieldChanged, this, [this] {
         if (!m_applying) markModified();
+        if (!m_applying && m_tfDock->currentFieldIsConstant()) statusBar()->showMessage(m_tfDock->fieldNote(), 10000);
     });
     connect(m_clipDock, &ClipBoxDock::clipBoxChanged, this, [this](const std::optional<Bounds>& box) {
         if (!m_applying && !sameClipBox(m_lastClip, box)) {
@@ -542,7 +543,11 @@ void MainWindow::loadingFinished() {
     setBoundary(std::move(result.boundary));
     showData({std::shared_ptr<const Volume>(std::move(result.volume))}, true);
     updateSurface(); // the choice of the session applied, or the one made before
-    statusBar()->showMessage(tr("%1: %2 points").arg(m_loadingTitle).arg(m_levels.front()->pointCount()), 5000);
+    const QString loaded = tr("%1: %2 points").arg(m_loadingTitle).arg(m_levels.front()->pointCount());
+    if (m_tfDock->currentFieldIsConstant()) // no field varies: the picture is empty, say why (issue 20)
+        statusBar()->showMessage(loaded + " - " + m_tfDock->fieldNote(), 15000);
+    else
+        statusBar()->showMessage(loaded, 5000);
     Q_EMIT loadFinished(true, QString());
     buildHierarchyInBackground();
 }
@@ -1006,15 +1011,18 @@ void MainWindow::applySession(const Session& session, const QString& path) {
     if (!volume) return;
     QStringList problems;
     m_applying = true;
-    int field = 0;
+    const int fallback = volume->fields.empty() ? 0 : int(defaultFieldIndex(*volume)); // the first that varies
+    int field = fallback;
     if (!session.field.empty()) {
         field = -1;
         for (std::size_t i = 0; i < volume->fields.size(); ++i)
             if (volume->fields[i].name == session.field) field = int(i);
         if (field < 0) {
-            problems << tr("the data has no field %1; showing %2")
-                            .arg(QString::fromStdString(session.field), QString::fromStdString(volume->fields[0].name));
-            field = 0;
+            field = fallback;
+            if (!volume->fields.empty())
+                problems << tr("the data has no field %1; showing %2")
+                                .arg(QString::fromStdString(session.field),
+                                     QString::fromStdString(volume->fields[std::size_t(field)].name));
         }
     }
     if (field != m_tfDock->currentField()) m_tfDock->setCurrentField(field);

@@ -1004,6 +1004,21 @@ Bitte suchen Sie sie.</translation>
 <context>
     <name>slabcast::TransferFunctionDock</name>
     <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="228"/>
+        <source>Field %1 is constant (%2 everywhere): it draws nothing; choose another field.</source>
+        <translation>Feld %1 ist konstant (überall %2): es zeichnet nichts; wählen Sie ein anderes Feld.</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="232"/>
+        <source>Field %1 has no finite value: it draws nothing; choose another field.</source>
+        <translation>Feld %1 hat keinen endlichen Wert: es zeichnet nichts; wählen Sie ein anderes Feld.</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="237"/>
+        <source>Default scale: %1</source>
+        <translation>Voreingestellte Skala: %1</translation>
+    </message>
+    <message>
         <location filename="../widgets/transfer_function_dock.cpp" line="36"/>
         <source>Cool to warm</source>
         <translation>Kalt nach warm</translation>

@@ -15,6 +15,7 @@
 #include <QFormLayout>
 #include <QGraphicsView>
 #include <QHBoxLayout>
+#include <QLabel>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QSignalBlocker>
@@ -55,25 +56,6 @@ QDoubleSpinBox* numberBox(QWidget* parent, double min, double max) {
 }
 } // namespace
 
-TransferFunction defaultTransferFunction(const Field& field, const Bounds& bounds) {
-    TransferFunction tf;
-    tf.name = "Slabcast default";
-    tf.colors = presets().front().colors;
-    tf.opacities = {{0.0, 0.0}, {1.0, 1.0}};
-    const FieldStats& st = field.stats;
-    if (std::isfinite(st.min) && std::isfinite(st.max)) {
-        tf.rangeMin = st.min;
-        tf.rangeMax = st.max;
-        if (st.minPositive > 0.0 && st.max > 1000.0 * st.minPositive) {
-            tf.scale = ScalarScale::Log;
-            tf.rangeMin = st.minPositive;
-        }
-    }
-    const double diagonal = bounds.isEmpty() ? 0.0 : bounds.diagonal();
-    tf.unitDistance = diagonal > 0.0 && std::isfinite(diagonal) ? diagonal / 10.0 : 1.0;
-    return tf;
-}
-
 TransferFunctionDock::TransferFunctionDock(QWidget* parent) : QDockWidget(tr("Transfer function"), parent) {
     setObjectName("TransferFunctionDock");
     auto* body = new QWidget(this);
@@ -82,6 +64,10 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent) : QDockWidget(tr("Tr
     m_fieldBox = new QComboBox(body);
     form->addRow(tr("Field:"), m_fieldBox);
     layout->addLayout(form);
+    m_note = new QLabel(body);
+    m_note->setObjectName("fieldNote");
+    m_note->setWordWrap(true);
+    layout->addWidget(m_note);
 
     m_scene = new TfCurveScene(this);
     m_view = new QGraphicsView(m_scene, body);
@@ -208,14 +194,51 @@ void TransferFunctionDock::setVolume(std::shared_ptr<const Volume> volume) {
             for (const Field& f : m_volume->fields) m_fieldBox->addItem(QString::fromStdString(f.name));
     }
     setEnabled(m_volume && !m_volume->fields.empty());
-    if (!isEnabled()) return;
-    m_field = 0;
+    if (!isEnabled()) {
+        m_note->clear();
+        return;
+    }
+    // The first field that varies: a constant one draws nothing (issue 20).
+    m_field = int(defaultFieldIndex(*m_volume));
+    {
+        const QSignalBlocker block(m_fieldBox);
+        m_fieldBox->setCurrentIndex(m_field);
+    }
     m_lastKey = 0;
-    m_tf = defaultTransferFunction(m_volume->fields[0], m_volume->bounds());
+    m_tf = defaultTransferFunction(m_volume->fields[std::size_t(m_field)], m_volume->bounds());
     m_scene->setPoints(m_tf.colors, m_tf.opacities);
     syncControls();
-    Q_EMIT fieldChanged(0);
+    updateNote();
+    Q_EMIT fieldChanged(m_field);
     emitChanged();
+}
+
+void TransferFunctionDock::updateNote() {
+    if (!m_volume || std::size_t(m_field) >= m_volume->fields.size()) {
+        m_note->clear();
+        return;
+    }
+    const Field& f = m_volume->fields[std::size_t(m_field)];
+    const FieldStats& st = f.stats;
+    if (st.isConstant()) {
+        m_note->setText(std::isfinite(st.min)
+                            ? tr("Field %1 is constant (%2 everywhere): it draws nothing; choose another field.")
+                                  .arg(QString::fromStdString(f.name))
+                                  .arg(st.min)
+                            : tr("Field %1 has no finite value: it draws nothing; choose another field.")
+                                  .arg(QString::fromStdString(f.name)));
+        return;
+    }
+    m_note->setText(tr("Default scale: %1").arg(QString::fromStdString(describeScale(st, defaultScale(st)))));
+}
+
+QString TransferFunctionDock::fieldNote() const {
+    return m_note->text();
+}
+
+bool TransferFunctionDock::currentFieldIsConstant() const {
+    return m_volume && std::size_t(m_field) < m_volume->fields.size() &&
+           m_volume->fields[std::size_t(m_field)].stats.isConstant();
 }
 
 void TransferFunctionDock::selectField(int field) {
@@ -232,6 +255,7 @@ void TransferFunctionDock::selectField(int field) {
     m_tf.scale = d.scale;
     m_lastKey = 0;
     syncControls();
+    updateNote();
     Q_EMIT fieldChanged(field);
     emitChanged();
 }

@@ -12,16 +12,12 @@
 class QComboBox;
 class QDoubleSpinBox;
 class QGraphicsView;
+class QLabel;
 class QPushButton;
 
 namespace slabcast {
 
 class TfCurveScene;
-
-/// The default transfer function for a field: a cool-to-warm colour map, an opacity ramp from 0 to 1 over
-/// the field's finite range (log scale when the positive values span more than three decades), unit
-/// distance a tenth of the data's diagonal. Falls back to [0, 1] for a field with no finite value.
-TransferFunction defaultTransferFunction(const Field& field, const Bounds& bounds);
 
 /// The "Transfer function" dock: field selector, a curve editor over the field's histogram (log counts),
 /// the data range (typed, or reset to the data), linear or log scale, opacity unit distance, built-in
@@ -32,8 +28,9 @@ class TransferFunctionDock : public QDockWidget {
   public:
     explicit TransferFunctionDock(QWidget* parent = nullptr);
 
-    /// A new data set: lists its fields, selects the first, and resets the transfer function to its
-    /// default. Emits fieldChanged(0) and transferFunctionChanged(). Null clears the dock.
+    /// A new data set: lists its fields, selects the first that varies (defaultFieldIndex), and resets the
+    /// transfer function to its default (defaultTransferFunction). Emits fieldChanged() and
+    /// transferFunctionChanged(). Null clears the dock.
     void setVolume(std::shared_ptr<const Volume> volume);
     /// The transfer function as edited (always valid).
     TransferFunction transferFunction() const;
@@ -41,6 +38,11 @@ class TransferFunctionDock : public QDockWidget {
     /// Throws RangeError as TransferFunction::validate().
     void applyTransferFunction(const TransferFunction& tf);
     int currentField() const { return m_field; }
+    /// What the dock says about the current field under the selector: the scale the default chose and why
+    /// ("Default scale: log (...)"), or that the field is constant and draws nothing.
+    QString fieldNote() const;
+    /// True when the current field's finite values do not vary (the note warns).
+    bool currentFieldIsConstant() const;
     /// Selects field `field` (as the field selector does): keeps the points, takes the field's range.
     /// Ignored when out of range.
     void setCurrentField(int field) { selectField(field); }
@@ -77,6 +79,7 @@ class TransferFunctionDock : public QDockWidget {
 
   private:
     void selectField(int field);
+    void updateNote();
     void resetRange();
     void syncControls();
     void updateHistogram();
@@ -89,6 +92,7 @@ class TransferFunctionDock : public QDockWidget {
     TfCurveScene* m_scene;
     QGraphicsView* m_view;
     QComboBox* m_fieldBox;
+    QLabel* m_note;
     QDoubleSpinBox* m_min;
     QDoubleSpinBox* m_max;
     QComboBox* m_scaleBox;

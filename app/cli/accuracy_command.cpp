@@ -32,7 +32,7 @@
 namespace slabcast::cli {
 
 const char* const kBenchAccuracyUsage = R"(  bench-accuracy DATA [--views K] [--size WxH] [--levels all|N] [--field F]
-         [--tf PRESET.json] [--log] [--unit-distance D] [--min-points N]
+         [--tf PRESET.json] [--log|--linear] [--unit-distance D] [--min-points N]
          [--slabs 25,50,100,200] [--boundaries hull,nearest,transparent]
          [--classifications fragment,vertex] [--occupancy on,off] [--tilt DEG]
          [--surface auto|convex|concave[=ALPHA]] [--threads N] [--q SOLUTION.q]
@@ -189,7 +189,7 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
                            {"--views", "--size", "--levels", "--field", "--tf", "--unit-distance", "--min-points",
                             "--slabs", "--boundaries", "--classifications", "--threads", "--q", "--points", "--tilt", "-o",
                             "--output", "--occupancy", "--surface"},
-                           {"--log"});
+                           {"--log", "--linear"});
     if (p.positional.size() != 1) throw UsageError("bench-accuracy takes one DATA file (or demo:halos)");
     const std::string data = p.positional[0];
     const int viewCount = int(integerOption(p, "--views", 3, 1, 7));
@@ -265,6 +265,7 @@ int benchAccuracy(std::span<const std::string> args, std::ostream& out) {
         if (!f) throw RangeError("a level of " + data + " lacks field '" + full->fields[field].name + "'");
         levelFields.push_back(std::size_t(f - level->fields.data()));
     }
+    warnIfConstant(*full, field, out);
     const TransferFunction tf = makeTransferFunction(p, full->fields[field], full->bounds(), out);
     const auto table = std::make_shared<const TransferTable>(tf);
     const TetMesh mesh = TetMesh::fromVolume(*full, field);

@@ -19,7 +19,7 @@
 namespace slabcast::cli {
 
 const char* const kReferenceUsage = R"(  reference DATA [--field F] [--view ...| --camera ...] [--ortho] [--parallel-scale S]
-         [--tf PRESET.json] [--log] [--unit-distance D] [--size WxH] [--level N]
+         [--tf PRESET.json] [--log|--linear] [--unit-distance D] [--size WxH] [--level N]
          [--background r,g,b] [--threads N] [--float] [--q SOLUTION.q] -o OUT.exr|OUT.png
       The exact reference image: a ray caster over the file's cells split into
       tetrahedra (or the 3D Delaunay tetrahedra of the points), integrating the
@@ -30,7 +30,7 @@ int reference(std::span<const std::string> args, std::ostream& out) {
     const Parsed p = parse(args,
                            {"--field", "--view", "--camera", "--parallel-scale", "--tf", "--unit-distance", "--size",
                             "--background", "--threads", "--level", "--q", "--points", "-o", "--output"},
-                           {"--ortho", "--log", "--float"});
+                           {"--ortho", "--log", "--linear", "--float"});
     if (p.positional.size() != 1) throw UsageError("reference takes one DATA file (or demo:halos, or a SESSION)");
     const auto [outPath, extension] = imageOutput(p, "reference");
     // A session gives the data, field, camera, transfer function, size and background; options override.
@@ -65,9 +65,11 @@ int reference(std::span<const std::string> args, std::ostream& out) {
     }
     const Camera camera =
         session && !p.value("--view") && !p.value("--camera") ? session->camera : makeCamera(p, volume.bounds());
+    warnIfConstant(volume, field, out);
     const TransferFunction tf = session && !p.value("--tf")
                                     ? session->transferFunction
                                     : makeTransferFunction(p, volume.fields[field], volume.bounds(), out);
+    if (session && !p.value("--tf")) out << "Scale:    " << scaleNote(tf, volume.fields[field], "the session's") << "\n";
 
     const auto m0 = std::chrono::steady_clock::now();
     const TetMesh mesh = TetMesh::fromVolume(volume, field);

@@ -33,7 +33,7 @@
 namespace slabcast::cli {
 
 const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-y|+z|-z|iso | --camera ex,ey,ez,cx,cy,cz,ux,uy,uz,angle]
-         [--ortho] [--parallel-scale S] [--tf PRESET.json] [--log] [--unit-distance D]
+         [--ortho] [--parallel-scale S] [--tf PRESET.json] [--log|--linear] [--unit-distance D]
          [--size WxH] [--compositor auto|gl|cpu] [--classification fragment|vertex]
          [--boundary hull|nearest|transparent] [--slabs N | --max-points-per-slab N]
          [--clip x0,y0,z0,x1,y1,z1] [--background r,g,b] [--bounds-box] [--clip-box]
@@ -42,8 +42,10 @@ const char* const kRenderUsage = R"(  render DATA [--field F] [--view +x|-x|+y|-
          -o OUT.exr|OUT.png
       Renders one frame. DATA is a file, a .slabh hierarchy (--level N, 0 the
       finest) or demo:halos / demo:marschner-lobb / demo:boundary-layer (with --points N). The transfer function is a ParaView preset (--tf) or a default
-      ramp over the field's range (log scale with --log, or when the field spans
-      more than 3 decades above 0). --compositor auto picks gl when a display is
+      ramp over the field's range (log scale with --log, or when the field has
+      no negative value and spans more than 3 decades above 0; --linear forces
+      linear; "Scale:" says which and why). Without --field: the first field
+      that varies (a constant field draws nothing, and is warned about). --compositor auto picks gl when a display is
       there, cpu otherwise. EXR: premultiplied RGBA in the transfer function's
       own colour values, not linearized (attribute slabcast.colorEncoding),
       half by default; PNG: those values over the background, 8-bit, no sRGB
@@ -92,7 +94,7 @@ int render(std::span<const std::string> args, std::ostream& out) {
                             "--compositor", "--classification", "--boundary", "--slabs", "--max-points-per-slab",
                             "--clip", "--background", "--threads", "--level", "--compression", "--q", "--points",
                             "-o", "--output", "--save-session", "--occupancy", "--surface"},
-                           {"--ortho", "--log", "--bounds-box", "--clip-box", "--float", "--tiled"});
+                           {"--ortho", "--log", "--linear", "--bounds-box", "--clip-box", "--float", "--tiled"});
     if (p.positional.size() != 1) throw UsageError("render takes one DATA file (or demo:halos, or a SESSION)");
     const auto [outPath, extension] = imageOutput(p, "render");
     // A session gives everything; options given beside it override its values.
@@ -162,11 +164,13 @@ int render(std::span<const std::string> args, std::ostream& out) {
         if (!f) throw IoError(p.positional[0], "field '" + session->field + "' is not in " + data);
         field = std::size_t(f - volume->fields.data());
     }
+    warnIfConstant(*volume, field, out);
     const Camera camera =
         session && !p.value("--view") && !p.value("--camera") ? session->camera : makeCamera(p, volume->bounds());
     const TransferFunction tf = session && !p.value("--tf") ? session->transferFunction
                                                              : makeTransferFunction(p, volume->fields[field],
                                                                                     volume->bounds(), out);
+    if (session && !p.value("--tf")) out << "Scale:    " << scaleNote(tf, volume->fields[field], "the session's") << "\n";
     const auto table = std::make_shared<const TransferTable>(tf);
 
     FramePipeline pipeline;

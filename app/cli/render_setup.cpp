@@ -157,28 +157,27 @@ Camera makeCamera(const Parsed& p, const Bounds& bounds) {
 TransferFunction makeTransferFunction(const Parsed& p, const Field& field, const Bounds& bounds,
                                       std::ostream& out) {
     TransferFunction tf;
+    if (p.has("--log") && p.has("--linear")) throw UsageError("--log and --linear exclude each other");
     if (auto path = p.value("--tf")) {
         ImportedTransferFunction in = readParaViewPreset(*path);
         for (const std::string& w : in.warnings)
             out << "warning: " << *path << ": " << w << "\n";
         tf = in.tf;
+        if (p.has("--log") || p.has("--linear"))
+            out << "warning: " << (p.has("--log") ? "--log" : "--linear") << " ignored: the scale is the preset's\n";
     } else {
-        const FieldStats& st = field.stats;
-        if (!std::isfinite(st.min))
+        if (!std::isfinite(field.stats.min))
             throw RangeError("field '" + field.name + "' has no finite value to base a transfer function on");
-        tf.name = "Slabcast default";
-        tf.colors = {{0.0, {0.230, 0.299, 0.754}}, {0.5, {0.865, 0.865, 0.865}}, {1.0, {0.706, 0.016, 0.150}}};
-        tf.opacities = {{0.0, 0.0}, {1.0, 1.0}};
-        tf.rangeMin = st.min;
-        tf.rangeMax = st.max;
-        const bool wide = st.minPositive > 0.0 && st.max > 1000.0 * st.minPositive;
-        if (p.has("--log") || wide) {
-            tf.scale = ScalarScale::Log;
-            tf.rangeMin = st.minPositive;
-            if (!(tf.rangeMin > 0.0)) throw RangeError("field '" + field.name + "' has no positive value for --log");
+        std::optional<ScalarScale> scale;
+        if (p.has("--log")) scale = ScalarScale::Log;
+        if (p.has("--linear")) scale = ScalarScale::Linear;
+        try {
+            tf = defaultTransferFunction(field, bounds, scale);
+        } catch (const RangeError&) {
+            throw RangeError("field '" + field.name + "' has no positive value for --log");
         }
-        tf.unitDistance = bounds.diagonal() / 10.0;
     }
+    out << "Scale:    " << scaleNote(tf, field, p.value("--tf") ? "the preset's" : p.has("--log") ? "--log" : p.has("--linear") ? "--linear" : "") << "\n";
     if (auto u = p.value("--unit-distance")) {
         const auto v = TextScanner::parseDouble(*u);
         if (!v) throw UsageError("option --unit-distance expects a number, got '" + *u + "'");
@@ -187,6 +186,28 @@ TransferFunction makeTransferFunction(const Parsed& p, const Field& field, const
     if (!(tf.unitDistance > 0.0)) tf.unitDistance = 1.0;
     tf.validate();
     return tf;
+}
+
+std::string scaleNote(const TransferFunction& tf, const Field& field, const std::string& source) {
+    std::string note = describeScale(field.stats, tf.scale);
+    if (!source.empty()) return note + ", " + source;
+    if (tf.scale == ScalarScale::Log) return note + " by default; --linear for a linear scale";
+    return note + " by default" + (field.stats.min >= 0.0 ? "; --log for a log scale" : "");
+}
+
+void warnIfConstant(const Volume& volume, std::size_t field, std::ostream& out) {
+    const Field& f = volume.fields[field];
+    if (!f.stats.isConstant()) return;
+    std::string varying;
+    for (const Field& x : volume.fields)
+        if (!x.stats.isConstant()) varying += (varying.empty() ? "" : ", ") + x.name;
+    std::ostringstream value;
+    value << f.stats.min;
+    out << "warning: field '" << f.name << "' "
+        << (std::isfinite(f.stats.min) ? "is constant (" + value.str() + " everywhere)" : "has no finite value")
+        << ": the picture shows nothing; "
+        << (varying.empty() ? "no field of the data varies" : "fields that vary: " + varying + " (--field NAME)")
+        << "\n";
 }
 
 std::pair<std::filesystem::path, std::string> imageOutput(const Parsed& p, const std::string& command) {
@@ -257,7 +278,7 @@ std::string ms(double seconds) {
 
 std::size_t fieldIndex(const Parsed& p, const Volume& volume, const std::string& dataName) {
     if (volume.fields.empty()) throw RangeError(dataName + " has no point field to render");
-    std::size_t field = 0;
+    std::size_t field = defaultFieldIndex(volume); // the first that varies
     if (auto name = p.value("--field")) {
         const Field* f = volume.findField(*name);
         if (!f) {

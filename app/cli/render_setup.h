@@ -54,10 +54,20 @@ bool occupancyOption(const Parsed& p, const std::optional<Session>& session);
 /// (absolute data coordinates). Throws UsageError for malformed options, RangeError for an invalid camera.
 Camera makeCamera(const Parsed& p, const Bounds& bounds);
 
-/// The transfer function of --tf, or the default ramp over the field's range (log scale with --log or when
-/// the field spans more than 3 decades above 0, unit distance diagonal / 10), with --unit-distance applied.
-/// Warnings go to `out`. Throws UsageError, RangeError (no finite value) or IoError (unreadable preset).
+/// The transfer function of --tf, or defaultTransferFunction() over the field's range (log scale with --log,
+/// linear with --linear, else defaultScale(): log only for a field with no negative value spanning more than
+/// 3 decades; unit distance diagonal / 10), with --unit-distance applied. Writes the "Scale:" line (the scale
+/// and why, scaleNote) and warnings to `out`. Throws UsageError (--log with --linear), RangeError (no finite
+/// value; --log without a positive value) or IoError (unreadable preset).
 TransferFunction makeTransferFunction(const Parsed& p, const Field& field, const Bounds& bounds, std::ostream& out);
+
+/// The scale of `tf` for `field` and why, for the "Scale:" line: describeScale(), then `source` (the option
+/// or the session it came from) or "by default" with the option that changes it.
+std::string scaleNote(const TransferFunction& tf, const Field& field, const std::string& source);
+
+/// A warning on `out` when field `field` of `volume` is constant (or has no finite value): it draws nothing.
+/// Names the fields that vary.
+void warnIfConstant(const Volume& volume, std::size_t field, std::ostream& out);
 
 /// WIDTHxHEIGHT in pixels. Throws UsageError when malformed, RangeError outside [1, 65536] per side.
 std::pair<int, int> parseSize(const std::string& text);
@@ -88,7 +98,8 @@ std::string cameraText(const Camera& c);
 /// `seconds` as milliseconds with a unit, for messages.
 std::string ms(double seconds);
 
-/// The index of field --field of `volume` (0 without the option). Throws UsageError naming the fields when
+/// The index of field --field of `volume` (without the option the first field that varies,
+/// defaultFieldIndex). Throws UsageError naming the fields when
 /// there is no such field, RangeError when the volume has no field.
 std::size_t fieldIndex(const Parsed& p, const Volume& volume, const std::string& dataName);
 

@@ -27,6 +27,9 @@ struct FieldStats {
     std::size_t nonPositiveCount = 0;
 
     std::size_t finiteCount() const { return count - nanCount - infCount; }
+    /// True when the finite values do not vary (one value, or none): such a field draws nothing with a
+    /// default transfer function.
+    bool isConstant() const { return !(max > min); }
     static constexpr int kBins = 256;
 };
 

@@ -363,6 +363,13 @@ std::size_t Volume::memoryBytes() const {
     return bytes;
 }
 
+std::size_t defaultFieldIndex(const Volume& volume) {
+    if (volume.fields.empty()) throw RangeError("the data has no point field");
+    for (std::size_t i = 0; i < volume.fields.size(); ++i)
+        if (!volume.fields[i].stats.isConstant()) return i;
+    return 0;
+}
+
 void convertCellDataToPoints(Volume& volume, std::span<const glm::dvec3> points, const Cells& cells,
                              std::span<const CellArray> cellFields) {
     const std::size_t n = cells.size();

@@ -195,6 +195,10 @@ private:
     SpacingStats m_spacing;
 };
 
+/// The field shown by default: the first whose finite values vary (FieldStats::isConstant() false), else 0.
+/// The volume must be finalized. Throws RangeError when it has no field.
+std::size_t defaultFieldIndex(const Volume& volume);
+
 /// Replaces a volume's points by the centres of its cells, for cell-centred data (AMR, CFD output):
 /// `cellFields` are arrays with one tuple per cell. The cells themselves are dropped (they no longer
 /// match the points).

@@ -361,21 +361,14 @@ Session defaultSession(const Volume& volume, std::size_t field) {
     s.dataFile = volume.sourcePath;
     s.field = volume.fields[field].name;
     s.camera = Camera::isometric(volume.bounds(), Projection::Perspective);
-    const FieldStats& st = volume.fields[field].stats;
-    TransferFunction& tf = s.transferFunction;
-    tf.name = "Slabcast default";
-    tf.colors = {{0.0, {0.230, 0.299, 0.754}}, {0.5, {0.865, 0.865, 0.865}}, {1.0, {0.706, 0.016, 0.150}}};
-    tf.opacities = {{0.0, 0.0}, {1.0, 1.0}};
-    tf.rangeMin = std::isfinite(st.min) ? st.min : 0.0;
-    tf.rangeMax = std::isfinite(st.max) ? st.max : 1.0;
-    if (st.minPositive > 0.0 && st.max > 1000.0 * st.minPositive) {
-        tf.scale = ScalarScale::Log;
-        tf.rangeMin = st.minPositive;
-    }
-    const double diagonal = volume.bounds().diagonal();
-    tf.unitDistance = diagonal > 0.0 ? diagonal / 10.0 : 1.0;
+    s.transferFunction = defaultTransferFunction(volume.fields[field], volume.bounds());
     s.slicing = defaultSlicing();
     return s;
+}
+
+Session defaultSession(const Volume& volume) {
+    if (volume.fields.empty()) throw RangeError("field index 0 outside [0, 0)");
+    return defaultSession(volume, defaultFieldIndex(volume));
 }
 
 } // namespace slabcast

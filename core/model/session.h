@@ -76,9 +76,11 @@ void saveSession(const std::filesystem::path& path, const Session& session);
 LoadedSession loadSession(const std::filesystem::path& path);
 
 /// A session with sensible defaults for `volume`: isometric perspective camera framing it, the default
-/// transfer function over `field`'s range (log when the positive values span more than three decades),
-/// unit distance a tenth of the bounds' diagonal.
+/// transfer function (defaultTransferFunction: log only for a field with no negative value whose positive
+/// values span more than three decades; unit distance a tenth of the bounds' diagonal) of field `field`, or
+/// without it of the first field that varies (defaultFieldIndex). Throws RangeError for a field out of range.
 Session defaultSession(const Volume& volume, std::size_t field);
+Session defaultSession(const Volume& volume);
 
 /// "hull", "nearest", "transparent" / "fragment", "vertex"; the parsers throw RangeError for other names.
 std::string boundaryModeName(BoundaryMode mode);

@@ -2,6 +2,7 @@
 #include "model/transfer_function.h"
 
 #include "data/error.h"
+#include "data/volume.h"
 
 #include <algorithm>
 #include <bit>
@@ -104,6 +105,55 @@ glm::dvec3 TransferFunction::colorAt(double t) const {
 
 double TransferFunction::opacityAt(double t) const {
     return interpolate<OpacityPoint, double>(opacities, t, [](const OpacityPoint& p) { return p.opacity; });
+}
+
+ScalarScale defaultScale(const FieldStats& st) {
+    const bool nonNegative = st.min >= 0.0; // false for NaN: a field with no finite value
+    return nonNegative && st.minPositive > 0.0 && st.max > 1000.0 * st.minPositive ? ScalarScale::Log
+                                                                                   : ScalarScale::Linear;
+}
+
+std::string describeScale(const FieldStats& st, ScalarScale scale) {
+    auto g = [](double v) {
+        std::ostringstream s;
+        s.precision(3);
+        s << v;
+        return s.str();
+    };
+    const std::string name = scale == ScalarScale::Log ? "log" : "linear";
+    if (!std::isfinite(st.min)) return name + " (no finite value)";
+    std::string why = name + " (values " + g(st.min) + " .. " + g(st.max);
+    if (st.min < 0.0) {
+        why += ", negatives included";
+    } else if (st.minPositive > 0.0) {
+        if (st.min == 0.0) why += ", positive from " + g(st.minPositive);
+        why += ", " + g(std::log10(st.max / st.minPositive)) + " decades";
+    }
+    why += ")";
+    if (scale == ScalarScale::Log && st.nonPositiveCount > 0)
+        why += "; " + std::to_string(st.nonPositiveCount) + " values <= 0 map to the bottom of the range";
+    return why;
+}
+
+TransferFunction defaultTransferFunction(const Field& field, const Bounds& bounds, std::optional<ScalarScale> scale) {
+    TransferFunction tf;
+    tf.name = "Slabcast default";
+    tf.colors = {{0.0, {0.230, 0.299, 0.754}}, {0.5, {0.865, 0.865, 0.865}}, {1.0, {0.706, 0.016, 0.150}}};
+    tf.opacities = {{0.0, 0.0}, {1.0, 1.0}};
+    const FieldStats& st = field.stats;
+    if (std::isfinite(st.min) && std::isfinite(st.max)) {
+        tf.rangeMin = st.min;
+        tf.rangeMax = st.max;
+    }
+    tf.scale = scale.value_or(defaultScale(st));
+    if (tf.scale == ScalarScale::Log) {
+        if (!(st.minPositive > 0.0))
+            throw RangeError("field '" + field.name + "' has no positive value for a log scale");
+        tf.rangeMin = st.minPositive;
+    }
+    const double diagonal = bounds.diagonal();
+    tf.unitDistance = diagonal > 0.0 && std::isfinite(diagonal) ? diagonal / 10.0 : 1.0;
+    return tf;
 }
 
 TransferFunction TransferFunction::ramp(double min, double max, double maxOpacity) {

@@ -6,10 +6,15 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace slabcast {
+
+struct Bounds;
+struct Field;
+struct FieldStats;
 
 /// How data values map to the transfer function's normalized coordinate t in [0, 1].
 enum class ScalarScale {
@@ -59,6 +64,25 @@ struct TransferFunction {
     /// A grey-to-white colour ramp with a linear opacity ramp from 0 to `maxOpacity` over [min, max].
     static TransferFunction ramp(double min, double max, double maxOpacity = 1.0);
 };
+
+/// The scale a field gets by default: Log when no value is negative and the positive values span more than
+/// three decades (max > 1000 minPositive), Linear otherwise. Zeros are allowed in a log field (a density with
+/// empty cells): they map to the bottom of the range as in the linear scale, where the default opacity is 0.
+/// A negative value keeps the scale linear, because a log scale would hide it without a word (issue 20).
+ScalarScale defaultScale(const FieldStats& stats);
+
+/// Why `scale` suits (or does not suit) a field, for messages: "log (values 0 .. 2.7e9, positive from
+/// 0.0173: 11.2 decades)", "linear (values -3 .. 5, negatives included)", "linear (values 0.35 .. 1.6,
+/// 0.7 decades)"; for a log scale chosen against a field with values <= 0, says how many map to its bottom.
+std::string describeScale(const FieldStats& stats, ScalarScale scale);
+
+/// The one default transfer function of a field (CLI, sessions, workbench): "Slabcast default", a
+/// cool-to-warm colour map, an opacity ramp from 0 to 1 over the field's finite range, the scale `scale` or
+/// else defaultScale() (a log scale starts at the smallest positive value), unit distance a tenth of the
+/// diagonal of `bounds` (1 when that is 0 or not finite). A field with no finite value gets [0, 1].
+/// Throws RangeError when `scale` asks for Log and the field has no positive value.
+TransferFunction defaultTransferFunction(const Field& field, const Bounds& bounds,
+                                         std::optional<ScalarScale> scale = std::nullopt);
 
 /// Alpha of a slab of extinction sigma = opacity / unitDistance crossed over `length` data units:
 /// 1 - exp(-sigma length). The product over slabs of (1 - alpha) depends only on the total length, so an

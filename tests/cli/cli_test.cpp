@@ -402,6 +402,52 @@ TEST(CliRender, GlWhenADisplayIsThereMatchingCpu) {
     EXPECT_LT(meanAbsDifference(readExr(gl), readExr(cpu)), 1e-4);
 }
 
+// Issue 20, defects 1 and 2: signed fields stay linear, the scale is always named, --linear forces it; the
+// default field is the first that varies, and a constant one is warned about.
+TEST(CliRender, Issue20ScaleIsNamedSignedFieldsStayLinearConstantFieldsWarn) {
+    const auto dir = test::scratchDir();
+    // "c" is constant, "p" is signed with positive values over 4.6 decades, "rho" positive over 4.6 decades.
+    const auto csv = test::writeFile(dir / "signed.csv", "x,y,z,c,p,rho\n0,0,0,1,-5,1\n1,0,0,1,0.001,0.001\n"
+                                                         "0,1,0,1,3,3\n0,0,1,1,10,10\n1,1,1,1,40,40\n");
+    const std::string png = (dir / "a.png").string();
+    const std::vector<std::string> base = {"render", csv.string(), "--compositor", "cpu", "--size", "16x16", "-o", png};
+    auto with = [&](std::vector<std::string> extra) {
+        std::vector<std::string> a = base;
+        a.insert(a.end(), extra.begin(), extra.end());
+        return runCli(a);
+    };
+    const Result def = with({});
+    ASSERT_EQ(def.code, 0) << def.err;
+    EXPECT_NE(def.out.find("field 'p'"), std::string::npos) << def.out; // not the constant "c"
+    EXPECT_NE(def.out.find("Scale:    linear (values -5 .. 40, negatives included) by default"), std::string::npos)
+        << def.out;
+    EXPECT_EQ(def.out.find("warning"), std::string::npos) << def.out;
+    const Result rho = with({"--field", "rho"});
+    ASSERT_EQ(rho.code, 0) << rho.err;
+    EXPECT_NE(rho.out.find("Scale:    log (values 0.001 .. 40, 4.6 decades) by default; --linear"), std::string::npos)
+        << rho.out;
+    const Result linear = with({"--field", "rho", "--linear"});
+    ASSERT_EQ(linear.code, 0) << linear.err;
+    EXPECT_NE(linear.out.find("Scale:    linear (values 0.001 .. 40, 4.6 decades), --linear"), std::string::npos)
+        << linear.out;
+    const Result log = with({"--log"});
+    ASSERT_EQ(log.code, 0) << log.err;
+    EXPECT_NE(log.out.find("Scale:    log (values -5 .. 40, negatives included); 1 values <= 0 map to the bottom of the range, --log"),
+              std::string::npos)
+        << log.out;
+    EXPECT_EQ(with({"--log", "--linear"}).code, cli::kExitBadInput);
+    const Result constant = with({"--field", "c"});
+    ASSERT_EQ(constant.code, 0) << constant.err;
+    EXPECT_NE(constant.out.find("warning: field 'c' is constant (1 everywhere): the picture shows nothing; fields "
+                                "that vary: p, rho (--field NAME)"),
+              std::string::npos)
+        << constant.out;
+    // The reference says the same.
+    const Result ref = runCli({"reference", csv.string(), "--size", "16x16", "-o", png});
+    ASSERT_EQ(ref.code, 0) << ref.err;
+    EXPECT_NE(ref.out.find("Scale:    linear (values -5 .. 40"), std::string::npos) << ref.out;
+}
+
 TEST(CliBuild, BuildInfoAndRenderALevel) {
     const auto dir = test::scratchDir();
     const std::string vtu = (dir / "h.vtu").string(), slabh = (dir / "h.slabh").string();

@@ -260,5 +260,21 @@ TEST(Session, DefaultsFollowTheData) {
     EXPECT_THROW(defaultSession(v, 99), RangeError);
 }
 
+// Issue 20, defect 2: a constant first field gave a blank picture; the default is the first that varies.
+TEST(Session, Issue20DefaultFieldIsTheFirstThatVaries) {
+    Volume v;
+    v.setPositions(std::vector<glm::dvec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}});
+    v.addField("zero", {0, 0, 0, 0});
+    v.addField("pressure", {-2, 1, 3, 5});
+    v.finalize();
+    const Session s = defaultSession(v);
+    EXPECT_EQ(s.field, "pressure");
+    EXPECT_EQ(s.transferFunction.scale, ScalarScale::Linear); // negatives: never log by default
+    EXPECT_EQ(s.transferFunction.rangeMin, -2.0);
+    EXPECT_EQ(defaultSession(v, 0).field, "zero"); // asked for: given
+    Volume none;
+    EXPECT_THROW(defaultSession(none), RangeError);
+}
+
 } // namespace
 } // namespace slabcast

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "data/error.h"
+#include "data/volume.h"
 #include "model/transfer_function.h"
 
 #include <gtest/gtest.h>
@@ -201,6 +202,53 @@ TEST(TransferTable, FullyTransparentAndDegenerateRange) {
     const TransferTable single(tf);
     EXPECT_EQ(single.coordinate(5.0), 0.0);
     EXPECT_EQ(single.coordinate(1e9), 0.0);
+}
+
+Field fieldOf(std::vector<float> values) {
+    Field f;
+    f.name = "f";
+    f.values = std::move(values);
+    f.stats = computeFieldStats(f.values);
+    return f;
+}
+
+// Issue 20, defect 1: a log scale by default hid every negative value of a signed field.
+TEST(DefaultTransferFunction, Issue20LogOnlyForFieldsWithoutNegativeValues) {
+    const Bounds box{{0, 0, 0}, {3, 4, 0}};
+    const Field positive = fieldOf({1e-3f, 1.0f, 10.0f}); // 4 decades, as before: log from the smallest value
+    const TransferFunction p = defaultTransferFunction(positive, box);
+    EXPECT_EQ(p.scale, ScalarScale::Log);
+    EXPECT_FLOAT_EQ(float(p.rangeMin), 1e-3f);
+    EXPECT_FLOAT_EQ(float(p.rangeMax), 10.0f);
+    EXPECT_DOUBLE_EQ(p.unitDistance, 0.5);
+    EXPECT_EQ(p.name, "Slabcast default");
+    EXPECT_NO_THROW(p.validate());
+    // Zeros are allowed (a density with empty cells): they map to the bottom, as in the linear scale.
+    EXPECT_EQ(defaultScale(fieldOf({0.0f, 1e-3f, 10.0f}).stats), ScalarScale::Log);
+    // One negative value keeps the scale linear, over the whole range.
+    const Field sign = fieldOf({-1e-3f, 1e-3f, 1.0f, 10.0f});
+    const TransferFunction s = defaultTransferFunction(sign, box);
+    EXPECT_EQ(s.scale, ScalarScale::Linear);
+    EXPECT_FLOAT_EQ(float(s.rangeMin), -1e-3f);
+    EXPECT_EQ(describeScale(sign.stats, s.scale), "linear (values -0.001 .. 10, negatives included)");
+    // Three decades or fewer: linear.
+    EXPECT_EQ(defaultScale(fieldOf({0.02f, 10.0f}).stats), ScalarScale::Linear);
+    // Forced: log starts at the smallest positive value and says what falls below it; none positive throws.
+    const TransferFunction forced = defaultTransferFunction(sign, box, ScalarScale::Log);
+    EXPECT_EQ(forced.scale, ScalarScale::Log);
+    EXPECT_FLOAT_EQ(float(forced.rangeMin), 1e-3f);
+    EXPECT_NE(describeScale(sign.stats, ScalarScale::Log).find("1 values <= 0 map to the bottom"), std::string::npos);
+    EXPECT_EQ(defaultTransferFunction(positive, box, ScalarScale::Linear).scale, ScalarScale::Linear);
+    EXPECT_THROW(defaultTransferFunction(fieldOf({-2.0f, 0.0f}), box, ScalarScale::Log), RangeError);
+    // No finite value: [0, 1], linear; an empty box: unit distance 1.
+    const TransferFunction none = defaultTransferFunction(fieldOf({NAN}), Bounds{});
+    EXPECT_EQ(none.scale, ScalarScale::Linear);
+    EXPECT_EQ(none.rangeMin, 0.0);
+    EXPECT_EQ(none.rangeMax, 1.0);
+    EXPECT_EQ(none.unitDistance, 1.0);
+    EXPECT_EQ(describeScale(fieldOf({0.5f, 1.0f}).stats, ScalarScale::Linear), "linear (values 0.5 .. 1, 0.301 decades)");
+    EXPECT_EQ(describeScale(fieldOf({0.0f, 0.01f, 100.0f}).stats, ScalarScale::Log),
+              "log (values 0 .. 100, positive from 0.01, 4 decades); 1 values <= 0 map to the bottom of the range");
 }
 
 } // namespace

@@ -117,6 +117,24 @@ TEST(FieldStats, AllNaNAndConstant) {
     EXPECT_EQ(constant.linearHistogram[0], 10u);
 }
 
+TEST(Volume, Issue20DefaultFieldIsTheFirstThatVaries) {
+    Volume v;
+    v.setPositions(std::vector<glm::dvec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    v.addField("nan", {NAN, NAN, NAN});
+    v.addField("const", {3, 3, 3});
+    v.addField("t", {1, 2, 3});
+    v.addField("u", {4, 5, 6});
+    v.finalize();
+    EXPECT_TRUE(v.fields[0].stats.isConstant());
+    EXPECT_TRUE(v.fields[1].stats.isConstant());
+    EXPECT_FALSE(v.fields[2].stats.isConstant());
+    EXPECT_EQ(defaultFieldIndex(v), 2u);
+    v.fields.resize(2);
+    EXPECT_EQ(defaultFieldIndex(v), 0u); // none varies: the first
+    v.fields.clear();
+    EXPECT_THROW(defaultFieldIndex(v), RangeError);
+}
+
 TEST(Spacing, DuplicatesAreCountedNotZero) {
     Volume v;
     auto p = grid(3, 0.5, glm::dvec3(0.0));

@@ -244,6 +244,32 @@ class DockTest : public QObject {
         QVERIFY(tf.rangeMin > 0.0);
         tf.validate();
     }
+    // Issue 20, defects 1 and 2: the first field that varies is selected, the note names the scale the default
+    // chose (linear for a signed field) or warns that the field is constant.
+    void tfDockIssue20DefaultFieldAndScaleNote() {
+        TransferFunctionDock dock;
+        auto v = std::make_shared<Volume>();
+        v->setPositions(std::vector<glm::dvec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}});
+        v->addField("flat", {2, 2, 2, 2});
+        v->addField("p", {-1, 1e-3f, 1, 10});
+        v->addField("rho", {0, 1e-3f, 1, 10});
+        v->finalize();
+        QSignalSpy fieldSpy(&dock, &TransferFunctionDock::fieldChanged);
+        dock.setVolume(v);
+        QCOMPARE(dock.currentField(), 1);
+        QCOMPARE(fieldSpy.takeLast().at(0).toInt(), 1);
+        QCOMPARE(dock.fieldComboBox()->currentIndex(), 1);
+        QCOMPARE(dock.transferFunction().scale, ScalarScale::Linear);
+        QVERIFY2(dock.fieldNote().contains("linear (values -1 .. 10, negatives included)"), qPrintable(dock.fieldNote()));
+        QVERIFY(!dock.currentFieldIsConstant());
+        dock.setCurrentField(2);
+        QCOMPARE(dock.transferFunction().scale, ScalarScale::Log);
+        QVERIFY2(dock.fieldNote().startsWith("Default scale: log"), qPrintable(dock.fieldNote()));
+        dock.setCurrentField(0);
+        QVERIFY(dock.currentFieldIsConstant());
+        QVERIFY2(dock.fieldNote().contains("flat is constant (2 everywhere)"), qPrintable(dock.fieldNote()));
+    }
+
     void tfDockPresetsAndImportErrors() {
         TransferFunctionDock dock;
         dock.setVolume(makeVolume());
