@@ -394,8 +394,11 @@ void convertCellDataToPoints(Volume& volume, std::span<const glm::dvec3> points,
 }
 
 // ---- Nearest-neighbour spacing -----------------------------------------------------------------------
-// A kd-tree over point indices, built with nth_element; each query descends to the nearest leaf and then
-// backtracks. Exact, O(n log n) expected, no CGAL (it is only statistics).
+// A kd-tree over the distinct points, built with nth_element; each query descends to the nearest leaf and
+// then backtracks. Exact, O(n log n) expected, no CGAL (it is only statistics). Duplicates are merged before
+// the tree is built: with them in it, a query from a point of k coincident ones found nothing closer than
+// distance 0 to prune with and visited all k (issue 20: 80,000 identical points took 10 s, and a PLOT3D
+// grid with one flipped bit, whose huge coordinate collapsed the others in float, 22-39 s).
 
 namespace {
 
@@ -404,8 +407,7 @@ struct KdTree {
     std::vector<std::uint32_t> index;
     static constexpr std::size_t kLeaf = 8;
 
-    explicit KdTree(std::span<const glm::vec3> p) : pts(p), index(p.size()) {
-        std::iota(index.begin(), index.end(), 0u);
+    KdTree(std::span<const glm::vec3> p, std::vector<std::uint32_t> ids) : pts(p), index(std::move(ids)) {
         build(0, index.size(), 0);
     }
 
@@ -419,7 +421,7 @@ struct KdTree {
         build(mid + 1, hi, depth + 1);
     }
 
-    // Nearest point with distance > 0 to q (duplicates of q are skipped and counted by the caller).
+    // Nearest point with distance > 0 to q (the tree holds each position once, q's own included).
     void nearest(const glm::vec3& q, std::size_t lo, std::size_t hi, int depth, float& best2) const {
         if (hi - lo <= kLeaf) {
             for (std::size_t i = lo; i < hi; ++i) {
@@ -446,18 +448,29 @@ struct KdTree {
     }
 };
 
-std::size_t countDuplicates(std::span<const glm::vec3> positions) {
-    std::vector<glm::vec3> sorted(positions.begin(), positions.end());
-    auto less = [](const glm::vec3& a, const glm::vec3& b) {
-        if (a.x != b.x) return a.x < b.x;
-        if (a.y != b.y) return a.y < b.y;
-        return a.z < b.z;
+// For every point, the first point (in index order) at its exact position; the duplicates counted.
+std::vector<std::uint32_t> firstAtPosition(std::span<const glm::vec3> positions, std::size_t& duplicates) {
+    std::vector<std::uint32_t> order(positions.size());
+    std::iota(order.begin(), order.end(), 0u);
+    auto less = [&](std::uint32_t a, std::uint32_t b) {
+        const glm::vec3 &p = positions[a], &q = positions[b];
+        if (p.x != q.x) return p.x < q.x;
+        if (p.y != q.y) return p.y < q.y;
+        if (p.z != q.z) return p.z < q.z;
+        return a < b;
     };
-    std::sort(sorted.begin(), sorted.end(), less);
-    std::size_t dup = 0;
-    for (std::size_t i = 1; i < sorted.size(); ++i)
-        if (sorted[i] == sorted[i - 1]) ++dup;
-    return dup;
+    std::sort(order.begin(), order.end(), less);
+    std::vector<std::uint32_t> first(positions.size());
+    duplicates = 0;
+    for (std::size_t i = 0; i < order.size(); ++i) {
+        if (i > 0 && positions[order[i]] == positions[order[i - 1]]) {
+            first[order[i]] = first[order[i - 1]];
+            ++duplicates;
+        } else {
+            first[order[i]] = order[i];
+        }
+    }
+    return first;
 }
 
 } // namespace
@@ -465,8 +478,13 @@ std::size_t countDuplicates(std::span<const glm::vec3> positions) {
 SpacingStats computeSpacing(std::span<const glm::vec3> positions, std::size_t maxSamples) {
     SpacingStats s;
     if (positions.size() < 2) return s;
-    s.duplicates = countDuplicates(positions);
-    KdTree tree(positions);
+    const std::vector<std::uint32_t> first = firstAtPosition(positions, s.duplicates);
+    std::vector<std::uint32_t> distinct;
+    distinct.reserve(positions.size() - s.duplicates);
+    for (std::uint32_t i = 0; i < first.size(); ++i)
+        if (first[i] == i) distinct.push_back(i);
+    if (distinct.size() < 2) return s; // every point at one position: no spacing
+    const KdTree tree(positions, distinct);
 
     std::vector<std::uint32_t> samples;
     if (positions.size() <= maxSamples) {
@@ -477,12 +495,18 @@ SpacingStats computeSpacing(std::span<const glm::vec3> positions, std::size_t ma
         samples.resize(maxSamples);
         for (auto& i : samples) i = static_cast<std::uint32_t>(rng() % positions.size());
     }
+    // Every point counts (a duplicate's distance is its position's), each position is searched once.
+    std::vector<float> nearestOf(positions.size(), -1.0f);
     std::vector<float> dist;
     dist.reserve(samples.size());
     for (std::uint32_t i : samples) {
-        float best2 = std::numeric_limits<float>::infinity();
-        tree.nearest(positions[i], 0, tree.index.size(), 0, best2);
-        if (std::isfinite(best2)) dist.push_back(std::sqrt(best2));
+        float& known = nearestOf[first[i]];
+        if (known < 0.0f) {
+            float best2 = std::numeric_limits<float>::infinity();
+            tree.nearest(positions[first[i]], 0, tree.index.size(), 0, best2);
+            known = std::isfinite(best2) ? std::sqrt(best2) : std::numeric_limits<float>::infinity();
+        }
+        if (std::isfinite(known)) dist.push_back(known);
     }
     if (dist.empty()) return s;
     s.sampled = dist.size();

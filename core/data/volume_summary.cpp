@@ -115,6 +115,9 @@ std::string describeVolume(const Volume& v) {
         out << ", over " << withThousands(s.sampled) << " points";
         if (s.duplicates > 0) out << "; " << withThousands(s.duplicates) << " exact duplicates";
         out << "\n";
+    } else if (v.pointCount() > 1 && s.duplicates + 1 == v.pointCount()) {
+        out << "Spacing:  none, all " << withThousands(v.pointCount()) << " points at one position ("
+            << withThousands(s.duplicates) << " exact duplicates)\n";
     }
     out << "Fields:   " << v.fields.size() << "\n";
     std::size_t width = 4;

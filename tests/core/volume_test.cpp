@@ -148,6 +148,45 @@ TEST(Spacing, DuplicatesAreCountedNotZero) {
     ASSERT_FALSE(v.warnings.empty());
 }
 
+// Issue 20, defect 3: coincident points made the kd-tree search quadratic (80,000 identical points: 10 s) and
+// the Spacing line vanished when all points coincide. The spacing is among the distinct positions, every
+// point counted at its position's distance.
+TEST(Spacing, Issue20ManyCoincidentPointsAndAFewDistinctOnes) {
+    std::vector<glm::dvec3> p(80000, glm::dvec3(0.5));
+    p.push_back({1.5, 0.5, 0.5});  // 1 from the cluster
+    p.push_back({0.5, 2.5, 0.5});  // 2
+    p.push_back({0.5, 0.5, 4.5});  // 4
+    p.push_back({0.5, 0.5, 0.25}); // 0.25: the cluster's nearest neighbour
+    Volume v;
+    v.setPositions(p);
+    v.finalize();
+    const SpacingStats& s = v.spacing();
+    EXPECT_EQ(s.duplicates, 79999u);
+    EXPECT_EQ(s.sampled, p.size());
+    EXPECT_NEAR(s.min, 0.25, 1e-6);
+    EXPECT_NEAR(s.median, 0.25, 1e-6);
+    EXPECT_NEAR(s.max, 4.0, 1e-6);
+    EXPECT_NE(describeVolume(v).find("Spacing:  nearest neighbour min 0.25, median 0.25, max 4 (max/min 16), over "
+                                     "80,004 points; 79,999 exact duplicates"),
+              std::string::npos)
+        << describeVolume(v);
+    // A sample of them (above maxSamples) gives the same figures.
+    std::vector<glm::vec3> f(v.positions.begin(), v.positions.end());
+    const SpacingStats sampled = computeSpacing(f, 1000);
+    EXPECT_EQ(sampled.sampled, 1000u);
+    EXPECT_NEAR(sampled.median, 0.25, 1e-6);
+
+    // Every point at one position: no distance, but the line says so.
+    Volume same;
+    same.setPositions(std::vector<glm::dvec3>(80000, glm::dvec3(1.0, 2.0, 3.0)));
+    same.finalize();
+    EXPECT_EQ(same.spacing().duplicates, 79999u);
+    EXPECT_EQ(same.spacing().sampled, 0u);
+    EXPECT_NE(describeVolume(same).find("Spacing:  none, all 80,000 points at one position (79,999 exact duplicates)"),
+              std::string::npos)
+        << describeVolume(same);
+}
+
 TEST(Spacing, VariesOverOrdersOfMagnitude) {
     // A fine cluster (spacing 1e-4) inside a coarse grid (spacing 1): the statistics show both.
     // Centred at 0, as Volume stores positions, so float resolution is not the limit.
