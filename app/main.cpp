@@ -11,6 +11,7 @@
 #include <QIcon>
 #include <QLibraryInfo>
 #include <QLocale>
+#include <QPainter>
 #include <QTimer>
 #include <QTranslator>
 
@@ -91,7 +92,16 @@ int main(int argc, char** argv) {
                                      static bool done = false;
                                      if (done) return;
                                      done = true;
-                                     const bool saved = window.grab().save(image);
+                                     // The window, with the viewport's own picture over it: grab() leaves
+                                     // out what its QPainter draws over the GL frame (the colour legend).
+                                     QPixmap shot = window.grab();
+                                     {
+                                         QPainter painter(&shot);
+                                         slabcast::Viewport* vp = window.viewport();
+                                         const QImage frame = vp->grabFramebuffer();
+                                         painter.drawImage(QRect(vp->mapTo(&window, QPoint(0, 0)), vp->size()), frame);
+                                     }
+                                     const bool saved = shot.save(image);
                                      if (!saved) std::fprintf(stderr, "slabcast: cannot write %s\n", qPrintable(image));
                                      QApplication::exit(saved ? 0 : 2);
                                  };

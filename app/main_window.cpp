@@ -283,6 +283,12 @@ void MainWindow::createActions() {
     m_boundingBoxAction->setChecked(m_viewport->showBoundingBox());
     m_boundingBoxAction->setToolTip(tr("Draw the data's bounding box as a wireframe"));
     connect(m_boundingBoxAction, &QAction::toggled, m_viewport, &Viewport::setShowBoundingBox);
+    m_colorLegendAction = m_viewMenu->addAction(tr("Colour &legend"));
+    m_colorLegendAction->setCheckable(true);
+    m_colorLegendAction->setChecked(m_viewport->showColorLegend());
+    m_colorLegendAction->setToolTip(tr("The field's name, the colours of the transfer function and their values, at "
+                                       "the edge where it hides the least of the data"));
+    connect(m_colorLegendAction, &QAction::toggled, m_viewport, &Viewport::setShowColorLegend);
     m_occupancyAction = m_viewMenu->addAction(tr("Data &shape (occupancy)"));
     m_occupancyAction->setCheckable(true);
     m_occupancyAction->setChecked(m_viewport->occupancy());

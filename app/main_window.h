@@ -71,6 +71,7 @@ public:
     QUndoStack* undoStack() const { return m_undo; }
     /// View > Bounding box (checkable, on by default): the data's bounding box drawn as a wireframe.
     QAction* boundingBoxAction() const { return m_boundingBoxAction; }
+    QAction* colorLegendAction() const { return m_colorLegendAction; }
     /// View > Data shape (occupancy): checked, each slab counts only its depth inside the data's boundary.
     QAction* occupancyAction() const { return m_occupancyAction; }
     /// The boundary surface the viewport draws with (null before any data, or while a hierarchy file's is
@@ -216,6 +217,7 @@ private:
     QPushButton* m_buildCancel = nullptr;
     QMenu* m_viewMenu = nullptr;
     QAction* m_boundingBoxAction = nullptr;
+    QAction* m_colorLegendAction = nullptr;
     QAction* m_occupancyAction = nullptr;
     QActionGroup* m_surfaceGroup = nullptr;
     std::array<QAction*, 3> m_surfaceActions{}; ///< by SurfaceChoice::Kind

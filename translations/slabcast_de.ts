@@ -601,6 +601,16 @@
         <translation>Den Begrenzungsquader der Daten als Drahtgitter zeichnen</translation>
     </message>
     <message>
+        <location filename="../app/main_window.cpp" line="285"/>
+        <source>Colour &amp;legend</source>
+        <translation>Farb&amp;legende</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="288"/>
+        <source>The field&apos;s name, the colours of the transfer function and their values, at the edge where it hides the least of the data</source>
+        <translation>Name des Feldes, Farben der Transferfunktion und ihre Werte, an dem Rand, an dem sie am wenigsten Daten verdeckt</translation>
+    </message>
+    <message>
         <location filename="../app/main_window.cpp" line="373"/>
         <source>%1 has no points with a field to draw</source>
         <translation>%1 hat keine Punkte mit einem darstellbaren Feld</translation>

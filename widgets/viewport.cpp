@@ -15,6 +15,7 @@
 #include <QOpenGLExtraFunctions>
 #include <QOpenGLShaderProgram>
 #include <QOpenGLVertexArrayObject>
+#include <QPainter>
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <QWheelEvent>
@@ -347,6 +348,8 @@ void Viewport::setLevels(std::vector<std::shared_ptr<const Volume>> levels, bool
         m_navigationDivisor = 1;
         m_field = 0;
         m_settings.clipBox.reset();
+        if (!m_levels.empty() && !m_levels.front()->fields.empty())
+            m_legend.setTitle(QString::fromStdString(m_levels.front()->fields.front().name));
         m_drawLevel = int(m_levels.size()) - 1; // coarsest first, then refine
         resetCamera();
     } else {
@@ -367,6 +370,7 @@ void Viewport::setField(int field) {
         throw RangeError("field " + std::to_string(field) + " outside [0, " +
                          std::to_string(m_levels.front()->fields.size()) + ")");
     m_field = std::size_t(field);
+    m_legend.setTitle(QString::fromStdString(m_levels.front()->fields[m_field].name));
     m_times.clear();
     requestFrame();
 }
@@ -374,6 +378,7 @@ void Viewport::setField(int field) {
 void Viewport::setTransferFunction(const TransferFunction& tf) {
     const auto previous = m_table;
     m_table = std::make_shared<const TransferTable>(tf);
+    m_legend.setTransferFunction(tf);
     if (m_compositor) {
         makeCurrent();
         m_compositor->setTransferTable(m_table);
@@ -486,7 +491,56 @@ void Viewport::applyBoundary() {
 
 void Viewport::setBackground(const glm::dvec3& rgb) {
     m_background = rgb;
+    m_legend.setBackground(QColor::fromRgbF(float(rgb.x), float(rgb.y), float(rgb.z)));
     update();
+}
+
+void Viewport::setShowColorLegend(bool on) {
+    if (on == m_showLegend) return;
+    m_showLegend = on;
+    update();
+}
+
+QRectF Viewport::projectedDataRect() const {
+    const QRectF all(0, 0, width(), height());
+    if (m_levels.empty() || width() <= 0 || height() <= 0) return all;
+    const Bounds box = m_settings.clipBox ? *m_settings.clipBox : m_levels.front()->bounds();
+    const NearFar nf = m_camera.nearFar(box);
+    const glm::dmat4 pv = m_camera.projectionMatrix(double(width()) / height(), nf.nearDistance, nf.farDistance) *
+                          m_camera.viewMatrix();
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec4 p = pv * glm::dvec4(c & 1 ? box.max.x : box.min.x, c & 2 ? box.max.y : box.min.y,
+                                             c & 4 ? box.max.z : box.min.z, 1.0);
+        if (p.w <= 0.0) return all; // a corner behind the eye: the data may be anywhere
+        const double x = (p.x / p.w * 0.5 + 0.5) * width(), y = (0.5 - p.y / p.w * 0.5) * height();
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+    return QRectF(QPointF(x0, y0), QPointF(x1, y1)).intersected(all);
+}
+
+void Viewport::paintColorLegend() {
+    m_legendRect = {};
+    if (!m_showLegend || m_levels.empty() || !m_table) return;
+    m_legend.setFont(font());
+    m_legend.setLocale(locale());
+    const QRectF data = projectedDataRect();
+    const QRect frame = m_legend.placement(size(), data);
+    {
+        QPainter painter(this);
+        m_legend.paint(painter, frame, QRectF(frame).intersects(data));
+    }
+    m_legendRect = frame;
+    // QPainter leaves its GL state behind; the compositor and the frame's drawing set what they use, but not
+    // these.
+    QOpenGLExtraFunctions* f = context()->extraFunctions();
+    f->glDisable(GL_SCISSOR_TEST);
+    f->glDisable(GL_STENCIL_TEST);
+    f->glUseProgram(0);
+    f->glBindVertexArray(0);
+    f->glBindBuffer(GL_ARRAY_BUFFER, 0);
+    f->glActiveTexture(GL_TEXTURE0);
+    f->glBindTexture(GL_TEXTURE_2D, 0);
 }
 
 std::vector<double> Viewport::levelTimes() const {
@@ -708,6 +762,7 @@ void Viewport::paintGL() {
     m_gl->vao.release();
     m_gl->program.release();
     f->glBindTexture(GL_TEXTURE_2D, 0);
+    paintColorLegend();
 
     if (!fresh) return;
     const BufferedFrame& frame = *m_display;

@@ -7,6 +7,8 @@
 #include "pipeline/frame_pipeline.h"
 #include "render/compositor_settings.h"
 
+#include "color_legend.h"
+
 #include <QMetaType>
 #include <QOpenGLWidget>
 #include <QPoint>
@@ -92,6 +94,16 @@ class Viewport : public QOpenGLWidget {
     bool showBoundingBox() const { return m_showBoundingBox; }
     /// The rgb in [0, 1] the frame is drawn over, shown as it is (no sRGB encode, as ParaView shows it).
     void setBackground(const glm::dvec3& rgb);
+    /// The colour legend (field name, the transfer function's colours, linear or log ticks) at the edge of
+    /// the picture where it hides the least of the data; on by default.
+    void setShowColorLegend(bool on);
+    bool showColorLegend() const { return m_showLegend; }
+    /// Where the legend was drawn in the last paint (widget pixels); empty when it was not.
+    QRect colorLegendRect() const { return m_legendRect; }
+    const ColorLegend& colorLegend() const { return m_legend; }
+    /// The data's bounding box (or the clip box) projected into widget pixels; the whole widget when a
+    /// corner is behind the eye.
+    QRectF projectedDataRect() const;
     /// The data's boundary surface (the same for every level) and whether the occupancy uses it: each slab
     /// then counts only its depth inside the data (ImageCompositor::setBoundary), in every frame, navigation
     /// frames at reduced resolution included. On by default; a null surface turns it off.
@@ -165,6 +177,9 @@ class Viewport : public QOpenGLWidget {
     void initializeGL() override;
     void resizeGL(int w, int h) override;
     void paintGL() override;
+    /// Paints the colour legend over the frame with a QPainter (at the end of paintGL).
+    void paintColorLegend();
+
     void mousePressEvent(QMouseEvent* event) override;
     void mouseMoveEvent(QMouseEvent* event) override;
     void mouseReleaseEvent(QMouseEvent* event) override;
@@ -233,6 +248,9 @@ class Viewport : public QOpenGLWidget {
     double m_budget = 0.033;
     int m_refineCap = 0;
     bool m_showBoundingBox = true;
+    bool m_showLegend = true;
+    ColorLegend m_legend;
+    QRect m_legendRect;
     std::shared_ptr<const BoundarySurface> m_boundary;
     bool m_occupancy = true;
     Classification m_classification = Classification::PerFragment;

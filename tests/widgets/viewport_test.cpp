@@ -453,6 +453,44 @@ class ViewportTest : public QObject {
         QVERIFY(again == with); // the same frame, with the box again
     }
 
+    // Issue 19, missing 1: the colour legend, beside the data, with the field's name and the ticks of the range.
+    void colorLegendShowsBesideTheData() {
+        Viewport vp;
+        QVERIFY(vp.showColorLegend()); // default on
+        if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
+        vp.setTransferFunction(rampFor(*m_coarse, 0.05));
+        vp.setLevelChoice(false, 0, 0.033);
+        QSignalSpy idle(&vp, &Viewport::idle);
+        vp.setLevels({m_coarse}, true);
+        QVERIFY(idle.wait(kPatienceMs));
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), kPatienceMs);
+        const QImage with = vp.grabFramebuffer();
+        const QRect legend = vp.colorLegendRect();
+        QVERIFY2(!legend.isEmpty(), "no legend drawn");
+        QVERIFY(QRect(QPoint(0, 0), vp.size()).contains(legend));
+        QVERIFY(!vp.colorLegend().ticks().ticks.empty());
+        vp.setShowColorLegend(false);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), kPatienceMs);
+        const QImage without = vp.grabFramebuffer();
+        QVERIFY(vp.colorLegendRect().isEmpty());
+        // Only the legend's pixels change, and the bar's colours are there.
+        const double ratio = with.devicePixelRatio();
+        const QRect device(QPointF(legend.topLeft()) .toPoint() * ratio, legend.size() * ratio);
+        int inside = 0, outside = 0;
+        for (int y = 0; y < with.height(); ++y)
+            for (int x = 0; x < with.width(); ++x)
+                if (with.pixel(x, y) != without.pixel(x, y)) ++(device.contains(x, y) ? inside : outside);
+        QVERIFY2(inside > 200 && outside == 0, qPrintable(QString("%1 inside, %2 outside").arg(inside).arg(outside)));
+        // The default view frames the data in the middle: the legend sits beside it, not over it.
+        vp.setShowColorLegend(true);
+        QTRY_VERIFY_WITH_TIMEOUT(!vp.compositing(), kPatienceMs);
+        (void)vp.grabFramebuffer();
+        const QRectF data = vp.projectedDataRect();
+        const QRect placed = vp.colorLegendRect();
+        if (data.left() > placed.width() + 4 || vp.width() - data.right() > placed.width() + 4)
+            QVERIFY2(!QRectF(placed).intersects(data), "the legend covers the data although there is room");
+    }
+
     void dragShowsCoarseFramesThenRefines() {
         // A budget no level meets: Auto navigates on the coarsest level (at any speed of the machine), then
         // refines to the finest once the user lets go.
@@ -701,6 +739,7 @@ class ViewportTest : public QObject {
         vp.setLevelChoice(false, 0, 0.033);
         const glm::dvec3 background(0.1, 0.1, 0.12);
         vp.setBackground(background);
+        vp.setShowColorLegend(false); // the picture alone (colorLegendShowsBesideTheData checks the legend)
         QSignalSpy idle(&vp, &Viewport::idle);
         vp.setLevels({m_coarse}, true);
         QVERIFY(idle.wait(kPatienceMs));

@@ -601,6 +601,7 @@ class WorkbenchSessionTest : public QObject {
         QCOMPARE(translator.translate("slabcast::MainWindow", "Open &Session..."), QString::fromUtf8("&Sitzung öffnen..."));
         QCOMPARE(translator.translate("slabcast::MainWindow", "Data &shape (occupancy)"), QString("Daten&form (Belegung)"));
         QCOMPARE(translator.translate("slabcast::MainWindow", "Con&cave hull"), QString::fromUtf8("&Konkave Hülle"));
+        QCOMPARE(translator.translate("slabcast::MainWindow", "Colour &legend"), QString("Farb&legende"));
     }
 };
 
