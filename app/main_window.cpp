@@ -21,6 +21,7 @@
 #include "transfer_function_dock.h"
 #include "undo_commands.h"
 #include "viewport.h"
+#include "volume_info_widget.h"
 
 #include <QActionGroup>
 #include <QApplication>
@@ -135,11 +136,20 @@ void MainWindow::createDocks() {
     m_tfDock = new TransferFunctionDock(this);
     m_clipDock = new ClipBoxDock(this);
     m_statsDock = new StatsDock(this);
+    // What the data holds, as slabcast-cli info prints it: format, points, cells by type, fields with their
+    // ranges, bounds, spacing, memory.
+    m_dataDock = new QDockWidget(tr("Data"), this);
+    m_dataDock->setObjectName("dataDock"); // for saveState
+    m_dataInfo = new VolumeInfoWidget(m_dataDock);
+    m_dataInfo->setMessage(tr("No data"));
+    m_dataDock->setWidget(m_dataInfo);
     addDockWidget(Qt::RightDockWidgetArea, m_tfDock);
     addDockWidget(Qt::RightDockWidgetArea, m_clipDock);
+    addDockWidget(Qt::RightDockWidgetArea, m_dataDock);
     addDockWidget(Qt::LeftDockWidgetArea, m_levelDock);
     addDockWidget(Qt::LeftDockWidgetArea, m_statsDock);
     tabifyDockWidget(m_tfDock, m_clipDock);
+    tabifyDockWidget(m_clipDock, m_dataDock);
     m_tfDock->raise();
     // Dock sizes take effect only once the window is laid out: give the viewport most of the width then.
     QTimer::singleShot(0, this, [this] { resizeDocks({m_levelDock, m_tfDock}, {250, 330}, Qt::Horizontal); });
@@ -275,7 +285,7 @@ void MainWindow::createActions() {
     menuBar()->insertMenu(camera->menuAction(), session);
 
     m_viewMenu = menuBar()->addMenu(tr("&View"));
-    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_levelDock, m_tfDock, m_clipDock, m_statsDock})
+    for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_levelDock, m_tfDock, m_clipDock, m_dataDock, m_statsDock})
         m_viewMenu->addAction(dock->toggleViewAction());
     m_viewMenu->addSeparator();
     m_boundingBoxAction = m_viewMenu->addAction(tr("&Bounding box"));
@@ -571,6 +581,7 @@ void MainWindow::showData(std::vector<std::shared_ptr<const Volume>> levels, boo
         if (m_saveHierarchyButton) m_saveHierarchyButton->hide();
         m_dataPath = m_pendingDataPath;
         m_dataTitle = m_loadingTitle;
+        m_dataInfo->setVolume(m_loadingTitle, *m_levels.front()); // a file's volume still has its cells here
         m_applying = true;
         m_tfDock->setVolume(m_levels.front());
         m_clipDock->setDataBounds(m_levels.front()->bounds());

@@ -19,6 +19,7 @@
 #include <vector>
 
 class QAction;
+class QDockWidget;
 class QActionGroup;
 class QLabel;
 class QProgressBar;
@@ -38,6 +39,7 @@ class LevelDock;
 class StatsDock;
 class TransferFunctionDock;
 class Viewport;
+class VolumeInfoWidget;
 
 /// The workbench window: the viewport in the centre, the level, transfer-function, clip-box and stats
 /// docks around it. Composition only: it wires the docks to the viewport and loads data.
@@ -72,6 +74,8 @@ public:
     /// View > Bounding box (checkable, on by default): the data's bounding box drawn as a wireframe.
     QAction* boundingBoxAction() const { return m_boundingBoxAction; }
     QAction* colorLegendAction() const { return m_colorLegendAction; }
+    /// The Data dock's summary of the data shown (what slabcast-cli info prints).
+    VolumeInfoWidget* dataInfo() const { return m_dataInfo; }
     /// View > Data shape (occupancy): checked, each slab counts only its depth inside the data's boundary.
     QAction* occupancyAction() const { return m_occupancyAction; }
     /// The boundary surface the viewport draws with (null before any data, or while a hierarchy file's is
@@ -218,6 +222,8 @@ private:
     QMenu* m_viewMenu = nullptr;
     QAction* m_boundingBoxAction = nullptr;
     QAction* m_colorLegendAction = nullptr;
+    QDockWidget* m_dataDock = nullptr;
+    VolumeInfoWidget* m_dataInfo = nullptr;
     QAction* m_occupancyAction = nullptr;
     QActionGroup* m_surfaceGroup = nullptr;
     std::array<QAction*, 3> m_surfaceActions{}; ///< by SurfaceChoice::Kind

@@ -606,6 +606,16 @@
         <translation>Farb&amp;legende</translation>
     </message>
     <message>
+        <location filename="../app/main_window.cpp" line="143"/>
+        <source>Data</source>
+        <translation>Daten</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="146"/>
+        <source>No data</source>
+        <translation>Keine Daten</translation>
+    </message>
+    <message>
         <location filename="../app/main_window.cpp" line="288"/>
         <source>The field&apos;s name, the colours of the transfer function and their values, at the edge where it hides the least of the data</source>
         <translation>Name des Feldes, Farben der Transferfunktion und ihre Werte, an dem Rand, an dem sie am wenigsten Daten verdeckt</translation>

@@ -11,7 +11,7 @@ namespace slabcast {
 class Volume;
 
 /// Shows what a volume holds (the same summary as `slabcast-cli info`): format, points, cells, fields with
-/// ranges, bounds, spacing and memory. The placeholder for the viewport until the workbench exists.
+/// ranges, bounds, spacing and memory. The workbench's Data dock.
 class VolumeInfoWidget : public QWidget {
     Q_OBJECT
 public:

@@ -6,6 +6,7 @@
 #include "hierarchy/hierarchy_file.h"
 #include "io/vtk_xml_writer.h"
 #include "main_window.h"
+#include "volume_info_widget.h"
 #include "viewport.h"
 
 #include <QAction>
@@ -43,6 +44,9 @@ class MainWindowTest : public QObject {
         const auto before = window.currentVolume();
         QVERIFY(before);
         QCOMPARE(before->pointCount(), std::size_t(3000));
+        // The Data dock (issue 19, missing 6) says what was loaded, as slabcast-cli info does.
+        const QString summary = window.dataInfo()->summaryText();
+        QVERIFY2(summary.contains("3,000") && summary.contains("density"), qPrintable(summary));
 
         QTemporaryDir dir;
         const QString bad = dir.filePath("corrupt.vtu");
@@ -56,6 +60,7 @@ class MainWindowTest : public QObject {
         QVERIFY(window.levels().size() >= 1);
         QVERIFY(window.viewport()->levels() == window.levels());
         QVERIFY(window.currentVolume()->pointCount() > 0);
+        QCOMPARE(window.dataInfo()->summaryText(), summary); // still the data shown
     }
     void fileLargerThanTheMemoryKeepsThePreviousData() {
         MainWindow window;
