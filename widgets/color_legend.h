@@ -33,18 +33,24 @@ class ColorLegend {
     /// A tick's label: fixed digits ("0.25", German "0,25"), or mantissa and power of ten ("10⁻²⁷", "2.5×10⁶").
     QString label(const ScaleTick& tick) const;
 
-    /// The legend's size for a picture `pictureHeight` pixels high: the bar is about 40% of it.
-    QSize size(int pictureHeight) const;
-    /// Where the legend hides the least of the data: at the right or left edge of a `picture`, vertically
-    /// centred, on the side whose frame overlaps the data's projected bounding rectangle `data` (picture
-    /// pixels) least; the right one on a tie.
-    QRect placement(const QSize& picture, const QRectF& data) const;
-    /// Paints it into `frame` (from placement()); over the data (`overData`) on a translucent panel.
-    void paint(QPainter& painter, const QRect& frame, bool overData) const;
+    enum class Orientation { Vertical, Horizontal };
+    struct Placement {
+        QRect frame;
+        Orientation orientation = Orientation::Vertical;
+    };
+    /// The legend's size in a `picture`: the bar is about 40% of its height (vertical) or width.
+    QSize size(const QSize& picture, Orientation orientation) const;
+    /// Where the legend hides the least of the data: upright at the right or left edge, vertically centred,
+    /// or lying at the bottom or top edge, horizontally centred, whichever frame overlaps the data's
+    /// projected bounding rectangle `data` (picture pixels) least; in that order on a tie.
+    Placement placement(const QSize& picture, const QRectF& data) const;
+    /// Paints it at `where` (from placement()); over the data (`overData`) on a translucent panel.
+    void paint(QPainter& painter, const Placement& where, bool overData) const;
 
   private:
-    int barHeight(int pictureHeight) const;
     QColor ink() const;
+    QString titleText() const;
+    int widestLabel() const;
 
     TransferFunction m_tf;
     ScaleTicks m_ticks;

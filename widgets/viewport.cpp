@@ -525,12 +525,12 @@ void Viewport::paintColorLegend() {
     m_legend.setFont(font());
     m_legend.setLocale(locale());
     const QRectF data = projectedDataRect();
-    const QRect frame = m_legend.placement(size(), data);
+    const ColorLegend::Placement where = m_legend.placement(size(), data);
     {
         QPainter painter(this);
-        m_legend.paint(painter, frame, QRectF(frame).intersects(data));
+        m_legend.paint(painter, where, QRectF(where.frame).intersects(data));
     }
-    m_legendRect = frame;
+    m_legendRect = where.frame;
     // QPainter leaves its GL state behind; the compositor and the frame's drawing set what they use, but not
     // these.
     QOpenGLExtraFunctions* f = context()->extraFunctions();
