@@ -25,6 +25,7 @@
 
 #include <QActionGroup>
 #include <QApplication>
+#include <QClipboard>
 #include <QCloseEvent>
 #include <QDragEnterEvent>
 #include <QDropEvent>
@@ -249,6 +250,21 @@ void MainWindow::createActions() {
     file->addSeparator();
     createSessionActions(file);
     file->addSeparator();
+    // The viewport's picture as shown, the colour legend included (Export Frame makes larger ones).
+    file->addAction(tr("Save &Image..."), this, [this] {
+        const QString path = QFileDialog::getSaveFileName(this, tr("Save Image"), QString(),
+                                                          tr("PNG images (*.png);;JPEG images (*.jpg)"));
+        if (path.isEmpty()) return;
+        const QString error = saveImage(path);
+        if (!error.isEmpty()) QMessageBox::warning(this, tr("Save Image"), error);
+        else statusBar()->showMessage(tr("Saved %1").arg(path), 5000);
+    });
+    file->addAction(tr("&Copy Image"), QKeySequence::Copy, this, [this] {
+        if (!currentVolume()) return;
+        QGuiApplication::clipboard()->setImage(m_viewport->grabFramebuffer());
+        statusBar()->showMessage(tr("The picture is on the clipboard"), 3000);
+    });
+    file->addSeparator();
     file->addAction(tr("&Quit"), QKeySequence::Quit, qApp, &QApplication::closeAllWindows);
 
     createEditMenu();
@@ -336,6 +352,51 @@ void MainWindow::createActions() {
         if (kind == m_settings.surface.kind) return; // the same kind keeps a session's alpha
         setSurfaceChoice({kind, std::nullopt});
     });
+    createHelpMenu();
+}
+
+QString MainWindow::controlsText() {
+    return tr("<table cellspacing=4>"
+              "<tr><td><b>Left drag</b></td><td>rotate (trackball)</td></tr>"
+              "<tr><td><b>Middle drag</b>, <b>Shift+left drag</b></td><td>pan</td></tr>"
+              "<tr><td><b>Right drag</b>, <b>wheel</b>, <b>pinch</b></td><td>zoom (right drag up: closer)</td></tr>"
+              "<tr><td><b>R</b></td><td>reset the view</td></tr>"
+              "<tr><td><b>X</b>, <b>Y</b>, <b>Z</b></td><td>look along an axis (with Shift: from the other side)</td></tr>"
+              "<tr><td><b>I</b></td><td>isometric view</td></tr>"
+              "<tr><td><b>O</b></td><td>perspective or orthographic</td></tr>"
+              "<tr><td><b>Ctrl+Z</b>, <b>Ctrl+Shift+Z</b></td><td>undo, redo (camera moves and edits)</td></tr>"
+              "<tr><td><b>Ctrl+O</b>, <b>Ctrl+S</b></td><td>open data or a session, save the session</td></tr>"
+              "</table>"
+              "<p>Transfer function: double click adds a point (on the colour bar: a colour point), drag moves it, "
+              "a right click or Delete removes it.</p>");
+}
+
+void MainWindow::createHelpMenu() {
+    QMenu* help = menuBar()->addMenu(tr("&Help"));
+    help->addAction(tr("&Mouse and Keyboard"), QKeySequence::HelpContents, this, [this] {
+        QMessageBox box(QMessageBox::NoIcon, tr("Mouse and Keyboard"), controlsText(), QMessageBox::Close, this);
+        box.setTextFormat(Qt::RichText);
+        box.exec();
+    });
+    help->addAction(tr("&About Slabcast"), this, [this] {
+        QMessageBox::about(
+            this, tr("About Slabcast"),
+            tr("<p><b>Slabcast %1</b></p>"
+               "<p>An interactive previewer for volume data on arbitrary meshes: the mesh's points are sliced into "
+               "view-aligned slabs, each triangulated and composited, with a hierarchy of levels for navigation "
+               "(after Kreylos et al., <i>A Multi-Resolution Interactive Previewer for Volumetric Data on "
+               "Arbitrary Meshes</i>).</p>"
+               "<p>Qt %2, OpenGL renderer: %3</p>")
+                .arg(QApplication::applicationVersion(), QString::fromUtf8(qVersion()),
+                     m_viewport->renderer().isEmpty() ? tr("not started") : m_viewport->renderer().toHtmlEscaped()));
+    });
+}
+
+QString MainWindow::saveImage(const QString& path) {
+    if (!currentVolume()) return tr("Cannot save %1: no data is shown").arg(path);
+    const QImage image = m_viewport->grabFramebuffer();
+    if (image.isNull() || !image.save(path)) return tr("Cannot write %1").arg(path);
+    return {};
 }
 
 void MainWindow::restoreLayout() {

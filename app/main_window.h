@@ -74,6 +74,11 @@ public:
     /// View > Bounding box (checkable, on by default): the data's bounding box drawn as a wireframe.
     QAction* boundingBoxAction() const { return m_boundingBoxAction; }
     QAction* colorLegendAction() const { return m_colorLegendAction; }
+    /// Writes the viewport's picture as shown (the colour legend included) to `path` (PNG, JPEG, as its
+    /// suffix says); returns the error, empty on success.
+    QString saveImage(const QString& path);
+    /// Help > Mouse and Keyboard: the viewport's controls (rich text).
+    static QString controlsText();
     /// The Data dock's summary of the data shown (what slabcast-cli info prints).
     VolumeInfoWidget* dataInfo() const { return m_dataInfo; }
     /// View > Data shape (occupancy): checked, each slab counts only its depth inside the data's boundary.
@@ -184,6 +189,7 @@ private:
     /// The level dock's rows (points, memory; `pendingLevels` still loading) and the stats dock's memory.
     void updateLevelFigures(int pendingLevels);
     void createEditMenu();
+    void createHelpMenu();
     void createSessionActions(QMenu* file);
     void applySession(const Session& session, const QString& path);
     bool saveSessionInteractive(bool askPath);

@@ -601,6 +601,86 @@
         <translation>Den Begrenzungsquader der Daten als Drahtgitter zeichnen</translation>
     </message>
     <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Help</source>
+        <translation>&amp;Hilfe</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Mouse and Keyboard</source>
+        <translation>&amp;Maus und Tastatur</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Mouse and Keyboard</source>
+        <translation>Maus und Tastatur</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;About Slabcast</source>
+        <translation>Über &amp;Slabcast</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>About Slabcast</source>
+        <translation>Über Slabcast</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>not started</source>
+        <translation>nicht gestartet</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Save &amp;Image...</source>
+        <translation>&amp;Bild speichern...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Save Image</source>
+        <translation>Bild speichern</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>PNG images (*.png);;JPEG images (*.jpg)</source>
+        <translation>PNG-Bilder (*.png);;JPEG-Bilder (*.jpg)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Saved %1</source>
+        <translation>%1 gespeichert</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Copy Image</source>
+        <translation>Bild &amp;kopieren</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>The picture is on the clipboard</source>
+        <translation>Das Bild ist in der Zwischenablage</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Cannot save %1: no data is shown</source>
+        <translation>Kann %1 nicht speichern: es werden keine Daten gezeigt</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Cannot write %1</source>
+        <translation>Kann %1 nicht schreiben</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&lt;table cellspacing=4&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Left drag&lt;/b&gt;&lt;/td&gt;&lt;td&gt;rotate (trackball)&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Middle drag&lt;/b&gt;, &lt;b&gt;Shift+left drag&lt;/b&gt;&lt;/td&gt;&lt;td&gt;pan&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Right drag&lt;/b&gt;, &lt;b&gt;wheel&lt;/b&gt;, &lt;b&gt;pinch&lt;/b&gt;&lt;/td&gt;&lt;td&gt;zoom (right drag up: closer)&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;R&lt;/b&gt;&lt;/td&gt;&lt;td&gt;reset the view&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;X&lt;/b&gt;, &lt;b&gt;Y&lt;/b&gt;, &lt;b&gt;Z&lt;/b&gt;&lt;/td&gt;&lt;td&gt;look along an axis (with Shift: from the other side)&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;I&lt;/b&gt;&lt;/td&gt;&lt;td&gt;isometric view&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;O&lt;/b&gt;&lt;/td&gt;&lt;td&gt;perspective or orthographic&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Ctrl+Z&lt;/b&gt;, &lt;b&gt;Ctrl+Shift+Z&lt;/b&gt;&lt;/td&gt;&lt;td&gt;undo, redo (camera moves and edits)&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Ctrl+O&lt;/b&gt;, &lt;b&gt;Ctrl+S&lt;/b&gt;&lt;/td&gt;&lt;td&gt;open data or a session, save the session&lt;/td&gt;&lt;/tr&gt;&lt;/table&gt;&lt;p&gt;Transfer function: double click adds a point (on the colour bar: a colour point), drag moves it, a right click or Delete removes it.&lt;/p&gt;</source>
+        <translation>&lt;table cellspacing=4&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Linke Maustaste ziehen&lt;/b&gt;&lt;/td&gt;&lt;td&gt;drehen (Trackball)&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Mittlere Maustaste&lt;/b&gt;, &lt;b&gt;Umschalt+links ziehen&lt;/b&gt;&lt;/td&gt;&lt;td&gt;verschieben&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Rechte Maustaste ziehen&lt;/b&gt;, &lt;b&gt;Mausrad&lt;/b&gt;, &lt;b&gt;Zwei-Finger-Geste&lt;/b&gt;&lt;/td&gt;&lt;td&gt;zoomen (rechts nach oben ziehen: näher)&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;R&lt;/b&gt;&lt;/td&gt;&lt;td&gt;Ansicht zurücksetzen&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;X&lt;/b&gt;, &lt;b&gt;Y&lt;/b&gt;, &lt;b&gt;Z&lt;/b&gt;&lt;/td&gt;&lt;td&gt;entlang einer Achse blicken (mit Umschalt: von der anderen Seite)&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;I&lt;/b&gt;&lt;/td&gt;&lt;td&gt;isometrische Ansicht&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;O&lt;/b&gt;&lt;/td&gt;&lt;td&gt;perspektivisch oder orthografisch&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Strg+Z&lt;/b&gt;, &lt;b&gt;Strg+Umschalt+Z&lt;/b&gt;&lt;/td&gt;&lt;td&gt;rückgängig, wiederherstellen (Kamerabewegungen und Änderungen)&lt;/td&gt;&lt;/tr&gt;&lt;tr&gt;&lt;td&gt;&lt;b&gt;Strg+O&lt;/b&gt;, &lt;b&gt;Strg+S&lt;/b&gt;&lt;/td&gt;&lt;td&gt;Daten oder eine Sitzung öffnen, die Sitzung speichern&lt;/td&gt;&lt;/tr&gt;&lt;/table&gt;&lt;p&gt;Transferfunktion: Doppelklick fügt einen Punkt hinzu (auf dem Farbbalken: einen Farbpunkt), Ziehen verschiebt ihn, ein Rechtsklick oder Entf entfernt ihn.&lt;/p&gt;</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&lt;p&gt;&lt;b&gt;Slabcast %1&lt;/b&gt;&lt;/p&gt;&lt;p&gt;An interactive previewer for volume data on arbitrary meshes: the mesh&apos;s points are sliced into view-aligned slabs, each triangulated and composited, with a hierarchy of levels for navigation (after Kreylos et al., &lt;i&gt;A Multi-Resolution Interactive Previewer for Volumetric Data on Arbitrary Meshes&lt;/i&gt;).&lt;/p&gt;&lt;p&gt;Qt %2, OpenGL renderer: %3&lt;/p&gt;</source>
+        <translation>&lt;p&gt;&lt;b&gt;Slabcast %1&lt;/b&gt;&lt;/p&gt;&lt;p&gt;Eine interaktive Vorschau für Volumendaten auf beliebigen Gittern: die Punkte des Gitters werden in zur Ansicht parallele Schichten geteilt, jede trianguliert und überlagert, mit einer Hierarchie von Stufen für die Navigation (nach Kreylos et al., &lt;i&gt;A Multi-Resolution Interactive Previewer for Volumetric Data on Arbitrary Meshes&lt;/i&gt;).&lt;/p&gt;&lt;p&gt;Qt %2, OpenGL-Renderer: %3&lt;/p&gt;</translation>
+    </message>
+    <message>
         <location filename="../app/main_window.cpp" line="285"/>
         <source>Colour &amp;legend</source>
         <translation>Farb&amp;legende</translation>

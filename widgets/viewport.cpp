@@ -885,6 +885,7 @@ void Viewport::mouseMoveEvent(QMouseEvent* event) {
     m_lastMouse = p;
     if (m_panning) panBy(d.x(), d.y());
     else if (m_dragButton == Qt::LeftButton) rotateBy(d.x(), d.y());
+    else if (m_dragButton == Qt::RightButton) zoomBy(std::pow(1.01, d.y())); // as ParaView: up zooms in
     event->accept();
 }
 

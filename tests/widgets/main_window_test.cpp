@@ -18,6 +18,7 @@
 #include <QPushButton>
 #include <QSemaphore>
 #include <QSignalSpy>
+#include <QMenuBar>
 #include <QTemporaryDir>
 #include <QtTest/QtTest>
 
@@ -61,6 +62,22 @@ class MainWindowTest : public QObject {
         QVERIFY(window.viewport()->levels() == window.levels());
         QVERIFY(window.currentVolume()->pointCount() > 0);
         QCOMPARE(window.dataInfo()->summaryText(), summary); // still the data shown
+
+        // File > Save Image (issue 19, missing 5): the picture as shown, at the viewport's size.
+        const QString png = dir.filePath("shown.png");
+        QCOMPARE(window.saveImage(png), QString());
+        const QImage saved(png);
+        QCOMPARE(saved.size(), window.viewport()->grabFramebuffer().size());
+        QVERIFY(!window.saveImage(dir.filePath("no/such/folder/shown.png")).isEmpty());
+    }
+    void helpMenuListsTheControls() {
+        MainWindow window;
+        QStringList menus;
+        for (QAction* a : window.menuBar()->actions()) menus << a->text();
+        QCOMPARE(menus.last(), QString("&Help"));
+        const QString text = MainWindow::controlsText();
+        for (const char* control : {"Left drag", "Right drag", "Shift+left drag", "Ctrl+Z"})
+            QVERIFY2(text.contains(control), control);
     }
     void fileLargerThanTheMemoryKeepsThePreviousData() {
         MainWindow window;

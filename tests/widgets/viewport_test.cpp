@@ -389,6 +389,23 @@ class ViewportTest : public QObject {
         QCOMPARE(distance(), eye);
     }
 
+    // Issue 19, missing 9: a right drag zooms as in ParaView (up: closer), and back down to where it was.
+    void rightDragZooms() {
+        Viewport vp;
+        vp.setLevels({m_coarse}, true);
+        const auto distance = [&vp] { return glm::length(vp.camera().eye - vp.camera().centre); };
+        const double before = distance();
+        const glm::dvec3 direction = vp.camera().viewDirection();
+        sendMouse(vp, QEvent::MouseButtonPress, QPoint(100, 200), Qt::RightButton, Qt::RightButton);
+        sendMouse(vp, QEvent::MouseMove, QPoint(100, 150), Qt::NoButton, Qt::RightButton);
+        const double closer = distance();
+        QVERIFY(std::abs(closer - before * std::pow(1.01, -50.0)) < 1e-9 * before);
+        sendMouse(vp, QEvent::MouseMove, QPoint(100, 200), Qt::NoButton, Qt::RightButton);
+        sendMouse(vp, QEvent::MouseButtonRelease, QPoint(100, 200), Qt::RightButton, Qt::NoButton);
+        QVERIFY(std::abs(distance() - before) < 1e-9 * before);
+        QVERIFY(glm::length(vp.camera().viewDirection() - direction) < 1e-12); // a zoom, not a turn
+    }
+
     // Issue 19, bug 9: the view keys are bare letters (Shift: the minus axis); with Ctrl, Alt or Meta they are
     // the window's shortcuts (Ctrl+Z undo, Ctrl+Shift+Z redo) and leave the camera alone.
     void viewKeysIgnoreShortcutModifiers() {

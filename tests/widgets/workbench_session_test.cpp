@@ -602,6 +602,9 @@ class WorkbenchSessionTest : public QObject {
         QCOMPARE(translator.translate("slabcast::MainWindow", "Data &shape (occupancy)"), QString("Daten&form (Belegung)"));
         QCOMPARE(translator.translate("slabcast::MainWindow", "Con&cave hull"), QString::fromUtf8("&Konkave Hülle"));
         QCOMPARE(translator.translate("slabcast::MainWindow", "Colour &legend"), QString("Farb&legende"));
+        QCOMPARE(translator.translate("slabcast::MainWindow", "&Help"), QString("&Hilfe"));
+        QVERIFY(translator.translate("slabcast::MainWindow", MainWindow::controlsText().toUtf8().constData())
+                    .contains(QString::fromUtf8("Rechte Maustaste ziehen")));
     }
 };
 
