@@ -41,6 +41,7 @@
 #include <QPushButton>
 #include <QSettings>
 #include <QStatusBar>
+#include <QToolBar>
 #include <QTimer>
 #include <QUndoStack>
 #include <QtConcurrent/QtConcurrentRun>
@@ -227,7 +228,7 @@ void MainWindow::createStatusBar() {
 
 void MainWindow::createActions() {
     QMenu* file = menuBar()->addMenu(tr("&File"));
-    file->addAction(tr("&Open..."), QKeySequence::Open, this, [this] {
+    QAction* openAction = file->addAction(tr("&Open..."), QKeySequence::Open, this, [this] {
         if (!maybeSave()) return;
         const QString path = QFileDialog::getOpenFileName(
             this, tr("Open data or a session"), QString(),
@@ -251,7 +252,7 @@ void MainWindow::createActions() {
     createSessionActions(file);
     file->addSeparator();
     // The viewport's picture as shown, the colour legend included (Export Frame makes larger ones).
-    file->addAction(tr("Save &Image..."), this, [this] {
+    QAction* saveImageAction = file->addAction(tr("Save &Image..."), this, [this] {
         const QString path = QFileDialog::getSaveFileName(this, tr("Save Image"), QString(),
                                                           tr("PNG images (*.png);;JPEG images (*.jpg)"));
         if (path.isEmpty()) return;
@@ -270,11 +271,14 @@ void MainWindow::createActions() {
     createEditMenu();
     // The viewport handles these keys itself when it has the focus; the menu shows them.
     QMenu* camera = menuBar()->addMenu(tr("&Camera"));
-    camera->addAction(tr("Reset\tR"), this, [this] { cameraAction([this] { m_viewport->resetCamera(); }); });
-    camera->addAction(tr("Isometric\tI"), this, [this] { cameraAction([this] { m_viewport->viewIsometric(); }); });
-    camera->addAction(tr("Orthographic / perspective\tO"), this,
-                      [this] { cameraAction([this] { m_viewport->toggleProjection(); }); });
+    QAction* reset =
+        camera->addAction(tr("Reset\tR"), this, [this] { cameraAction([this] { m_viewport->resetCamera(); }); });
+    QAction* isometric =
+        camera->addAction(tr("Isometric\tI"), this, [this] { cameraAction([this] { m_viewport->viewIsometric(); }); });
+    QAction* projection = camera->addAction(tr("Orthographic / perspective\tO"), this,
+                                            [this] { cameraAction([this] { m_viewport->toggleProjection(); }); });
     camera->addSeparator();
+    std::vector<QAction*> axisViews;
     const struct {
         QString text;
         ViewAxis axis;
@@ -283,8 +287,27 @@ void MainWindow::createActions() {
                  {tr("Look along +Z\tZ"), ViewAxis::PlusZ},       {tr("Look along -Z\tShift+Z"), ViewAxis::MinusZ}};
     for (const auto& v : views) {
         const ViewAxis axis = v.axis;
-        camera->addAction(v.text, this, [this, axis] { cameraAction([this, axis] { m_viewport->viewAlong(axis); }); });
+        axisViews.push_back(camera->addAction(
+            v.text, this, [this, axis] { cameraAction([this, axis] { m_viewport->viewAlong(axis); }); }));
     }
+
+    // The toolbar: what a user reaches for most, in the menus too.
+    m_toolBar = addToolBar(tr("Main"));
+    m_toolBar->setObjectName("mainToolBar"); // for saveState
+    m_toolBar->setToolButtonStyle(Qt::ToolButtonTextOnly);
+    m_toolBar->addAction(openAction);
+    m_toolBar->addAction(saveImageAction);
+    m_toolBar->addSeparator();
+    const auto button = [this](QAction* action, const QString& text, const QString& tip) {
+        QAction* a = m_toolBar->addAction(text, action, &QAction::trigger);
+        a->setToolTip(tip);
+    };
+    button(reset, tr("Reset"), tr("Reset the view (R)"));
+    button(isometric, tr("Iso"), tr("Isometric view (I)"));
+    button(axisViews[0], tr("+X"), tr("Look along +X (X)"));
+    button(axisViews[2], tr("+Y"), tr("Look along +Y (Y)"));
+    button(axisViews[4], tr("+Z"), tr("Look along +Z (Z)"));
+    button(projection, tr("Ortho/Persp"), tr("Orthographic or perspective projection (O)"));
 
     // File, Edit, Session, Camera, View.
     QMenu* session = new QMenu(tr("&Session"), this);
@@ -303,6 +326,7 @@ void MainWindow::createActions() {
     m_viewMenu = menuBar()->addMenu(tr("&View"));
     for (QDockWidget* dock : std::initializer_list<QDockWidget*>{m_levelDock, m_tfDock, m_clipDock, m_dataDock, m_statsDock})
         m_viewMenu->addAction(dock->toggleViewAction());
+    m_viewMenu->addAction(m_toolBar->toggleViewAction());
     m_viewMenu->addSeparator();
     m_boundingBoxAction = m_viewMenu->addAction(tr("&Bounding box"));
     m_boundingBoxAction->setCheckable(true);

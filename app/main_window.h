@@ -20,6 +20,7 @@
 
 class QAction;
 class QDockWidget;
+class QToolBar;
 class QActionGroup;
 class QLabel;
 class QProgressBar;
@@ -81,6 +82,8 @@ public:
     static QString controlsText();
     /// The Data dock's summary of the data shown (what slabcast-cli info prints).
     VolumeInfoWidget* dataInfo() const { return m_dataInfo; }
+    /// Open, Save Image, Reset, the isometric and axis views, the projection.
+    QToolBar* toolBar() const { return m_toolBar; }
     /// View > Data shape (occupancy): checked, each slab counts only its depth inside the data's boundary.
     QAction* occupancyAction() const { return m_occupancyAction; }
     /// The boundary surface the viewport draws with (null before any data, or while a hierarchy file's is
@@ -229,6 +232,7 @@ private:
     QAction* m_boundingBoxAction = nullptr;
     QAction* m_colorLegendAction = nullptr;
     QDockWidget* m_dataDock = nullptr;
+    QToolBar* m_toolBar = nullptr;
     VolumeInfoWidget* m_dataInfo = nullptr;
     QAction* m_occupancyAction = nullptr;
     QActionGroup* m_surfaceGroup = nullptr;

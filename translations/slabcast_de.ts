@@ -681,6 +681,46 @@
         <translation>&lt;p&gt;&lt;b&gt;Slabcast %1&lt;/b&gt;&lt;/p&gt;&lt;p&gt;Eine interaktive Vorschau für Volumendaten auf beliebigen Gittern: die Punkte des Gitters werden in zur Ansicht parallele Schichten geteilt, jede trianguliert und überlagert, mit einer Hierarchie von Stufen für die Navigation (nach Kreylos et al., &lt;i&gt;A Multi-Resolution Interactive Previewer for Volumetric Data on Arbitrary Meshes&lt;/i&gt;).&lt;/p&gt;&lt;p&gt;Qt %2, OpenGL-Renderer: %3&lt;/p&gt;</translation>
     </message>
     <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Main</source>
+        <translation>Hauptleiste</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Reset</source>
+        <translation>Zurücksetzen</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Reset the view (R)</source>
+        <translation>Ansicht zurücksetzen (R)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Isometric view (I)</source>
+        <translation>Isometrische Ansicht (I)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Look along +X (X)</source>
+        <translation>Entlang +X blicken (X)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Look along +Y (Y)</source>
+        <translation>Entlang +Y blicken (Y)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Look along +Z (Z)</source>
+        <translation>Entlang +Z blicken (Z)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Orthographic or perspective projection (O)</source>
+        <translation>Orthografische oder perspektivische Projektion (O)</translation>
+    </message>
+    <message>
         <location filename="../app/main_window.cpp" line="285"/>
         <source>Colour &amp;legend</source>
         <translation>Farb&amp;legende</translation>

@@ -18,6 +18,8 @@
 #include <QPushButton>
 #include <QSemaphore>
 #include <QSignalSpy>
+#include <QUndoStack>
+#include <QToolBar>
 #include <QMenuBar>
 #include <QTemporaryDir>
 #include <QtTest/QtTest>
@@ -69,6 +71,22 @@ class MainWindowTest : public QObject {
         const QImage saved(png);
         QCOMPARE(saved.size(), window.viewport()->grabFramebuffer().size());
         QVERIFY(!window.saveImage(dir.filePath("no/such/folder/shown.png")).isEmpty());
+    }
+    // Issue 19, missing 11: the toolbar's view buttons move the camera as the menu does, one undo step each.
+    void toolBarViewsAreUndoSteps() {
+        MainWindow window;
+        window.setInteractive(false);
+        QStringList texts;
+        for (QAction* a : window.toolBar()->actions()) texts << a->text();
+        for (const char* expected : {"&Open...", "Save &Image...", "Reset", "Iso", "+X", "+Y", "+Z", "Ortho/Persp"})
+            QVERIFY2(texts.contains(expected), qPrintable(texts.join(", ")));
+        QAction* plusX = window.toolBar()->actions().at(texts.indexOf("+X"));
+        const Camera before = window.viewport()->camera();
+        plusX->trigger();
+        QVERIFY(glm::length(window.viewport()->camera().viewDirection() - glm::dvec3(1, 0, 0)) < 1e-9);
+        QCOMPARE(window.undoStack()->count(), 1);
+        window.undoStack()->undo();
+        QVERIFY(glm::length(window.viewport()->camera().viewDirection() - before.viewDirection()) < 1e-9);
     }
     void helpMenuListsTheControls() {
         MainWindow window;
