@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <random>
 
@@ -225,6 +226,83 @@ std::string SkippedCells::describe() const {
     return out;
 }
 
+namespace {
+
+std::string shortNumber(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+// Positions are float offsets from the centre of the bounds: a span beyond this overflows them.
+constexpr double kMaxFloatExtent = 1e38;
+
+struct Outlier {
+    std::size_t index = 0;
+    double distance = 0.0, scale = 0.0;
+};
+
+// A point that the data's own extent cannot hold (issue 20, defect 4): one coordinate damaged into 1e37 puts
+// the centre of the bounds half way out, where float offsets no longer tell the other points apart. The
+// extent is measured robustly, by the central 98% of the coordinates on each axis (or, when those coincide,
+// the median distance of the other points from them), from the median; a point farther than 10^6 times that
+// is refused: against it every other point would be resolved in fewer than about 16 float steps. Legitimate
+// data (far fields of CFD meshes at 10^3-10^4 body lengths, AMR boxes) stays far below the bound; the
+// damage seen (a flipped exponent bit: 1e37, -6.9e152) far above it. Refusing rather than dropping: a NaN
+// coordinate is refused too, and dropping a point would silently change the cells and fields that use it.
+// Runs on the double coordinates (float offsets from a centre the bad point has moved would have collapsed
+// already). O(n) (nth_element), one coordinate array of doubles at a time.
+std::optional<Outlier> farOutlier(std::size_t n, const std::function<glm::dvec3(std::size_t)>& get) {
+    constexpr double kFar = 1e6;
+    if (n < 3) return std::nullopt;
+    const std::size_t trim = std::max<std::size_t>(1, n / 100);
+    if (2 * trim >= n) return std::nullopt;
+    std::vector<double> v(n);
+    glm::dvec3 median(0.0);
+    double scale = 0.0;
+    for (int a = 0; a < 3; ++a) {
+        for (std::size_t i = 0; i < n; ++i) v[i] = get(i)[a];
+        std::nth_element(v.begin(), v.begin() + trim, v.end());
+        const double lo = v[trim];
+        std::nth_element(v.begin() + trim, v.begin() + (n - 1 - trim), v.end());
+        const double hi = v[n - 1 - trim];
+        std::nth_element(v.begin() + trim, v.begin() + n / 2, v.begin() + (n - 1 - trim));
+        median[a] = v[n / 2];
+        scale = std::max(scale, hi - lo);
+    }
+    auto distance = [&](const glm::dvec3& q) {
+        const glm::dvec3 d = glm::abs(q - median);
+        return std::max({d.x, d.y, d.z});
+    };
+    if (!(scale > 0.0)) {
+        // The central points coincide: the typical distance of the others from them is the extent.
+        std::size_t m = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            if (const double d = distance(get(i)); d > 0.0) v[m++] = d;
+        if (m == 0) return std::nullopt;
+        std::nth_element(v.begin(), v.begin() + m / 2, v.begin() + m);
+        scale = v[m / 2];
+    }
+    for (std::size_t i = 0; i < n; ++i)
+        if (const double d = distance(get(i)); d > kFar * scale) return Outlier{i, d, scale};
+    return std::nullopt;
+}
+
+} // namespace
+
+std::optional<FarPoint> findFarPoint(std::size_t count, const std::function<glm::dvec3(std::size_t)>& get) {
+    const auto far = farOutlier(count, get);
+    if (!far) return std::nullopt;
+    const glm::dvec3 p = get(far->index);
+    return FarPoint{far->index, "point " + std::to_string(far->index) + " at (" + shortNumber(p.x) + ", " +
+                                    shortNumber(p.y) + ", " + shortNumber(p.z) + ") lies " +
+                                    shortNumber(far->distance) +
+                                    " from the median of the points, more than 10^6 times their robust extent (" +
+                                    shortNumber(far->scale) +
+                                    "): a damaged coordinate? Against it, float positions would merge the other "
+                                    "points"};
+}
+
 void Volume::setPositions(std::size_t count, const std::function<glm::dvec3(std::size_t)>& get) {
     Bounds b;
     for (std::size_t i = 0; i < count; ++i) {
@@ -236,6 +314,23 @@ void Volume::setPositions(std::size_t count, const std::function<glm::dvec3(std:
     }
     m_bounds = b;
     origin = b.isEmpty() ? glm::dvec3(0.0) : b.centre();
+    if (const auto far = findFarPoint(count, get)) throw Error(far->message);
+    const glm::dvec3 extent = b.size();
+    const double widest = std::max({extent.x, extent.y, extent.z});
+    if (widest > kMaxFloatExtent) {
+        // Offsets from the centre would overflow float: name the first point on the widest axis' far side.
+        const int axis = widest == extent.x ? 0 : widest == extent.y ? 1 : 2;
+        std::size_t far = 0;
+        for (std::size_t i = 0; i < count; ++i)
+            if (get(i)[axis] == b.max[axis] || get(i)[axis] == b.min[axis]) {
+                far = i;
+                break;
+            }
+        const glm::dvec3 p = get(far);
+        throw Error("point " + std::to_string(far) + " at (" + shortNumber(p.x) + ", " + shortNumber(p.y) + ", " +
+                    shortNumber(p.z) + ") makes the points span " + shortNumber(widest) +
+                    ", beyond what Slabcast's float positions hold (a damaged coordinate?)");
+    }
     positions.resize(count);
     for (std::size_t i = 0; i < count; ++i) positions[i] = glm::vec3(get(i) - origin);
 }

@@ -154,7 +154,8 @@ public:
 
     /// Sets the points from absolute coordinates: computes the bounds, puts the origin at their centre and
     /// stores the offsets in float. `get(i)` returns point i. Throws Error for NaN/Inf coordinates, naming
-    /// the first bad point.
+    /// the first bad point, and for a point the data's extent cannot hold (findFarPoint) or a span beyond
+    /// float.
     void setPositions(std::size_t count, const std::function<glm::dvec3(std::size_t)>& get);
     void setPositions(std::span<const glm::dvec3> points);
     /// Sets positions already relative to `origin`, and the bounds of the data they belong to (hierarchy
@@ -194,6 +195,17 @@ private:
     Bounds m_bounds;
     SpacingStats m_spacing;
 };
+
+/// A point whose coordinates the data's own extent cannot hold (issue 20): farther from the median of the
+/// points than 10^6 times their robust extent (of the central 98% of the coordinates on each axis), so that
+/// float offsets from the centre of the bounds would merge the other points. Returns the index of the first
+/// such point and a message naming it ("point 17 at (0.7, 1e+37, 0.4) lies ..."), or nullopt. O(n).
+/// Volume::setPositions refuses such points; readers call it first to name the place in the file.
+struct FarPoint {
+    std::size_t index = 0;
+    std::string message;
+};
+std::optional<FarPoint> findFarPoint(std::size_t count, const std::function<glm::dvec3(std::size_t)>& get);
 
 /// The field shown by default: the first whose finite values vary (FieldStats::isConstant() false), else 0.
 /// The volume must be finalized. Throws RangeError when it has no field.

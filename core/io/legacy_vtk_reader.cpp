@@ -836,6 +836,8 @@ std::vector<glm::dvec3> LegacyVtkParser::buildPoints() {
                     failAt(elementWhere(m_pointsPlace, 3 * i + c),
                            "point " + std::to_string(i) + " has a non-finite coordinate (" + std::to_string(p[3 * i]) +
                                ", " + std::to_string(p[3 * i + 1]) + ", " + std::to_string(p[3 * i + 2]) + ")");
+        if (const auto far = findFarPoint(n, [&](std::size_t i) { return glm::dvec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]); }))
+            failAt(elementWhere(m_pointsPlace, 3 * far->index), far->message);
         if (m_dataset == Dataset::StructuredGrid) {
             if (!m_dims) failAt(m_datasetWhere, "STRUCTURED_GRID has no DIMENSIONS");
             const std::uint64_t expected = (*m_dims)[0] * (*m_dims)[1] * (*m_dims)[2];

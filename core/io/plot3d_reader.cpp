@@ -433,6 +433,31 @@ std::string shortNumber(double v) {
     return buf;
 }
 
+/// A grid with IBLANK cut short (by a byte, or at 90%) also reads as the same grid without IBLANK and trailing
+/// bytes: the header cannot tell them apart, nor can the solution (its dimensions are the same either way).
+/// So a grid without IBLANK and without record markers (with them the framing decides) may end in zero
+/// padding shorter than half an IBLANK array, and gets a warning saying so; other trailing bytes, which may
+/// be the IBLANK or the next grid of a cut file, are refused (issue 20). Returns the warning, if any.
+std::optional<std::string> checkGridTail(const FileBuffer& file, const Attempt& grid) {
+    if (grid.layout.iblank || grid.layout.markers || grid.end >= file.size()) return std::nullopt;
+    const std::uint64_t trailing = file.size() - grid.end;
+    const std::uint64_t iblankBytes = mulSat(4, grid.claimedPoints);
+    if (trailing >= iblankBytes) return std::nullopt; // cannot be a cut IBLANK (acceptable() refuses it anyway)
+    const auto tail = file.bytes().subspan(grid.end);
+    const bool zeros = std::all_of(tail.begin(), tail.end(), [](std::byte b) { return b == std::byte{0}; });
+    if (zeros && trailing < iblankBytes / 2)
+        return std::to_string(trailing) + " zero bytes after the grid ignored (padding, or an IBLANK array cut at "
+                                          "its start?)";
+    Layout withIblank = grid.layout;
+    withIblank.iblank = true;
+    throw IoError::atByte(file.path(), file.size(),
+                          "the file ends " + std::to_string(iblankBytes - trailing) + " bytes short of a grid with " +
+                              "IBLANK (" + describeLayout(withIblank, grid.dims, Kind::Grid) + ": " +
+                              std::to_string(grid.end + iblankBytes) + " bytes), and read without IBLANK it leaves " +
+                              std::to_string(trailing) +
+                              " bytes unexplained: a truncated file? Refusing a size that fits neither layout");
+}
+
 } // namespace
 
 /// True when some PLOT3D layout (byte order, record markers, grid count, precision, IBLANK) explains the
@@ -468,6 +493,7 @@ Volume readPlot3d(const FileBuffer& file, const ReadOptions& options) {
                                       "); open its grid (xyz) file instead, the solution is found beside it");
     }
     if (!grid) throwNoLayout(file, gridAttempts, Kind::Grid);
+    const std::optional<std::string> tailWarning = checkGridTail(file, *grid);
     const Layout& layout = grid->layout;
 
     std::uint64_t totalPoints = 0;
@@ -521,6 +547,14 @@ Volume readPlot3d(const FileBuffer& file, const ReadOptions& options) {
         }
     }
 
+    if (const auto far = findFarPoint(points.size(), [&](std::size_t p) { return points[p]; })) {
+        std::size_t g = 0;
+        while (far->index >= gridStart[g + 1]) ++g;
+        const std::uint64_t p = far->index - gridStart[g];
+        throw IoError::atByte(path, grid->dataOffset[g] + p * std::uint64_t(layout.precision),
+                              "grid " + std::to_string(g + 1) + ": " + far->message);
+    }
+
     // Points kept: all, or those whose IBLANK is not 0.
     constexpr std::uint32_t kDropped = std::numeric_limits<std::uint32_t>::max();
     std::vector<std::uint32_t> remap;
@@ -533,14 +567,20 @@ Volume readPlot3d(const FileBuffer& file, const ReadOptions& options) {
     }
     auto keptIndex = [&](std::uint64_t p) { return remap.empty() ? std::uint32_t(p) : remap[p]; };
 
-    if (kept == totalPoints) {
-        volume.setPositions(points);
-    } else {
-        std::vector<glm::dvec3> keptPoints;
-        keptPoints.reserve(kept);
-        for (std::size_t p = 0; p < totalPoints; ++p)
-            if (remap[p] != kDropped) keptPoints.push_back(points[p]);
-        volume.setPositions(keptPoints);
+    try { // an absurd coordinate (Volume::setPositions) is this file's error
+        if (kept == totalPoints) {
+            volume.setPositions(points);
+        } else {
+            std::vector<glm::dvec3> keptPoints;
+            keptPoints.reserve(kept);
+            for (std::size_t p = 0; p < totalPoints; ++p)
+                if (remap[p] != kDropped) keptPoints.push_back(points[p]);
+            volume.setPositions(keptPoints);
+        }
+    } catch (const IoError&) {
+        throw;
+    } catch (const Error& e) {
+        throw IoError(path, e.what());
     }
 
     // ---- cells: VTK's hexahedra of each grid ----
@@ -651,7 +691,9 @@ Volume readPlot3d(const FileBuffer& file, const ReadOptions& options) {
             volume.warnings.push_back("the solution file has " + std::to_string(q.size() - sol.end) +
                                       " bytes after its data; they were ignored");
     }
-    if (file.size() > grid->end)
+    if (tailWarning)
+        volume.warnings.push_back("the grid file: " + *tailWarning);
+    else if (file.size() > grid->end)
         volume.warnings.push_back("the grid file has " + std::to_string(file.size() - grid->end) +
                                   " bytes after its data; they were ignored");
     volume.finalize();

@@ -901,6 +901,8 @@ std::vector<glm::dvec3> toPoints(const FileContext& ctx, const XmlElement& e,
                                    std::to_string(xyz[3 * i]) + ", " + std::to_string(xyz[3 * i + 1]) + ", " +
                                    std::to_string(xyz[3 * i + 2]) + ")");
     }
+    if (const auto far = findFarPoint(points.size(), [&](std::size_t i) { return points[i]; }))
+        ctx.fail(e.offset, far->message);
     return points;
 }
 

@@ -550,6 +550,74 @@ TEST(Plot3dReader, WrittenCorruptions) {
     }
 }
 
+// Issue 20, defect 5: a grid with IBLANK and no record markers, cut short, read as a grid without IBLANK and
+// trailing bytes. It is refused now, at every cut; zero padding after a grid without IBLANK stays accepted.
+TEST(Plot3dReader, Issue20TruncatedIblankGridIsRefused) {
+    const auto dir = scratchDir();
+    for (std::endian order : {std::endian::big, std::endian::little})
+        for (bool dbl : {false, true})
+            for (bool multi : {false, true}) {
+                const Spec s{false, order, dbl, true, multi};
+                SCOPED_TRACE(s.name());
+                const auto grids = gridsFor(s);
+                const std::string grid = gridBytes(s, grids);
+                const auto gp = writeFile(dir / (s.name() + "xyz.bin"), grid);
+                writeFile(dir / (s.name() + "q.bin"), solutionBytes(s, grids));
+                expectMatches(read(gp), s, grids); // whole: read with its IBLANK
+                for (std::size_t cut : {std::size_t(1), std::size_t(100), grid.size() / 10}) {
+                    const auto p = writeFile(dir / (s.name() + "xyz.bin"), grid.substr(0, grid.size() - cut));
+                    expectIoError([&] { read(p); }, p, "short of a grid with IBLANK");
+                }
+                // Every 7th cut: a single grid is refused by itself; a multi-grid file cut short can read as one
+                // grid of other dimensions (its grid count taken for a dimension), which its solution refuses.
+                if (!multi) std::filesystem::remove(dir / (s.name() + "q.bin"));
+                for (std::size_t cut = 1; cut < grid.size(); cut += 7) {
+                    SCOPED_TRACE(cut);
+                    const auto p = writeFile(dir / (s.name() + "xyz.bin"), grid.substr(0, cut));
+                    try {
+                        const Volume v = read(p);
+                        // Accepted only where the cut leaves zeros, as padding would (IBLANK 0 values): said so.
+                        ASSERT_FALSE(v.warnings.empty());
+                        EXPECT_NE(v.warnings.back().find("zero bytes after the grid ignored"), std::string::npos)
+                            << v.warnings.back();
+                    } catch (const IoError& e) {
+                        EXPECT_NE(std::string(e.what()).find(dir.string() + "/" + s.name()), std::string::npos);
+                        EXPECT_NE(std::string(e.what()).find("at byte "), std::string::npos) << e.what();
+                    }
+                }
+            }
+    // Zero padding after a grid without IBLANK: accepted, as before.
+    const Spec plain;
+    const auto grids = gridsFor(plain);
+    const auto padded = writeFile(dir / "paddedxyz.bin", gridBytes(plain, grids) + std::string(16, '\0'));
+    writeFile(dir / "paddedq.bin", solutionBytes(plain, grids));
+    const Volume v = read(padded);
+    expectMatches(v, plain, grids);
+    ASSERT_FALSE(v.warnings.empty());
+    EXPECT_EQ(v.warnings.back(), "the grid file: 16 zero bytes after the grid ignored (padding, or an IBLANK array cut "
+                                 "at its start?)");
+    // Other bytes there are refused: they may be an IBLANK or a next grid cut short.
+    const auto garbage = writeFile(dir / "paddedxyz.bin", gridBytes(plain, grids) + std::string(16, '\1'));
+    expectIoError([&] { read(garbage); }, garbage, "short of a grid with IBLANK");
+}
+
+TEST(Plot3dReader, Issue20TruncatedBluntFinWithIblankIsRefused) {
+    SLABCAST_REQUIRE_DATA(xyz, "bluntfin/bluntfinxyz.bin");
+    // bluntfin (big-endian float32, no markers, 40,960 points) with an IBLANK of ones appended, then cut.
+    std::string bytes = readFileBytes(xyz);
+    ASSERT_EQ(bytes.size(), 12u + 12u * 40960u);
+    for (int p = 0; p < 40960; ++p) bytes += std::string("\0\0\0\1", 4);
+    const auto dir = scratchDir();
+    const auto whole = writeFile(dir / "blankedxyz.bin", bytes);
+    const Volume v = read(whole);
+    EXPECT_EQ(v.pointCount(), 40960u);
+    EXPECT_NE(v.format.find(", IBLANK"), std::string::npos) << v.format;
+    for (std::size_t cut : {std::size_t(1), std::size_t(100), bytes.size() / 10}) {
+        const auto p = writeFile(dir / "blankedxyz.bin", bytes.substr(0, bytes.size() - cut));
+        expectIoError([&] { read(p); }, p, "short of a grid with IBLANK");
+    }
+}
+
 TEST(Plot3dReader, SniffingRejectsTextAndOtherBinaries) {
     const auto dir = scratchDir();
     auto sniff = [&](const std::string& name, const std::string& bytes) {

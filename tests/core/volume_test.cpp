@@ -51,6 +51,39 @@ TEST(Volume, NaNCoordinateIsAnError) {
     }
 }
 
+// Issue 20, defect 4: one finite but absurd coordinate (a flipped exponent bit) moved the centre half way out,
+// and every other point collapsed into "duplicates" in float. It is refused, naming the point.
+TEST(Volume, Issue20AbsurdCoordinateIsRefusedNamingThePoint) {
+    auto p = grid(10, 0.1, glm::dvec3(0.0));
+    p[417].y = 1e37;
+    Volume v;
+    try {
+        v.setPositions(p);
+        FAIL() << "accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("point 417 at (0.7, 1e+37, 0.4) lies 1e+37 from the median"),
+                  std::string::npos)
+            << e.what();
+    }
+    p[417].y = -6.9e152;
+    EXPECT_THROW(v.setPositions(p), Error);
+    // A span beyond float, even without a single outlier: refused.
+    EXPECT_THROW(v.setPositions(std::vector<glm::dvec3>{{-1e300, 0, 0}, {0, 0, 0}, {1e300, 0, 0}}), Error);
+    // Far but plausible: a far field at 10^4 body lengths around a dense body; 80,000 coincident points and a
+    // few around them; a data set at 1e6 with spacing 1e-3; all these are kept.
+    auto far = grid(20, 0.05, glm::dvec3(0.0));
+    far.push_back({1e4, 0, 0});
+    far.push_back({-1e4, 0, 0});
+    EXPECT_NO_THROW(v.setPositions(far));
+    std::vector<glm::dvec3> same(80000, glm::dvec3(0.5));
+    same.push_back({1.5, 0.5, 0.5});
+    same.push_back({0.5, 3.5, 0.5});
+    EXPECT_NO_THROW(v.setPositions(same));
+    same.push_back({0.5, 0.5, 1e37}); // against the few that differ: refused
+    EXPECT_THROW(v.setPositions(same), Error);
+    EXPECT_NO_THROW(v.setPositions(grid(10, 1e-3, glm::dvec3(1e6, -2e6, 3e6))));
+}
+
 TEST(Volume, Empty) {
     Volume v;
     v.setPositions(std::span<const glm::dvec3>{});
