@@ -2,6 +2,7 @@
 #include "model/preset_export.h"
 
 #include "data/error.h"
+#include "hierarchy/hierarchy_file.h"
 #include "io/atomic_file.h"
 #include "model/transfer_function_io.h"
 
@@ -12,6 +13,8 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -44,6 +47,102 @@ std::string py(const std::filesystem::path& p) {
     return out + "'";
 }
 
+
+// A point list as Slabcast's reader takes it (core/io/point_list_reader.cpp), for ParaView's CSV Reader and
+// Table To Points; Python, run by the script.
+constexpr const char* kPointList = R"PY(
+def slabcast_point_list(path):
+    """ParaView's points of a point list, read as Slabcast reads it: the separator is the most frequent of
+    comma, semicolon and tab in the header, else runs of spaces; the coordinates are the columns x, y, z or
+    Points:0..2 (any case, a unit in brackets allowed: "x [m]"). Comment (# %) and blank lines, and the
+    decimal commas Slabcast accepts with semicolons, are not for ParaView's reader: they go to a cleaned copy."""
+    import csv, os, tempfile
+    with open(path, newline='', encoding='utf-8-sig') as f:
+        lines = f.read().splitlines()
+    rows = [l for l in lines if l.strip() and not l.lstrip().startswith(('#', '%'))]
+    header = rows[0]
+    counts = {c: header.count(c) for c in ',;\t'}
+    sep = max(counts, key=counts.get) if max(counts.values()) > 0 else None
+    names = next(csv.reader([header], delimiter=sep)) if sep else header.split()
+    def axis(name):
+        n = name.strip().lower()
+        unit = min([i for i in (n.find('['), n.find('(')) if i > 0], default=-1)
+        n = n[:unit].strip() if unit > 0 else n
+        for i, aliases in enumerate((('x', 'points:0', 'points_0', 'coordinates:0'),
+                                     ('y', 'points:1', 'points_1', 'coordinates:1'),
+                                     ('z', 'points:2', 'points_2', 'coordinates:2'))):
+            if n in aliases:
+                return i
+        return -1
+    xyz = [next(n for n in names if axis(n) == i) for i in range(3)]
+    if len(rows) != len(lines) or sep in (';', None):
+        cleaned = []
+        for l in rows:
+            fields = next(csv.reader([l], delimiter=sep)) if sep else l.split()
+            if sep == ';':
+                fields = [v.replace(',', '.') if '.' not in v else v for v in fields]
+            cleaned.append(','.join('"%s"' % v.replace('"', '""') if ',' in v else v for v in fields))
+        handle, copy = tempfile.mkstemp(suffix='.csv', prefix='slabcast_')
+        with os.fdopen(handle, 'w') as f:
+            f.write('\n'.join(cleaned) + '\n')
+        print('slabcast: %s read through the cleaned copy %s' % (path, copy))
+        path, sep = copy, ','
+    table = pv.CSVReader(FileName=[path])
+    table.FieldDelimiterCharacters = sep
+    return pv.TableToPoints(Input=table, XColumn=xyz[0], YColumn=xyz[1], ZColumn=xyz[2])
+)PY";
+
+// Slabcast's field names for vector arrays (Volume::addArray) in ParaView's terms; Python, run by the script.
+constexpr const char* kFieldArray = R"PY(
+def slabcast_field(data, name):
+    """(data, array) that colours by Slabcast's field `name`. Slabcast splits a vector array NAME into
+    NAME_Magnitude and NAME_X, NAME_Y, NAME_Z (NAME_0, NAME_1, ... for other component counts); a point
+    list's columns NAME:0, NAME:1, ... are one such array in Slabcast and separate columns in ParaView.
+    A Calculator makes the field under Slabcast's name: ColorBy with a component gives the same picture
+    with Projected tetra, but ParaView 5.11's Bunyk ray cast ignores the component (58/255 RMSE off on
+    bluntfin's Momentum_X, measured)."""
+    arrays = data.PointData
+    if name in arrays.keys():
+        return data, name
+    base, _, suffix = name.rpartition('_')
+    index = {'X': 0, 'Y': 1, 'Z': 2}.get(suffix, int(suffix) if suffix.isdigit() else None)
+    columns = []
+    if base in arrays.keys() and arrays[base].GetNumberOfComponents() > 1:
+        columns = ['"%s"[%d]' % (base, c) for c in range(arrays[base].GetNumberOfComponents())]
+    while not columns and '%s:%d' % (base, len(columns)) in arrays.keys():
+        columns.append('"%s:%d"' % (base, len(columns)))
+    if len(columns) >= 2 and suffix == 'Magnitude':
+        function = 'sqrt(%s)' % ' + '.join('%s^2' % c for c in columns)
+    elif len(columns) >= 2 and index is not None and index < len(columns):
+        function = columns[index]
+    else:
+        raise SystemExit('slabcast: ParaView has no array for the field %r (arrays: %s)' % (name, ', '.join(arrays.keys())))
+    return pv.Calculator(Input=data, ResultArrayName=name, Function=function), name
+)PY";
+
+std::string lowerName(const std::filesystem::path& p) {
+    std::string s = p.filename().string();
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+}
+
+// The PLOT3D reader's rule for the solution beside a grid (its solutionCandidates): "xyz" in the name
+// becomes "q" (the same case), and .x/.g/.grd/.xyz becomes .q; the first that exists.
+std::filesystem::path plot3dSolutionBeside(const std::filesystem::path& grid) {
+    std::vector<std::filesystem::path> candidates;
+    const std::string name = grid.filename().string(), lower = lowerName(grid);
+    if (const auto at = lower.rfind("xyz"); at != std::string::npos)
+        candidates.push_back(grid.parent_path() /
+                             (name.substr(0, at) + (std::isupper((unsigned char)name[at]) ? "Q" : "q") + name.substr(at + 3)));
+    const std::string ext = lowerName(grid.extension());
+    if (ext == ".x" || ext == ".g" || ext == ".grd" || ext == ".xyz")
+        candidates.push_back(std::filesystem::path(grid).replace_extension(".q"));
+    for (const auto& c : candidates) {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(c, ec)) return c;
+    }
+    return {};
+}
 
 // The generated script's choice of mapper at run time, once the mesh is known (see paraViewMapperChoice).
 // Python; the mesh is examined by ParaView's Programmable Filter with numpy, which comes with ParaView.
@@ -141,6 +240,42 @@ ParaViewMapperChoice paraViewMapperChoice(const Session& s) {
     return c;
 }
 
+ParaViewSource paraViewSource(const std::filesystem::path& dataFile) {
+    ParaViewSource src;
+    const std::string file = dataFile.string();
+    if (file.rfind("demo:", 0) == 0) {
+        src.problem = "a demo scene, which Slabcast generates: write it to a file with slabcast-cli generate "
+                      "(the same scene options), render that file and export its session";
+        return src;
+    }
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(dataFile, ec)) {
+        try {
+            if (looksLikeHierarchy(dataFile)) {
+                src.problem = "a Slabcast hierarchy (.slabh), which ParaView cannot read: export the session of "
+                              "the file it was built from";
+                return src;
+            }
+            src.format = sniffFormat(FileBuffer::read(dataFile));
+        } catch (const Error&) {
+            src.format.reset(); // unreadable now: decided by the name below, as the script will find it
+        }
+    }
+    // Not there (yet) or unrecognised: the name says what it is meant to be (as readVolume's fallback).
+    if (!src.format) {
+        const std::string name = lowerName(dataFile), ext = lowerName(dataFile.extension());
+        if (ext == ".vtk") src.format = FileFormat::LegacyVtk;
+        else if (ext.rfind(".vt", 0) == 0 || ext.rfind(".pvt", 0) == 0) src.format = FileFormat::VtkXml;
+        else if (name.find("xyz") != std::string::npos || ext == ".x" || ext == ".g" || ext == ".grd") src.format = FileFormat::Plot3d;
+        else if (ext == ".csv" || ext == ".txt" || ext == ".xyz" || ext == ".dat") src.format = FileFormat::PointList;
+        else if (ext == ".msh") src.format = FileFormat::Gmsh;
+        else if (ext == ".hierarchy") src.format = FileFormat::Enzo;
+        else src.problem = "not a format Slabcast recognises";
+    }
+    if (src.format == FileFormat::Plot3d) src.solution = plot3dSolutionBeside(dataFile);
+    return src;
+}
+
 std::string paraViewCameraXml(const Camera& c) {
     c.validate();
     std::string xml = "<?xml version=\"1.0\"?>\n<PVCameraConfiguration description=\"ParaView camera configuration\" "
@@ -200,6 +335,91 @@ Camera parseParaViewCamera(std::string_view xml, const std::string& source) {
     return c;
 }
 
+namespace {
+
+// The script's step 2: the data opened as Slabcast reads it, the field's array, and a point cloud's cells.
+std::string openDataPython(const Session& s, const ParaViewSource& src) {
+    std::ostringstream o;
+    o << "data_file = " << py(s.dataFile) << "\n"
+      << "field = '" << s.field << "'\n";
+    if (!src.format) {
+        o << "# 2. The data: " << src.problem << ".\n"
+          << "raise SystemExit('slabcast: ParaView cannot open ' + data_file + ': " << src.problem << "')\n";
+        return o.str();
+    }
+    o << "# 2. The data, opened as Slabcast reads it (the format from the file's content: "
+      << formatName(*src.format) << ").\n";
+    switch (*src.format) {
+    case FileFormat::LegacyVtk: o << "data = pv.LegacyVTKReader(FileNames=[data_file])\n"; break;
+    case FileFormat::Plot3d:
+        o << "# PLOT3D: the grid and the solution Slabcast reads beside it (without QFileName ParaView has no\n"
+             "# Density, Momentum, StagnationEnergy). AutoDetectFormat finds the byte order, precision, record\n"
+             "# markers and IBLANK from the sizes, as Slabcast's reader does (bluntfin: big-endian, float, none of\n"
+             "# either); Functions adds the arrays Slabcast derives (VTK's formulas, gamma 1.4, R 1); MergeBlocks\n"
+             "# makes one grid of every block, as Slabcast reads them.\n";
+        if (src.solution.empty())
+            o << "# No solution file was found beside the grid: the grid alone, as Slabcast reads it.\n"
+                 "data = pv.PLOT3DReader(FileName=data_file)\n";
+        else
+            o << "data = pv.PLOT3DReader(FileName=data_file, QFileName=[" << py(src.solution) << "])\n";
+        o << "data.AutoDetectFormat = 1\n"
+             "data.Functions = ['Scalar - Pressure', 'Scalar - Temperature', 'Scalar - Velocity magnitude', "
+             "'Vector - Velocity']\n"
+             "data = pv.MergeBlocks(Input=data)\n";
+        break;
+    case FileFormat::PointList:
+        o << "# A point list: ParaView's CSV Reader makes a table of it, Table To Points the points.\n"
+          << kPointList << "\ndata = slabcast_point_list(data_file)\n";
+        break;
+    case FileFormat::Enzo:
+        o << "# ParaView reads Enzo as AMR boxes; Slabcast takes the leaf cells as points: the pictures differ.\n"
+             "data = pv.OpenDataFile(data_file)\n";
+        break;
+    case FileFormat::Gmsh:
+        o << "# Gmsh needs ParaView's Gmsh reader plugin (Tools > Manage Plugins), else no reader is found.\n"
+             "data = pv.OpenDataFile(data_file)\n";
+        break;
+    case FileFormat::VtkXml: o << "data = pv.OpenDataFile(data_file)\n"; break;
+    }
+    o << "data.UpdatePipeline()\n"
+      << kFieldArray
+      << "\n# (ParaView's Programmable Filter, run below, leaves numpy's names in this script's globals: no 'array'.)\n"
+         "data, field_array = slabcast_field(data, field)\n"
+         "# Volume rendering needs cells: a point cloud (a point list's points have none) gets Delaunay 3D,\n"
+         "# as Slabcast's reference.\n"
+         "info = data.GetDataInformation()\n"
+         "delaunay = info.GetNumberOfCells() == 0 or info.GetDataSetTypeAsString() == 'vtkPolyData'\n"
+         "if delaunay:\n"
+         "    data = pv.Delaunay3D(Input=data)\n";
+    return o.str();
+}
+
+// The script's clip box (empty without one).
+std::string clipPython(const std::optional<Bounds>& box) {
+    if (!box) return {};
+    const glm::dvec3 size = box->max - box->min;
+    std::ostringstream o;
+    o << "\n# The clip box. Slabcast drops the points outside it and trims every slab to it, so its picture is\n"
+         "# the data cut exactly at the box's faces: ParaView's Clip by a box with Exact on cuts the cells there.\n"
+         "# Measured against Slabcast's PNG of a clipped post.vtk (256x256, /255 RMSE): exact clip 1.81; the\n"
+         "# inexact clip (planes through the cells) 3.85; crinkle clip and Extract Cells By Region, which keep\n"
+         "# whole cells across the faces, 17.8.\n"
+         "data = pv.Clip(Input=data, ClipType='Box')\n"
+         "data.ClipType.UseReferenceBounds = 0\n"
+         "data.ClipType.Position = [" << num(box->min.x) << ", " << num(box->min.y) << ", " << num(box->min.z) << "]\n"
+         "data.ClipType.Length = [" << num(size.x) << ", " << num(size.y) << ", " << num(size.z) << "]\n"
+         "data.ClipType.Rotation = [0, 0, 0]\n"
+         "data.Exact = 1\n"
+         "data.Invert = 1  # keep the inside\n"
+         "data.Crinkleclip = 0\n"
+         "# The cut leaves wedges and pyramids at the faces, where Bunyk ray cast draws stripes (10.3 off the\n"
+         "# same PNG): as tetrahedra, the mapper is chosen below as without a clip box.\n"
+         "data = pv.Tetrahedralize(Input=data)\n";
+    return o.str();
+}
+
+} // namespace
+
 std::string paraViewScript(const Session& s, const std::string& presetName, const std::filesystem::path& presetFile,
                            const std::filesystem::path& cameraFile, const std::filesystem::path& pngFile) {
     s.validate();
@@ -211,14 +431,7 @@ std::string paraViewScript(const Session& s, const std::string& presetName, cons
          "import paraview.simple as pv\n"
          "from paraview import servermanager\n"
          "pv._DisableFirstRenderCameraReset()  # 1. otherwise the first Render() resets the camera\n\n"
-         "data_file = " << py(s.dataFile) << "\n"
-         "field = '" << s.field << "'\n"
-         "# 2. The data; volume rendering needs cells: a point cloud gets Delaunay 3D, as Slabcast's reference.\n"
-         "data = pv.OpenDataFile(data_file)\n"
-         "data.UpdatePipeline()\n"
-         "delaunay = data.GetDataInformation().GetNumberOfCells() == 0\n"
-         "if delaunay:\n"
-         "    data = pv.Delaunay3D(Input=data)\n"
+      << openDataPython(s, paraViewSource(s.dataFile)) << clipPython(s.clipBox)
       << "\n# The mapper: ParaView's most faithful picture of this view, measured against Slabcast's exact reference\n"
          "# (Slabcast's tests/bench/README.md).\n"
       << choice.reason << "bunyk_exact = " << (choice.bunykExact ? "True" : "False") << "\n"
@@ -227,13 +440,13 @@ std::string paraViewScript(const Session& s, const std::string& presetName, cons
       << "view = pv.GetActiveViewOrCreate('RenderView')\n"
          "view.ViewSize = [" << s.width << ", " << s.height << "]\n"
          "display = pv.Show(data, view)\n"
-         "pv.ColorBy(display, ('POINTS', field))\n"
+         "pv.ColorBy(display, ('POINTS', field_array))\n"
          "display.SetRepresentationType('Volume')\n"
          "display.SelectMapper = mapper  # chosen above\n\n"
          "# 3. The transfer function: colour and opacity need separate ApplyPreset calls; False keeps data values.\n"
          "pv.ImportPresets(" << py(presetFile) << ")\n"
-         "lut = pv.GetColorTransferFunction(field)\n"
-         "pwf = pv.GetOpacityTransferFunction(field)\n"
+         "lut = pv.GetColorTransferFunction(field_array)\n"
+         "pwf = pv.GetOpacityTransferFunction(field_array)\n"
          "lut.AutomaticRescaleRangeMode = 'Never'\n"
          "lut.ApplyPreset('" << presetName << "', False)\n"
          "pwf.ApplyPreset('" << presetName << "', False)\n"
@@ -285,8 +498,23 @@ std::string visitScript(const Session& s, const std::string& colorTableName) {
     o << "# Reproduces a Slabcast view in VisIt (generated by Slabcast). Run: visit -cli -nowin -s THIS.py\n"
          "# VisIt's volume plot scales opacity by its own sample count: compare the pictures, not the numbers.\n"
          "OpenDatabase(" << py(s.dataFile) << ")\n"
-         "AddPlot('Volume', '" << s.field << "')\n"
-         "v = VolumeAttributes()\n"
+         "AddPlot('Volume', '" << s.field << "')\n";
+    if (s.clipBox) {
+        const Bounds& b = *s.clipBox;
+        // VisIt's Box operator keeps whole cells (Some: those with a point inside): close to Slabcast's cut
+        // at the box faces where the cells are small.
+        o << "# Slabcast's clip box: VisIt's Box operator, keeping the cells with any part inside (Slabcast cuts\n"
+             "# them exactly at the faces).\n"
+             "AddOperator('Box')\n"
+             "box = BoxAttributes()\n"
+             "box.amount = box.Some\n"
+             "box.minx, box.maxx = " << num(b.min.x) << ", " << num(b.max.x) << "\n"
+             "box.miny, box.maxy = " << num(b.min.y) << ", " << num(b.max.y) << "\n"
+             "box.minz, box.maxz = " << num(b.min.z) << ", " << num(b.max.z) << "\n"
+             "box.inverse = 0\n"
+             "SetOperatorOptions(box)\n";
+    }
+    o << "v = VolumeAttributes()\n"
          "v.colorControlPoints.ClearControlPoints()\n";
     for (const ColorPoint& p : tf.colors)
         o << "cp = ColorControlPoint(); cp.colors = (" << std::lround(255 * p.rgb.x) << ", " << std::lround(255 * p.rgb.y)
@@ -353,6 +581,16 @@ std::string osprayJson(const Session& s) {
                                                : "resampled evenly from Slabcast's control points"}}},
                      {"camera", camera},
                      {"imageSize", QJsonArray{s.width, s.height}}};
+    // OSPRay has no clip box of its own: an application clips a volume with a clipping geometry (a box,
+    // inverted to keep the inside) in the volume's group. Recorded here for it, in data coordinates.
+    if (s.clipBox)
+        root.insert("clipBox", QJsonObject{{"lower", QJsonArray{s.clipBox->min.x, s.clipBox->min.y, s.clipBox->min.z}},
+                                           {"upper", QJsonArray{s.clipBox->max.x, s.clipBox->max.y, s.clipBox->max.z}},
+                                           {"note", "Slabcast drops the points outside this box and cuts the data "
+                                                    "at its faces; in OSPRay, a box geometry as the volume "
+                                                    "group's clippingGeometry, with invertNormals on"}});
+    else
+        root.insert("clipBox", QJsonValue::Null);
     return QJsonDocument(root).toJson(QJsonDocument::Indented).toStdString();
 }
 

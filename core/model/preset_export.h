@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include "io/volume_reader.h"
 #include "model/camera.h"
 #include "model/session.h"
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -35,11 +37,29 @@ struct ParaViewMapperChoice {
 /// Throws RangeError for an invalid session.
 ParaViewMapperChoice paraViewMapperChoice(const Session& session);
 
+/// How the exported ParaView script opens a session's data file: as Slabcast reads it.
+struct ParaViewSource {
+    /// The format Slabcast finds in the file's content (by its name when the file is not there at export
+    /// time); nullopt when ParaView cannot open the data, and `problem` says why (a demo scene, a .slabh
+    /// hierarchy, an unrecognised file).
+    std::optional<FileFormat> format;
+    /// PLOT3D: the solution (q) file Slabcast reads with the grid (the grid's name with "q" for "xyz", or
+    /// .q for .x/.g/.grd/.xyz); empty when there is none.
+    std::filesystem::path solution;
+    std::string problem;
+};
+/// Reads at most the file's content to sniff it; never throws.
+ParaViewSource paraViewSource(const std::filesystem::path& dataFile);
+
 /// A pvpython script (FORMATS.md section 3, every step in order) that opens `session`'s data, applies the
 /// preset `presetFile` named `presetName` to colour and opacity separately (and the log-scale flag, which
 /// ApplyPreset drops in 5.11), sets the unit distance, the background, the camera from `cameraFile`, renders
 /// with the mapper of paraViewMapperChoice (the script says what it chose and why, in its comments and its
-/// output) and saves `pngFile` at the session's size. Point clouds without cells get ParaView's Delaunay 3D first, as Slabcast's reference does.
+/// output) and saves `pngFile` at the session's size. The data opens as paraViewSource() says: PLOT3D with
+/// its solution file and Slabcast's derived arrays, a point list through CSV Reader and Table To Points;
+/// point clouds then get ParaView's Delaunay 3D, as Slabcast's reference does. A field Slabcast split off a
+/// vector array (NAME_X, NAME_Magnitude) is coloured by that array's component; a clip box becomes ParaView's
+/// exact Clip by a box, which cuts the cells at its faces as Slabcast's picture does.
 std::string paraViewScript(const Session& session, const std::string& presetName,
                            const std::filesystem::path& presetFile, const std::filesystem::path& cameraFile,
                            const std::filesystem::path& pngFile);
@@ -47,11 +67,12 @@ std::string paraViewScript(const Session& session, const std::string& presetName
 /// A VisIt colour table (.ct XML, FORMATS.md section 4) of the transfer function's colours.
 std::string visitColorTable(const TransferFunction& tf, const std::string& name);
 /// A VisIt CLI script: open the data, a Volume plot of the field with the colour table and a 256-entry
-/// freeform opacity, and View3DAttributes from the camera.
+/// freeform opacity, and View3DAttributes from the camera; a clip box becomes a Box operator.
 std::string visitScript(const Session& session, const std::string& colorTableName);
 
 /// OSPRay: a `piecewiseLinear` transfer function (colours and opacities evenly resampled, 256 entries, over
-/// the value range) and the camera, as JSON.
+/// the value range), the camera and the clip box ("clipBox": {"lower", "upper"} or null; OSPRay's JSON has
+/// no clipping of its own: a volume's clipping geometry is for the application to build), as JSON.
 std::string osprayJson(const Session& session);
 
 /// Writes the files for `target` into `folder` (created if needed), each atomically; returns their paths.

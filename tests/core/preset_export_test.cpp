@@ -62,7 +62,8 @@ TEST(PresetExport, ParaViewCameraRoundTrips) {
 
 TEST(PresetExport, ParaViewScriptFollowsEveryStepInOrder) {
     const std::string py = paraViewScript(session(), "Slabcast x 1234", "/out/x.json", "/out/x.pvcc", "/out/x.png");
-    const char* steps[] = {"_DisableFirstRenderCameraReset()", "data_file = r'/data/post.vtk'", "OpenDataFile(data_file)", "Delaunay3D",
+    const char* steps[] = {"_DisableFirstRenderCameraReset()", "data_file = r'/data/post.vtk'", "LegacyVTKReader(FileNames=[data_file])",
+                           "slabcast_field(data, field)", "Delaunay3D",
                            "bunyk_exact = True", "perspective = True", "examine_mesh(data, 5 if delaunay else 10)",
                            "pv.Threshold(", "SetRepresentationType('Volume')", "SelectMapper = mapper",
                            "ImportPresets(r'/out/x.json')", "AutomaticRescaleRangeMode = 'Never'",
@@ -105,6 +106,94 @@ TEST(PresetExport, ParaViewMapperChoiceFollowsTheTransferFunctionAndTheCamera) {
     const std::string ortho = paraViewScript(s, "n", "/p.json", "/c.pvcc", "/o.png");
     EXPECT_FALSE(paraViewMapperChoice(s).perspective);
     EXPECT_NE(ortho.find("perspective = False"), std::string::npos) << "no thickness table: the slivers stay";
+}
+
+// Issue 19, item 4: every export reproduces the clip box.
+TEST(PresetExport, ClipBoxInEveryExport) {
+    Session s = session();
+    for (const auto& [name, text] : {std::pair{"paraview", paraViewScript(s, "n", "/p.json", "/c.pvcc", "/o.png")},
+                                     std::pair{"visit", visitScript(s, "x")}})
+        EXPECT_EQ(text.find("Box"), std::string::npos) << name << ": no clip box, no box";
+    EXPECT_TRUE(QJsonDocument::fromJson(QByteArray::fromStdString(osprayJson(s))).object()["clipBox"].isNull());
+
+    s.clipBox = Bounds{{-1.0, -2.0, 0.0}, {2.5, 1.5, 0.8}};
+    const std::string py = paraViewScript(s, "n", "/p.json", "/c.pvcc", "/o.png");
+    const char* steps[] = {"slabcast_field(data, field)", "pv.Clip(Input=data, ClipType='Box')",
+                           "UseReferenceBounds = 0", "Position = [-1, -2, 0]", "Length = [3.5, 3.5, 0.8",
+                           "Exact = 1", "Invert = 1", "Crinkleclip = 0", "pv.Tetrahedralize(Input=data)",
+                           "examine_mesh(data", "pv.Show(data, view)"};
+    std::size_t at = 0;
+    for (const char* step : steps) {
+        const std::size_t found = py.find(step, at);
+        ASSERT_NE(found, std::string::npos) << "missing or out of order: " << step;
+        at = found;
+    }
+    const std::string visit = visitScript(s, "x");
+    for (const char* line : {"AddOperator('Box')", "box.minx, box.maxx = -1, 2.5", "box.miny, box.maxy = -2, 1.5",
+                             "box.minz, box.maxz = 0, 0.8", "SetOperatorOptions(box)"})
+        EXPECT_NE(visit.find(line), std::string::npos) << line;
+    EXPECT_LT(visit.find("AddOperator('Box')"), visit.find("DrawPlots()"));
+    const QJsonObject box = QJsonDocument::fromJson(QByteArray::fromStdString(osprayJson(s))).object()["clipBox"].toObject();
+    EXPECT_EQ(box["lower"].toArray(), (QJsonArray{-1.0, -2.0, 0.0}));
+    EXPECT_EQ(box["upper"].toArray(), (QJsonArray{2.5, 1.5, 0.8}));
+}
+
+// Issue 19, item 13: the script opens every format as Slabcast reads it.
+TEST(PresetExport, ParaViewSourceByContentAndName) {
+    const auto dir = test::scratchDir();
+    // PLOT3D has no magic word: a grid Slabcast cannot sniff is PLOT3D by its name, with the q file beside it.
+    test::writeFile(dir / "finXYZ.bin", "not a grid");
+    test::writeFile(dir / "finQ.bin", "q");
+    ParaViewSource src = paraViewSource(dir / "finXYZ.bin");
+    EXPECT_EQ(src.format, FileFormat::Plot3d);
+    EXPECT_EQ(src.solution, dir / "finQ.bin");
+    test::writeFile(dir / "wing.x", "grid");
+    EXPECT_TRUE(paraViewSource(dir / "wing.x").solution.empty()) << "no wing.q";
+    test::writeFile(dir / "wing.q", "q");
+    EXPECT_EQ(paraViewSource(dir / "wing.x").solution, dir / "wing.q");
+
+    Session s = session();
+    s.dataFile = dir / "finXYZ.bin";
+    s.field = "Momentum_X";
+    std::string py = paraViewScript(s, "n", "/p.json", "/c.pvcc", "/o.png");
+    for (const char* line : {"pv.PLOT3DReader(FileName=data_file, QFileName=[", "finQ.bin'])", "AutoDetectFormat = 1",
+                             "'Scalar - Pressure', 'Scalar - Temperature', 'Scalar - Velocity magnitude', 'Vector - Velocity'",
+                             "pv.MergeBlocks(Input=data)", "field = 'Momentum_X'", "pv.Calculator(Input=data, ResultArrayName=name",
+                             "'\"%s\"[%d]' % (base, c)", "pv.ColorBy(display, ('POINTS', field_array))",
+                             "GetColorTransferFunction(field_array)"})
+        EXPECT_NE(py.find(line), std::string::npos) << line;
+
+    // Content first: a point list named .dat, a legacy VTK file named .txt.
+    test::writeFile(dir / "cloud.dat", "# points\nX [m];y;z;t\n1,5;2;3;4\n");
+    EXPECT_EQ(paraViewSource(dir / "cloud.dat").format, FileFormat::PointList);
+    test::writeFile(dir / "mesh.txt", "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\nPOINTS 0 float\n");
+    EXPECT_EQ(paraViewSource(dir / "mesh.txt").format, FileFormat::LegacyVtk);
+    s.dataFile = dir / "cloud.dat";
+    py = paraViewScript(s, "n", "/p.json", "/c.pvcc", "/o.png");
+    for (const char* line : {"def slabcast_point_list(path)", "pv.CSVReader(FileName=[path])", "pv.TableToPoints(Input=table",
+                             "data = slabcast_point_list(data_file)", "pv.Delaunay3D(Input=data)"})
+        EXPECT_NE(py.find(line), std::string::npos) << line;
+    EXPECT_EQ(paraViewSource("/nowhere/cells.vtu").format, FileFormat::VtkXml) << "missing: by its name";
+
+    // What ParaView cannot open: the script says so and stops.
+    for (const char* data : {"demo:halos?points=3000&seed=1", "/nowhere/thing.bin"}) {
+        s.dataFile = data;
+        const ParaViewSource none = paraViewSource(s.dataFile);
+        EXPECT_FALSE(none.format) << data;
+        py = paraViewScript(s, "n", "/p.json", "/c.pvcc", "/o.png");
+        EXPECT_NE(py.find("raise SystemExit('slabcast: ParaView cannot open ' + data_file + ': " + none.problem),
+                  std::string::npos)
+            << py;
+    }
+}
+
+TEST(PresetExport, ParaViewSourceOfTheRealFiles) {
+    SLABCAST_REQUIRE_DATA(grid, "bluntfin/bluntfinxyz.bin");
+    const ParaViewSource src = paraViewSource(grid);
+    EXPECT_EQ(src.format, FileFormat::Plot3d);
+    EXPECT_EQ(src.solution, grid.parent_path() / "bluntfinq.bin");
+    SLABCAST_REQUIRE_DATA(points, "enzo_amr/enzo_points.csv");
+    EXPECT_EQ(paraViewSource(points).format, FileFormat::PointList);
 }
 
 TEST(PresetExport, VisItAndOSPRay) {
