@@ -16,9 +16,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace slabcast {
@@ -204,6 +206,25 @@ struct FrameState {
 
 struct CpuCompositor::Impl : FrameState {
     std::shared_ptr<const TransferTable> table; ///< the frame's (setTransferTable takes effect at beginFrame)
+
+    // The occupancy's crossings are rasterized on a thread of their own while the pipeline slices and meshes
+    // (beginFrame comes before the first slab, and the crossings are needed only when a batch is drawn): a new
+    // view's time no longer includes them, the pipeline leaving part of both cores idle in its serial steps.
+    // That thread runs the rasterizer's passes on `pool` beside the slabs' set-up (parallelFor from outside
+    // the pool, so neither waits for the other's tasks). Results are read after waitOccupancy() only.
+    std::unique_ptr<WorkerPool> occupancyThread;
+    bool occupancyPending = false;
+    std::exception_ptr occupancyError;
+    std::size_t occupancyCrossings = 0;
+    double occupancySeconds = 0.0;
+
+    /// Waits for the frame's crossings; rethrows what computing them threw.
+    void waitOccupancy() {
+        if (!occupancyPending) return;
+        occupancyThread->waitIdle();
+        occupancyPending = false;
+        if (occupancyError) std::rethrow_exception(std::exchange(occupancyError, nullptr));
+    }
 
     void clearBatch() {
         passes.clear();
@@ -751,7 +772,10 @@ CpuCompositor::CpuCompositor(const CompositorSettings& settings) : m_impl(std::m
     m_frameSettings = m_settings;
 }
 
-CpuCompositor::~CpuCompositor() = default;
+CpuCompositor::~CpuCompositor() {
+    // A frame left open (its pipeline threw) may still be computing its crossings into the members.
+    if (m_impl && m_impl->occupancyPending) m_impl->occupancyThread->waitIdle();
+}
 
 void CpuCompositor::setSettings(const CompositorSettings& settings) {
     settings.validate();
@@ -763,6 +787,11 @@ void CpuCompositor::setTransferTable(std::shared_ptr<const TransferTable> table)
 void CpuCompositor::beginFrame(const FrameInfo& frame) {
     if (!m_table) throw RangeError("CpuCompositor: no transfer table set before beginFrame");
     Impl& d = *m_impl;
+    if (d.occupancyPending) { // the last frame was left open (its pipeline threw): its crossings are not needed
+        d.occupancyThread->waitIdle();
+        d.occupancyPending = false;
+        d.occupancyError = nullptr;
+    }
     const CompositorSettings& s = m_settings;
     const double aspect = double(s.fullWidth()) / double(s.fullHeight());
     // The x and y rows of both projections do not depend on near and far; a degenerate depth range (nothing
@@ -817,16 +846,30 @@ void CpuCompositor::beginFrame(const FrameInfo& frame) {
 
     d.occupancy = m_boundary && m_boundary->usable();
     m_occupancy = {};
+    d.clipped = d.occupancy && frame.clipBox.has_value();
     if (d.occupancy) {
-        const auto t0 = std::chrono::steady_clock::now();
-        computeOccupancy(d, *m_boundary, depth.nearDistance, d.pool.get());
-        d.clipped = frame.clipBox.has_value();
-        if (d.clipped) computeClipRanges(d, *frame.clipBox);
         m_occupancy.on = true;
-        m_occupancy.crossings = d.crossings.size();
-        m_occupancy.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    } else {
-        d.clipped = false;
+        auto crossings = [&d, surface = m_boundary, nearDistance = depth.nearDistance] {
+            const auto t0 = std::chrono::steady_clock::now();
+            try {
+                computeOccupancy(d, *surface, nearDistance, d.pool.get());
+                if (d.clipped) computeClipRanges(d, *d.frame.clipBox);
+            } catch (...) {
+                d.occupancyError = std::current_exception();
+            }
+            d.occupancyCrossings = d.crossings.size();
+            d.occupancySeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        };
+        if (d.pool) {
+            if (!d.occupancyThread) d.occupancyThread = std::make_unique<WorkerPool>(1);
+            d.occupancyPending = true;
+            d.occupancyThread->submit(std::move(crossings));
+        } else {
+            crossings(); // one thread: everything inline
+            if (d.occupancyError) std::rethrow_exception(std::exchange(d.occupancyError, nullptr));
+            m_occupancy.crossings = d.occupancyCrossings;
+            m_occupancy.seconds = d.occupancySeconds;
+        }
     }
 
     const bool clipLines = m_showClip && frame.clipBox.has_value();
@@ -983,6 +1026,11 @@ void CpuCompositor::consumeSlab(const MeshedSlab& slab) {
 
 void CpuCompositor::flushBatch() {
     Impl& d = *m_impl;
+    if (d.occupancyPending) {
+        d.waitOccupancy();
+        m_occupancy.crossings = d.occupancyCrossings;
+        m_occupancy.seconds = d.occupancySeconds;
+    }
     if (d.passes.empty()) return;
     // 4. Tiles in parallel, each drawing every slab of the batch: every pixel is written by its tile's task alone.
     RasterContext ctx{*d.table, d};

@@ -296,6 +296,48 @@ TEST(Occupancy, WithoutASurfaceNothingChanges) {
     EXPECT_EQ(compareImages(before, after).maxError, 0.0);
 }
 
+// The crossings are computed on a thread of their own beside the pipeline (CpuCompositor::beginFrame): one
+// compositor thread (everything inline) and two give the same image bit for bit, and a frame left open with its
+// crossings still being computed can be begun again or destroyed.
+TEST(Occupancy, CrossingsBesideThePipelineChangeNothingAndAnOpenFrameIsSafe) {
+    const auto volume = block(6, glm::dvec3(3.0, 2.0, 1.0), [](int i, int j, int) { return i == 2 && j == 1; });
+    const Camera camera = Camera::isometric(volume->bounds(), Projection::Perspective);
+    const auto surface = std::make_shared<const BoundarySurface>(boundaryOfCells(*volume));
+    ImageRgba images[2];
+    for (int threads : {1, 2}) {
+        CompositorSettings cs;
+        cs.threads = threads;
+        Preview preview(volume, cs);
+        preview.cpu.setBoundary(surface);
+        images[threads - 1] = renderFrame(preview.pipeline, preview.cpu, camera, 96, 80);
+        EXPECT_TRUE(preview.cpu.occupancyStats().on);
+        EXPECT_GT(preview.cpu.occupancyStats().crossings, 0u);
+    }
+    EXPECT_EQ(compareImages(images[0], images[1]).maxError, 0.0);
+    double alpha = 0.0;
+    for (const glm::vec4& p : images[1].pixels()) alpha += p.w;
+    EXPECT_GT(alpha, 1.0); // it drew something
+
+    CompositorSettings cs;
+    cs.threads = 2;
+    cs.width = 96;
+    cs.height = 80;
+    Preview preview(volume, cs);
+    preview.cpu.setBoundary(surface);
+    FrameInfo frame;
+    frame.camera = camera;
+    frame.view = camera.viewMatrix();
+    frame.bounds = volume->bounds();
+    frame.depth = camera.nearFar(volume->bounds());
+    preview.cpu.beginFrame(frame); // left open, as when the pipeline throws
+    EXPECT_EQ(compareImages(renderFrame(preview.pipeline, preview.cpu, camera, 96, 80), images[1]).maxError, 0.0);
+    auto abandoned = std::make_unique<CpuCompositor>(cs);
+    abandoned->setTransferTable(std::make_shared<const TransferTable>(constantTf(0.8)));
+    abandoned->setBoundary(surface);
+    abandoned->beginFrame(frame);
+    abandoned.reset(); // destroyed with its crossings possibly still being computed
+}
+
 TEST(Occupancy, Issue17ConcaveHullOfAnLShapedCloudDrawsNothingInItsNotch) {
     // The points of an L-shaped block without its cells (a point cloud): the convex hull fills the notch, the
     // concave hull (alpha 1.5 lattice spacings: every lattice cube inside, no tetrahedron across the notch
