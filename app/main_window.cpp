@@ -26,6 +26,7 @@
 #include <QActionGroup>
 #include <QApplication>
 #include <QClipboard>
+#include <QColorDialog>
 #include <QCloseEvent>
 #include <QDragEnterEvent>
 #include <QDropEvent>
@@ -350,6 +351,7 @@ void MainWindow::createActions() {
         m_settings.occupancy = on;
         if (!m_applying) markModified(); // not an undo step, but the session has changed
     });
+    createRenderMenu();
     QMenu* surface = m_viewMenu->addMenu(tr("Data shape s&urface"));
     surface->setToolTipsVisible(true);
     m_surfaceGroup = new QActionGroup(this);
@@ -377,6 +379,136 @@ void MainWindow::createActions() {
         setSurfaceChoice({kind, std::nullopt});
     });
     createHelpMenu();
+}
+
+void MainWindow::createRenderMenu() {
+    // What makes the picture besides the data and the transfer function, as sessions and the CLI have it. The
+    // picture on screen is the one a session of these settings exports.
+    m_renderMenu = m_viewMenu->addMenu(tr("&Render settings"));
+    m_renderMenu->setToolTipsVisible(true);
+    const auto group = [this](QMenu* menu) {
+        auto* g = new QActionGroup(menu);
+        g->setExclusive(true);
+        return g;
+    };
+    const auto choice = [](QMenu* menu, QActionGroup* g, const QString& text, const QString& name,
+                           const QString& tip = {}) {
+        QAction* a = menu->addAction(text);
+        a->setCheckable(true);
+        a->setObjectName(name);
+        a->setToolTip(tip);
+        g->addAction(a);
+        return a;
+    };
+
+    QMenu* background = m_renderMenu->addMenu(tr("&Background"));
+    m_backgroundGroup = group(background);
+    const struct {
+        QString text, name;
+        glm::dvec3 rgb;
+    } backgrounds[] = {{tr("&Dark (as ParaView)"), "background:dark", {0.1, 0.1, 0.12}},
+                       {tr("&Black"), "background:black", {0.0, 0.0, 0.0}},
+                       {tr("&Grey"), "background:grey", {0.32, 0.34, 0.43}},
+                       {tr("&White"), "background:white", {1.0, 1.0, 1.0}}};
+    for (const auto& b : backgrounds) {
+        QAction* a = choice(background, m_backgroundGroup, b.text, b.name);
+        const glm::dvec3 rgb = b.rgb;
+        a->setData(QColor::fromRgbF(float(rgb.x), float(rgb.y), float(rgb.z)));
+        connect(a, &QAction::triggered, this, [this, rgb] { setBackground(rgb); });
+    }
+    background->addSeparator();
+    background->addAction(tr("&Other colour..."), this, [this] {
+        const glm::dvec3 now = m_settings.background;
+        const QColor picked = QColorDialog::getColor(QColor::fromRgbF(float(now.x), float(now.y), float(now.z)), this,
+                                                     tr("Background"));
+        if (picked.isValid()) setBackground({picked.redF(), picked.greenF(), picked.blueF()});
+    });
+
+    QMenu* boundary = m_renderMenu->addMenu(tr("Slab &boundary"));
+    boundary->setToolTipsVisible(true);
+    m_boundaryGroup = group(boundary);
+    const struct {
+        QString text, tip;
+        BoundaryMode mode;
+    } boundaries[] = {
+        {tr("&Nearest (default)"), tr("Each slab covers the box's cut, with the nearest point's value at its corners"),
+         BoundaryMode::Nearest},
+        {tr("&Hull"), tr("Each slab covers its points' convex hull only (the paper's)"), BoundaryMode::Hull},
+        {tr("&Transparent"), tr("Each slab covers the box's cut, transparent at its corners"), BoundaryMode::Transparent},
+    };
+    for (const auto& b : boundaries) {
+        QAction* a = choice(boundary, m_boundaryGroup, b.text,
+                            "boundary:" + QString::fromStdString(boundaryModeName(b.mode)), b.tip);
+        const BoundaryMode mode = b.mode;
+        connect(a, &QAction::triggered, this, [this, mode] {
+            m_settings.boundary = mode;
+            applyRenderSettings();
+        });
+    }
+
+    QMenu* classification = m_renderMenu->addMenu(tr("&Classification"));
+    m_classificationGroup = group(classification);
+    for (const auto& [text, c] : {std::pair{tr("Per &fragment (default)"), Classification::PerFragment},
+                                  std::pair{tr("Per &vertex"), Classification::PerVertex}}) {
+        QAction* a = choice(classification, m_classificationGroup, text,
+                            "classification:" + QString::fromStdString(classificationName(c)));
+        const Classification value = c;
+        connect(a, &QAction::triggered, this, [this, value] {
+            m_settings.classification = value;
+            applyRenderSettings();
+        });
+    }
+
+    QMenu* slabs = m_renderMenu->addMenu(tr("&Slabs"));
+    slabs->setToolTipsVisible(true);
+    m_slabGroup = group(slabs);
+    for (int count : {12, 25, 50, 100, 200}) {
+        QAction* a = choice(slabs, m_slabGroup,
+                            count == kDefaultTargetSlabCount ? tr("%1 (default)").arg(count) : QString::number(count),
+                            QString("slabs:%1").arg(count),
+                            tr("Slice into about %1 slabs (more: thinner slabs, fewer points each)").arg(count));
+        a->setData(count);
+        connect(a, &QAction::triggered, this, [this, count] { setTargetSlabCount(count); });
+    }
+    slabs->addSeparator();
+    slabs->addAction(tr("&Other..."), this, [this] {
+        bool ok = false;
+        const int count = QInputDialog::getInt(this, tr("Slabs"), tr("Target slab count:"),
+                                               m_settings.slicing.targetSlabCount.value_or(kDefaultTargetSlabCount), 1,
+                                               10000, 1, &ok);
+        if (ok) setTargetSlabCount(count);
+    });
+    syncRenderMenu();
+}
+
+void MainWindow::setBackground(const glm::dvec3& rgb) {
+    m_settings.background = rgb;
+    applyRenderSettings();
+}
+
+void MainWindow::setTargetSlabCount(int count) {
+    m_settings.slicing.targetSlabCount = count;
+    applyRenderSettings();
+}
+
+void MainWindow::applyRenderSettings() {
+    m_viewport->setBackground(m_settings.background);
+    m_viewport->setPictureSettings(m_settings.slicing, m_settings.boundary, m_settings.classification);
+    syncRenderMenu();
+    if (!m_applying) markModified(); // not an undo step, but the session has changed
+}
+
+void MainWindow::syncRenderMenu() {
+    if (!m_renderMenu) return;
+    const glm::dvec3 bg = m_settings.background;
+    const QColor now = QColor::fromRgbF(float(bg.x), float(bg.y), float(bg.z));
+    for (QAction* a : m_backgroundGroup->actions()) a->setChecked(a->data().value<QColor>() == now);
+    const QString boundary = "boundary:" + QString::fromStdString(boundaryModeName(m_settings.boundary));
+    for (QAction* a : m_boundaryGroup->actions()) a->setChecked(a->objectName() == boundary);
+    const QString classification = "classification:" + QString::fromStdString(classificationName(m_settings.classification));
+    for (QAction* a : m_classificationGroup->actions()) a->setChecked(a->objectName() == classification);
+    const int target = m_settings.slicing.targetSlabCount.value_or(-1);
+    for (QAction* a : m_slabGroup->actions()) a->setChecked(a->data().toInt() == target);
 }
 
 QString MainWindow::controlsText() {
@@ -1148,6 +1280,7 @@ void MainWindow::applySession(const Session& session, const QString& path) {
     m_viewport->setOccupancy(session.occupancy);
     m_viewport->setPictureSettings(session.slicing, session.boundary, session.classification);
     m_settings = session;
+    syncRenderMenu();
     setSurfaceChoice(session.surface); // validated by loadSession; computed in the background when needed
     m_applying = false;
     m_lastTf = m_tfDock->transferFunction();

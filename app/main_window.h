@@ -82,6 +82,11 @@ public:
     static QString controlsText();
     /// The Data dock's summary of the data shown (what slabcast-cli info prints).
     VolumeInfoWidget* dataInfo() const { return m_dataInfo; }
+    /// View > Render settings: background, slab boundary, classification, slab count (actions named
+    /// "background:dark", "boundary:nearest", "classification:fragment", "slabs:25" and so on).
+    QMenu* renderMenu() const { return m_renderMenu; }
+    void setBackground(const glm::dvec3& rgb);
+    void setTargetSlabCount(int count);
     /// Open, Save Image, Reset, the isometric and axis views, the projection.
     QToolBar* toolBar() const { return m_toolBar; }
     /// View > Data shape (occupancy): checked, each slab counts only its depth inside the data's boundary.
@@ -193,6 +198,11 @@ private:
     void updateLevelFigures(int pendingLevels);
     void createEditMenu();
     void createHelpMenu();
+    void createRenderMenu();
+    /// Applies m_settings' background, slicing, boundary mode and classification to the viewport, checks
+    /// them in View > Render settings, and marks the session changed.
+    void applyRenderSettings();
+    void syncRenderMenu();
     void createSessionActions(QMenu* file);
     void applySession(const Session& session, const QString& path);
     bool saveSessionInteractive(bool askPath);
@@ -233,6 +243,11 @@ private:
     QAction* m_colorLegendAction = nullptr;
     QDockWidget* m_dataDock = nullptr;
     QToolBar* m_toolBar = nullptr;
+    QMenu* m_renderMenu = nullptr;
+    QActionGroup* m_backgroundGroup = nullptr;
+    QActionGroup* m_boundaryGroup = nullptr;
+    QActionGroup* m_classificationGroup = nullptr;
+    QActionGroup* m_slabGroup = nullptr;
     VolumeInfoWidget* m_dataInfo = nullptr;
     QAction* m_occupancyAction = nullptr;
     QActionGroup* m_surfaceGroup = nullptr;

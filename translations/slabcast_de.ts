@@ -721,6 +721,126 @@
         <translation>Orthografische oder perspektivische Projektion (O)</translation>
     </message>
     <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Render settings</source>
+        <translation>&amp;Darstellung</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Background</source>
+        <translation>&amp;Hintergrund</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Dark (as ParaView)</source>
+        <translation>&amp;Dunkel (wie ParaView)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Black</source>
+        <translation>&amp;Schwarz</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Grey</source>
+        <translation>&amp;Grau</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;White</source>
+        <translation>&amp;Weiß</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Other colour...</source>
+        <translation>&amp;Andere Farbe...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Background</source>
+        <translation>Hintergrund</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Slab &amp;boundary</source>
+        <translation>Schicht&amp;rand</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Nearest (default)</source>
+        <translation>&amp;Nächster Wert (Standard)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Each slab covers the box&apos;s cut, with the nearest point&apos;s value at its corners</source>
+        <translation>Jede Schicht deckt den Schnitt des Quaders ab, an den Ecken mit dem Wert des nächsten Punkts</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Hull</source>
+        <translation>&amp;Hülle</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Each slab covers its points&apos; convex hull only (the paper&apos;s)</source>
+        <translation>Jede Schicht deckt nur die konvexe Hülle ihrer Punkte ab (wie im Artikel)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Transparent</source>
+        <translation>&amp;Transparent</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Each slab covers the box&apos;s cut, transparent at its corners</source>
+        <translation>Jede Schicht deckt den Schnitt des Quaders ab, an den Ecken transparent</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Classification</source>
+        <translation>&amp;Klassifikation</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Per &amp;fragment (default)</source>
+        <translation>Pro &amp;Fragment (Standard)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Per &amp;vertex</source>
+        <translation>Pro &amp;Eckpunkt</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Slabs</source>
+        <translation>&amp;Schichten</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>%1 (default)</source>
+        <translation>%1 (Standard)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Slice into about %1 slabs (more: thinner slabs, fewer points each)</source>
+        <translation>In etwa %1 Schichten teilen (mehr: dünnere Schichten mit je weniger Punkten)</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>&amp;Other...</source>
+        <translation>&amp;Andere...</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Slabs</source>
+        <translation>Schichten</translation>
+    </message>
+    <message>
+        <location filename="../app/main_window.cpp" line="0"/>
+        <source>Target slab count:</source>
+        <translation>Angestrebte Zahl der Schichten:</translation>
+    </message>
+    <message>
         <location filename="../app/main_window.cpp" line="285"/>
         <source>Colour &amp;legend</source>
         <translation>Farb&amp;legende</translation>

@@ -19,6 +19,7 @@
 #include <QDoubleSpinBox>
 #include <QMouseEvent>
 #include <QSettings>
+#include <QMenu>
 #include <QSignalSpy>
 #include <QTableWidget>
 #include <QTemporaryDir>
@@ -178,6 +179,42 @@ class WorkbenchSessionTest : public QObject {
 
     // Issue 17: View > Data shape surface is part of what makes a picture. The concave hull is computed on a
     // worker and then drawn; the session records it; reopening the session restores it.
+    // Issue 19, missing 8: the render settings of sessions and the CLI, in View > Render settings: they draw the
+    // viewport's picture, are saved in the session and come back with it.
+    void renderSettingsAreSavedAndRestored() {
+        MainWindow window;
+        openData(window);
+        QMenu* menu = window.renderMenu();
+        QVERIFY(menu);
+        const auto action = [menu](const QString& name) { return menu->findChild<QAction*>(name); };
+        for (const char* name : {"background:dark", "boundary:nearest", "classification:fragment", "slabs:25"})
+            QVERIFY2(action(name) && action(name)->isChecked(), name); // the defaults
+        QVERIFY(!window.hasUnsavedChanges());
+        action("boundary:transparent")->trigger();
+        action("classification:vertex")->trigger();
+        action("slabs:50")->trigger();
+        action("background:white")->trigger();
+        QVERIFY(window.hasUnsavedChanges());
+        QCOMPARE(window.viewport()->boundaryMode(), BoundaryMode::Transparent);
+        QCOMPARE(window.viewport()->classification(), Classification::PerVertex);
+        QVERIFY(!action("boundary:nearest")->isChecked());
+        const QString path = m_dir.filePath("render.slabcast");
+        QCOMPARE(window.saveSessionAs(path), QString());
+        const LoadedSession saved = loadSession(path.toStdString());
+        QCOMPARE(saved.session.boundary, BoundaryMode::Transparent);
+        QCOMPARE(saved.session.classification, Classification::PerVertex);
+        QCOMPARE(saved.session.slicing.targetSlabCount.value_or(0), 50);
+        QVERIFY(saved.session.background == glm::dvec3(1.0));
+
+        MainWindow other;
+        openSession(other, path);
+        QMenu* otherMenu = other.renderMenu();
+        for (const char* name : {"background:white", "boundary:transparent", "classification:vertex", "slabs:50"})
+            QVERIFY2(otherMenu->findChild<QAction*>(name)->isChecked(), name);
+        QCOMPARE(other.viewport()->boundaryMode(), BoundaryMode::Transparent);
+        QVERIFY(!other.hasUnsavedChanges());
+    }
+
     void surfaceChoiceIsSavedAndRestored() {
         using Kind = SurfaceChoice::Kind;
         MainWindow window;
