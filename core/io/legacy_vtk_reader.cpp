@@ -17,6 +17,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -877,6 +878,13 @@ std::vector<glm::dvec3> LegacyVtkParser::buildPoints() {
         for (int a = 0; a < 3; ++a) {
             axis[a].resize(d[a]);
             for (std::uint64_t i = 0; i < d[a]; ++i) axis[a][i] = m_origin[a] + m_spacing[a] * static_cast<double>(i);
+            // An absurd ORIGIN (-6.9e152 from a damaged header) swallows the spacing: every point the same.
+            if (d[a] > 1 && m_spacing[a] != 0.0 && axis[a][1] == axis[a][0])
+            {
+                char text[96];
+                std::snprintf(text, sizeof text, "ORIGIN %g is so large against SPACING %g", m_origin[a], m_spacing[a]);
+                failAt(m_originWhere, std::string(text) + " that the grid's points coincide (a damaged header?)");
+            }
         }
     }
     points.resize(n);
@@ -922,6 +930,8 @@ void LegacyVtkParser::buildUnstructuredCells(std::uint64_t pointCount, Cells& ce
                    "cell " + std::to_string(i) + " (VTK type " + std::to_string(vtkType) + ", " +
                        std::string(cellTypeName(info.type)) + ") has " + std::to_string(nodes) +
                        " nodes, expected at least " + std::to_string(needed));
+        if (const auto problem = linearNodeCountProblem(vtkType, nodes))
+            failAt(elementWhere(m_cellsPlace, m_cellBegin[i]), "cell " + std::to_string(i) + " " + *problem);
         corners.resize(static_cast<std::size_t>(needed));
         for (std::uint32_t j = 0; j < nodes; ++j) {
             const std::int64_t v = m_cellValues[m_cellBegin[i] + j];

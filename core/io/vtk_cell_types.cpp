@@ -28,6 +28,30 @@ VtkCellInfo vtkCellInfo(long long t) {
     return {known ? VtkCellKind::Skipped : VtkCellKind::Unknown, CellType::Tetra};
 }
 
+std::optional<std::string> linearNodeCountProblem(long long vtkType, std::uint64_t nodes) {
+    const VtkCellInfo info = vtkCellInfo(vtkType);
+    if (info.kind != VtkCellKind::Volume || vtkType < 10 || vtkType > 16) return std::nullopt;
+    const std::uint64_t corners = std::uint64_t(cornerCount(info.type));
+    if (nodes <= corners) return std::nullopt; // too few: the readers' own message
+    std::string hint;
+    switch (vtkType) {
+    case 10: hint = nodes == 10 ? " (a quadratic tetrahedron is type 24)" : ""; break;
+    case 11: case 12:
+        hint = nodes == 20 ? " (a 20-node quadratic hexahedron is type 25)"
+               : nodes == 27 ? " (a 27-node triquadratic hexahedron is type 29)" : "";
+        break;
+    case 13:
+        hint = nodes == 15 ? " (a 15-node quadratic wedge is type 26)"
+               : nodes == 18 ? " (an 18-node biquadratic wedge is type 32)" : "";
+        break;
+    case 14: hint = nodes == 13 ? " (a 13-node quadratic pyramid is type 27)" : ""; break;
+    default: break;
+    }
+    return "lists " + std::to_string(nodes) + " nodes, but a " + std::string(cellTypeName(info.type)) + " (VTK type " +
+           std::to_string(vtkType) + ") has " + std::to_string(corners) +
+           ": quadratic cells written with a linear type code?" + hint;
+}
+
 int vtkTypeId(CellType type) {
     switch (type) {
     case CellType::Tetra: return 10;

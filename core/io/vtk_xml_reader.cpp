@@ -1155,6 +1155,8 @@ void readUnstructuredCells(FileContext& ctx, const XmlElement& piece, std::uint6
                      "cell " + std::to_string(c) + " (" + std::string(cellTypeName(info.type)) +
                          ", VTK type " + std::to_string(types[c]) + ") has " + std::to_string(end - begin) +
                          " nodes, expected at least " + std::to_string(polyhedron ? 4 : k));
+        if (const auto problem = linearNodeCountProblem(types[c], std::uint64_t(end - begin)))
+            ctx.fail(offsetsArray.element->offset, "cell " + std::to_string(c) + " " + *problem);
         corners.resize(static_cast<std::size_t>(k));
         for (std::int64_t j = 0; j < k; ++j) {
             const std::int64_t v = conn[static_cast<std::size_t>(begin + j)];

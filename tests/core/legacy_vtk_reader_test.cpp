@@ -384,6 +384,34 @@ TEST_F(LegacyVtkReaderTest, Version51Int32OffsetsAndKeepCellsFalse) {
     }
 }
 
+// Issue 20, defect 8: a file declaring hexahedra with 20 ids and wedges with 15 (quadratic cells written with
+// linear type codes) was read silently, its mid-side nodes (value 0) riddling the preview with holes. Refused,
+// naming the cell, the count and the type the writer meant; with the quadratic codes the file reads.
+TEST_F(LegacyVtkReaderTest, Issue20LinearTypesWithQuadraticNodeCountsAreRefused) {
+    std::string points = "POINTS 20 double\n";
+    for (int i = 0; i < 20; ++i) points += std::to_string(i % 3) + " " + std::to_string((i / 3) % 3) + " " + std::to_string(i / 9) + "\n";
+    std::string hex = "20";
+    for (int i = 0; i < 20; ++i) hex += " " + std::to_string(i);
+    std::string wedge = "15";
+    for (int i = 0; i < 15; ++i) wedge += " " + std::to_string(i);
+    auto file = [&](int hexType, int wedgeType) {
+        return std::string("# vtk DataFile Version 3.0\nquadratic cells, linear codes\nASCII\nDATASET UNSTRUCTURED_GRID\n") +
+               points + "CELLS 2 37\n" + hex + "\n" + wedge + "\nCELL_TYPES 2\n" + std::to_string(hexType) + "\n" +
+               std::to_string(wedgeType) + "\n";
+    };
+    expectError("hex20.vtk", file(12, 26),
+                "cell 0 lists 20 nodes, but a hexahedron (VTK type 12) has 8: quadratic cells written with a linear "
+                "type code? (a 20-node quadratic hexahedron is type 25)");
+    expectError("wedge15.vtk", file(25, 13),
+                "cell 1 lists 15 nodes, but a wedge (VTK type 13) has 6: quadratic cells written with a linear type "
+                "code? (a 15-node quadratic wedge is type 26)");
+    const Volume v = read("quadratic.vtk", file(25, 26));
+    ASSERT_EQ(v.cells.size(), 2u);
+    EXPECT_EQ(v.cells.types[0], CellType::Hexahedron);
+    EXPECT_EQ(v.cells.corners(0).size(), 8u);
+    EXPECT_EQ(v.cells.types[1], CellType::Wedge);
+}
+
 TEST_F(LegacyVtkReaderTest, Version51MetadataBlocksAreSkipped) {
     const SmallMesh mesh;
     const std::string metadata = "METADATA\nINFORMATION 1\nNAME L2_NORM_RANGE LOCATION vtkDataArray\nDATA 2 0 1\n\n";
@@ -784,6 +812,10 @@ TEST_F(LegacyVtkReaderTest, StructuredPoints) {
                 "line 5: DIMENSIONS describe 1000000000 points but the file has no data");
     setAvailableMemoryForTesting(std::nullopt);
     expectError("sp_dims.vtk", header("3.0", false, "STRUCTURED_POINTS") + "DIMENSIONS 4 0 2\n", "line 5:");
+    // Issue 20, defect 4: an absurd ORIGIN swallows the spacing, and every point was the same.
+    expectError("sp_origin.vtk",
+                header("3.0", false, "STRUCTURED_POINTS") + "DIMENSIONS 2 2 2\nORIGIN -6.9e152 0 0\nSPACING 1 1 1\n",
+                "ORIGIN -6.9e+152 is so large against SPACING 1 that the grid's points coincide");
     expectError("sp_data.vtk",
                 header("3.0", false, "STRUCTURED_POINTS") + "DIMENSIONS 100 100 100\nPOINT_DATA 1000000\n" +
                     "SCALARS s float\nLOOKUP_TABLE default\n1 2 3\n",
