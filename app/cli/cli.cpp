@@ -20,6 +20,8 @@
 #include "model/preset_export.h"
 #include "model/session.h"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
@@ -74,26 +76,88 @@ std::string seconds(double s) {
     return o.str();
 }
 
-// `info` on a hierarchy: the header and the levels, finest first.
-int hierarchyInfo(const std::string& path, std::ostream& out) {
+std::string jsonText(std::string_view text) {
+    std::string o = "\"";
+    for (unsigned char c : text) {
+        if (c == '"' || c == '\\') o += '\\';
+        if (c < 0x20) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", c);
+            o += buf;
+        } else {
+            o += char(c);
+        }
+    }
+    return o + "\"";
+}
+
+std::string shortNumber(double v, int digits = 6) {
+    if (!std::isfinite(v)) return "-";
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    return buf;
+}
+
+std::string jsonNumber(double v) {
+    return std::isfinite(v) ? shortNumber(v, 17) : "null";
+}
+
+// `info` on a hierarchy: the header and the levels, finest first, numbered as in the file (a truncated
+// file lacks its finest levels: they are listed as missing).
+int hierarchyInfo(const std::string& path, bool json, std::ostream& out) {
     const auto t0 = std::chrono::steady_clock::now();
     const Hierarchy h = readHierarchy(path);
     const double readSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Volume& finest = *h.levels[0];
-    out << "File:     " << path << "\nFormat:   Slabcast hierarchy (.slabh), " << h.levelCount() << " levels (read in "
-        << seconds(readSeconds) << ")\n";
+    const std::size_t all = h.levelCount() + h.missingFinest;
+    if (json) {
+        out << "{\n  \"path\": " << jsonText(path) << ",\n  \"format\": \"Slabcast hierarchy (.slabh)\",\n"
+            << "  \"levels\": " << all << ",\n  \"levels_present\": " << h.levelCount()
+            << ",\n  \"missing_finest\": " << h.missingFinest << ",\n  \"points\": " << finest.pointCount()
+            << ",\n  \"duplicates_merged\": " << h.duplicatesMerged << ",\n  \"level_points\": [";
+        for (std::size_t k = 0; k < all; ++k)
+            out << (k ? ", " : "") << (k < h.missingFinest ? std::string("null") : std::to_string(h.levelCounts[k - h.missingFinest]));
+        out << "],\n  \"bounds\": {\"min\": [" << jsonNumber(finest.bounds().min.x) << ", "
+            << jsonNumber(finest.bounds().min.y) << ", " << jsonNumber(finest.bounds().min.z) << "], \"max\": ["
+            << jsonNumber(finest.bounds().max.x) << ", " << jsonNumber(finest.bounds().max.y) << ", "
+            << jsonNumber(finest.bounds().max.z) << "]},\n  \"fields\": [";
+        for (std::size_t i = 0; i < finest.fields.size(); ++i) {
+            const Field& f = finest.fields[i];
+            out << (i ? ",\n" : "\n") << "    {\"name\": " << jsonText(f.name) << ", \"min\": " << jsonNumber(f.stats.min)
+                << ", \"max\": " << jsonNumber(f.stats.max) << ", \"nan\": " << f.stats.nanCount
+                << ", \"inf\": " << f.stats.infCount << "}";
+        }
+        out << (finest.fields.empty() ? "],\n" : "\n  ],\n") << "  \"warnings\": [";
+        for (std::size_t i = 0; i < h.warnings.size(); ++i) out << (i ? ", " : "") << jsonText(h.warnings[i]);
+        out << "]\n}\n";
+        return kExitOk;
+    }
+    out << "File:     " << path << "\nFormat:   Slabcast hierarchy (.slabh), " << all << " level" << (all == 1 ? "" : "s");
+    if (h.missingFinest > 0) out << " (" << h.levelCount() << " present)";
+    out << " (read in " << seconds(readSeconds) << ")\n";
     for (const std::string& w : h.warnings)
         out << "Warning:  " << w << "\n";
     out << "Points:   " << withThousands(finest.pointCount()) << " (" << withThousands(h.duplicatesMerged)
         << " duplicates merged when it was built)\nLevels:\n";
-    for (std::size_t k = 0; k < h.levelCount(); ++k) {
-        out << "  " << k << (k == 0 ? " (finest)  " : "            ") << withThousands(h.levelCounts[k]) << " points";
-        if (k > 0) out << ", 1/" << std::fixed << std::setprecision(2) << double(h.levelCounts[k - 1]) / double(h.levelCounts[k]) << " of level " << k - 1;
+    for (std::size_t k = 0; k < all; ++k) {
+        out << "  " << k << (k == 0 ? " (finest)  " : "            ");
+        if (k < h.missingFinest) {
+            out << "missing (the file is truncated)\n";
+            continue;
+        }
+        const std::size_t i = k - h.missingFinest;
+        out << withThousands(h.levelCounts[i]) << " points";
+        if (i > 0)
+            out << ", 1/" << std::fixed << std::setprecision(2) << double(h.levelCounts[i - 1]) / double(h.levelCounts[i])
+                << " of level " << k - 1;
         out << std::defaultfloat << "\n";
     }
     out << "Fields:   " << finest.fields.size() << "\n";
+    std::size_t width = 4;
+    for (const Field& f : finest.fields) width = std::max(width, f.name.size());
     for (const Field& f : finest.fields)
-        out << "  " << f.name << "  " << f.stats.min << " .. " << f.stats.max << "\n";
+        out << "  " << f.name << std::string(width - f.name.size() + 2, ' ') << shortNumber(f.stats.min) << " .. "
+            << shortNumber(f.stats.max) << "\n";
     return kExitOk;
 }
 
@@ -119,7 +183,7 @@ int build(std::span<const std::string> args, std::ostream& out) {
     const double readSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out << "Read " << input << ": " << withThousands(volume.pointCount()) << " points in " << seconds(readSeconds)
         << "\nBoundary surface: " << occupancyDescription(options.boundary.get())
-        << "\n  level       points    ratio     time   adjacency\n";
+        << "\n  level       points    ratio       time   adjacency\n";
     out.flush();
     options.progress = [&](std::size_t level, const LevelReport& r) {
         out << "  " << std::setw(5) << level << std::setw(13) << withThousands(r.points) << std::setw(9)
@@ -128,7 +192,7 @@ int build(std::span<const std::string> args, std::ostream& out) {
                    o << std::fixed << std::setprecision(2) << r.ratio;
                    return o.str();
                }())
-            << std::setw(9) << seconds(r.seconds) << std::setw(9) << humanBytes(r.adjacencyBytes) << "\n";
+            << std::setw(11) << seconds(r.seconds) << std::setw(12) << humanBytes(r.adjacencyBytes) << "\n";
         out.flush();
     };
     const Hierarchy h = buildHierarchy(volume, options);
@@ -140,7 +204,7 @@ int build(std::span<const std::string> args, std::ostream& out) {
     source.bytes = std::filesystem::file_size(input, ec);
     source.crc32 = ec ? 0 : fileCrc32(input);
     writeHierarchy(*output, h, source);
-    out << "Wrote " << *output << ": " << h.levelCount() << " levels, " << withThousands(h.levelCounts[0])
+    out << "Wrote " << *output << ": " << h.levelCount() << " level" << (h.levelCount() == 1 ? "" : "s") << ", " << withThousands(h.levelCounts[0])
         << " points (" << withThousands(h.duplicatesMerged) << " duplicates merged), built in "
         << seconds(buildSeconds) << ", " << humanBytes(std::filesystem::file_size(*output)) << "\n";
     return kExitOk;
@@ -168,7 +232,7 @@ int exportPresetsCommand(std::span<const std::string> args, std::ostream& out) {
 int info(std::span<const std::string> args, std::ostream& out) {
     const Parsed p = parse(args, {"--q"}, {"--json", "--no-cells"});
     if (p.positional.size() != 1) throw UsageError("info takes one FILE");
-    if (looksLikeHierarchy(p.positional[0])) return hierarchyInfo(p.positional[0], out);
+    if (looksLikeHierarchy(p.positional[0])) return hierarchyInfo(p.positional[0], p.has("--json"), out);
     ReadOptions options;
     if (auto q = p.value("--q")) options.plot3dSolution = *q;
     options.keepCells = !p.has("--no-cells");

@@ -75,10 +75,17 @@ Volume loadData(const std::string& data, const Parsed& p, std::size_t level, std
         const Hierarchy h = readHierarchy(data);
         for (const std::string& w : h.warnings)
             out << "warning: " << w << "\n";
-        if (level >= h.levelCount())
-            throw RangeError("--level " + std::to_string(level) + " outside [0, " + std::to_string(h.levelCount() - 1) +
-                             "]: " + data + " holds " + std::to_string(h.levelCount()) + " levels");
-        Volume v = *h.levels[level];
+        // The file's numbering: a truncated file lacks its finest levels, and --level 0 must not draw level 1.
+        const std::size_t all = h.levelCount() + h.missingFinest;
+        if (level >= all)
+            throw RangeError("--level " + std::to_string(level) + " outside [0, " + std::to_string(all - 1) +
+                             "]: " + data + " holds " + std::to_string(all) + " level" + (all == 1 ? "" : "s"));
+        if (level < h.missingFinest)
+            throw RangeError("--level " + std::to_string(level) + ": " + data + " is truncated and holds only levels " +
+                             std::to_string(h.missingFinest) + " to " + std::to_string(all - 1) + " (of 0 to " +
+                             std::to_string(all - 1) + "); pass --level " + std::to_string(h.missingFinest) +
+                             " for the finest there, or build it again");
+        Volume v = *h.levels[level - h.missingFinest];
         // The stored surface is the data's; one chosen by --surface is the finest level's (the data's points).
         if (boundary && surface.kind != SurfaceChoice::Kind::Auto)
             *boundary = std::make_shared<const BoundarySurface>(boundaryWithWarning(*h.levels[0], surface, out));

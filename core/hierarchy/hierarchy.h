@@ -75,6 +75,9 @@ struct Hierarchy {
     std::vector<LevelReport> reports;         ///< per level
     std::string sourcePath;
     std::vector<std::string> warnings; ///< e.g. the levels a truncated file lacked
+    /// The finest levels a truncated file's header names but that did not arrive: levels[k] is the file's
+    /// level k + missingFinest (issue 20: `--level 0` of a truncated file drew level 1). 0 when complete.
+    std::size_t missingFinest = 0;
     /// The data's boundary surface (issue 17), the same for every level: the input's cells' boundary, or the
     /// convex hull of its points. Null when unknown (a version-1 file, or a hierarchy wrapped from levels).
     std::shared_ptr<const BoundarySurface> boundary;

@@ -515,13 +515,17 @@ std::string HierarchyStreamReader::finish() {
     for (std::size_t b = d.blocksDone; b < d.header.levelCount(); ++b)
         missing += (missing.empty() ? "" : ", ") + levelName(b, d.header.levelCount());
     return d.source + ": truncated after " + std::to_string(d.consumed) + " of " +
-           std::to_string(d.header.totalBytes()) + " bytes; levels " + missing + " are missing";
+           std::to_string(d.header.totalBytes()) + " bytes; " +
+           (d.header.levelCount() - d.blocksDone == 1 ? "level " + missing + " is" : "levels " + missing + " are") +
+           " missing";
 }
 
 Hierarchy HierarchyStreamReader::hierarchy() const {
     std::vector<std::shared_ptr<const Volume>> finestFirst(m_impl->levels.rbegin(), m_impl->levels.rend());
     Hierarchy h = hierarchyFromLevels(std::move(finestFirst));
     h.duplicatesMerged = m_impl->haveHeader ? m_impl->header.duplicatesMerged : 0;
+    if (m_impl->haveHeader && m_impl->header.levelCount() > m_impl->levels.size())
+        h.missingFinest = m_impl->header.levelCount() - m_impl->levels.size();
     h.boundary = m_impl->boundary;
     return h;
 }

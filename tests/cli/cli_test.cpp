@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <regex>
 
 #include <sstream>
 
@@ -477,6 +478,57 @@ TEST(CliBuild, BuildInfoAndRenderALevel) {
     const Result t = runCli({"info", cut.string()});
     EXPECT_EQ(t.code, 0) << t.err;
     EXPECT_NE(t.out.find("truncated"), std::string::npos) << t.out;
+}
+
+// Issue 20, defects 6 and 7: render --level 0 of a truncated .slabh drew level 1 and recorded level 0; info
+// --json of a .slabh printed text, with two-digit ranges; the build table's columns ran together; "1 levels".
+TEST(CliBuild, Issue20TruncatedHierarchyLevelsAreTheFilesAndInfoSpeaksJson) {
+    const auto dir = test::scratchDir();
+    const std::string vtu = (dir / "h.vtu").string(), slabh = (dir / "h.slabh").string();
+    ASSERT_EQ(runCli({"generate", "--scene", "halos", "--points", "20000", "-o", vtu}).code, 0);
+    const Result b = runCli({"build", vtu, "--min-points", "500", "-o", slabh});
+    ASSERT_EQ(b.code, 0) << b.err;
+    EXPECT_EQ(b.out.find("s0 B"), std::string::npos) << b.out;
+    EXPECT_EQ(b.out.find("s1"), std::string::npos) << b.out; // "0.32 s1.2 MiB"
+    EXPECT_NE(b.out.find(" s   "), std::string::npos) << b.out;
+    const Result whole = runCli({"info", slabh});
+    ASSERT_EQ(whole.code, 0) << whole.err;
+    // Six significant digits, not two.
+    EXPECT_TRUE(std::regex_search(whole.out, std::regex("\n  density +0\\.[0-9]{5,} \\.\\. [0-9]\\.[0-9]{5}e\\+0"))) << whole.out;
+    const Result json = runCli({"info", slabh, "--json"});
+    ASSERT_EQ(json.code, 0) << json.err;
+    EXPECT_EQ(json.out.rfind("{\n", 0), 0u) << json.out;
+    EXPECT_NE(json.out.find("\"levels\": 3,"), std::string::npos) << json.out;
+    EXPECT_NE(json.out.find("\"level_points\": [20000, "), std::string::npos) << json.out;
+    EXPECT_NE(json.out.find("{\"name\": \"density\", \"min\": 0.0"), std::string::npos) << json.out;
+
+    const std::string bytes = test::readFileBytes(slabh);
+    const auto cut = test::writeFile(dir / "cut.slabh", std::string_view(bytes).substr(0, bytes.size() * 2 / 3));
+    const std::string exr = (dir / "l.exr").string();
+    const Result r0 = runCli({"render", cut.string(), "--level", "0", "--compositor", "cpu", "--size", "16x16", "-o", exr});
+    EXPECT_EQ(r0.code, cli::kExitBadInput);
+    EXPECT_NE(r0.err.find("cut.slabh is truncated and holds only levels 1 to 2 (of 0 to 2)"), std::string::npos)
+        << r0.err;
+    EXPECT_FALSE(std::filesystem::exists(exr));
+    const Result r1 = runCli({"render", cut.string(), "--level", "1", "--compositor", "cpu", "--size", "16x16", "-o", exr});
+    ASSERT_EQ(r1.code, 0) << r1.err;
+    std::map<std::string, std::string> a;
+    for (const auto& [k, v] : readExrInfo(exr).attributes) a[k] = v;
+    EXPECT_EQ(a["slabcast.level"], "1");
+    const Result info = runCli({"info", cut.string()});
+    ASSERT_EQ(info.code, 0) << info.err;
+    EXPECT_NE(info.out.find("3 levels (2 present)"), std::string::npos) << info.out;
+    EXPECT_NE(info.out.find("0 (finest)  missing"), std::string::npos) << info.out;
+    EXPECT_NE(info.out.find("level 0 (the finest) is missing"), std::string::npos) << info.out;
+    const Result cutJson = runCli({"info", cut.string(), "--json"});
+    EXPECT_NE(cutJson.out.find("\"missing_finest\": 1,"), std::string::npos) << cutJson.out;
+    EXPECT_NE(cutJson.out.find("\"level_points\": [null, "), std::string::npos) << cutJson.out;
+
+    const std::string one = (dir / "one.slabh").string();
+    const Result b1 = runCli({"build", vtu, "--min-points", "30000", "-o", one});
+    ASSERT_EQ(b1.code, 0) << b1.err;
+    EXPECT_NE(b1.out.find(": 1 level, "), std::string::npos) << b1.out;
+    EXPECT_NE(runCli({"info", one}).out.find("(.slabh), 1 level (read"), std::string::npos);
 }
 
 TEST(CliSession, SavedSessionRendersTheIdenticalImageAndExports) {
