@@ -132,6 +132,9 @@ void MainWindow::createViewport() {
     m_viewport->installEventFilter(this); // camera snapshots for undo: a drag, a key, a wheel burst
     connect(m_viewport, &Viewport::renderFailed, this,
             [this](const QString& message) { statusBar()->showMessage(tr("Cannot draw: %1").arg(message), 8000); });
+    connect(m_viewport, &Viewport::probed, this, [this](bool found, const ProbeResult& r) {
+        statusBar()->showMessage(probeText(found, r), 15000);
+    });
 }
 
 void MainWindow::createDocks() {
@@ -511,8 +514,24 @@ void MainWindow::syncRenderMenu() {
     for (QAction* a : m_slabGroup->actions()) a->setChecked(a->data().toInt() == target);
 }
 
+QString MainWindow::probeText(bool found, const ProbeResult& r) const {
+    if (!found) return tr("No data point under the cursor");
+    const auto volume = currentVolume();
+    const int field = m_tfDock->currentField();
+    const QString name = volume && field >= 0 && std::size_t(field) < volume->fields.size()
+                             ? QString::fromStdString(volume->fields[std::size_t(field)].name)
+                             : tr("value");
+    const QLocale l = locale();
+    const QString text = tr("%1 = %2 at (%3, %4, %5), point %6")
+                             .arg(name, l.toString(r.value, 'g', 6), l.toString(r.position.x, 'g', 6),
+                                  l.toString(r.position.y, 'g', 6), l.toString(r.position.z, 'g', 6))
+                             .arg(l.toString(qulonglong(r.point)));
+    return r.visible ? text : tr("%1 (transparent: nothing visible under the cursor)").arg(text);
+}
+
 QString MainWindow::controlsText() {
     return tr("<table cellspacing=4>"
+              "<tr><td><b>Left click</b></td><td>read the value under the cursor (status bar)</td></tr>"
               "<tr><td><b>Left drag</b></td><td>rotate (trackball)</td></tr>"
               "<tr><td><b>Middle drag</b>, <b>Shift+left drag</b></td><td>pan</td></tr>"
               "<tr><td><b>Right drag</b>, <b>wheel</b>, <b>pinch</b></td><td>zoom (right drag up: closer)</td></tr>"

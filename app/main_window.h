@@ -5,6 +5,7 @@
 #include "data/volume.h"
 #include "hierarchy/hierarchy.h"
 #include "model/camera.h"
+#include "model/probe.h"
 #include "model/session.h"
 #include "model/transfer_function.h"
 
@@ -78,6 +79,8 @@ public:
     /// Writes the viewport's picture as shown (the colour legend included) to `path` (PNG, JPEG, as its
     /// suffix says); returns the error, empty on success.
     QString saveImage(const QString& path);
+    /// The status bar's line for a click's probe (Viewport::probed), in the locale's digits.
+    QString probeText(bool found, const ProbeResult& result) const;
     /// Help > Mouse and Keyboard: the viewport's controls (rich text).
     static QString controlsText();
     /// The Data dock's summary of the data shown (what slabcast-cli info prints).

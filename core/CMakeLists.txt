@@ -32,6 +32,7 @@ add_library(slabcast_core STATIC
   model/transfer_function.cpp
   model/transfer_function_io.cpp
   model/scale_ticks.cpp
+  model/probe.cpp
   model/session.cpp
   model/preset_export.cpp
   model/visit_color_table.cpp

@@ -379,6 +379,7 @@ void Viewport::setTransferFunction(const TransferFunction& tf) {
     const auto previous = m_table;
     m_table = std::make_shared<const TransferTable>(tf);
     m_legend.setTransferFunction(tf);
+    m_tf = tf;
     if (m_compositor) {
         makeCurrent();
         m_compositor->setTransferTable(m_table);
@@ -870,6 +871,7 @@ void Viewport::endInteraction() {
 
 void Viewport::mousePressEvent(QMouseEvent* event) {
     m_lastMouse = event->position().toPoint();
+    m_pressAt = m_lastMouse;
     m_dragButton = event->button();
     m_panning = event->button() == Qt::MiddleButton ||
                 (event->button() == Qt::LeftButton && (event->modifiers() & Qt::ShiftModifier));
@@ -894,6 +896,18 @@ void Viewport::mouseReleaseEvent(QMouseEvent* event) {
     m_dragButton = Qt::NoButton;
     endInteraction();
     event->accept();
+    // A click, not a drag: read the data under the cursor.
+    const QPoint at = event->position().toPoint();
+    if (event->button() == Qt::LeftButton && !m_panning && (at - m_pressAt).manhattanLength() <= 2) {
+        const std::optional<ProbeResult> r = probe(event->position());
+        Q_EMIT probed(r.has_value(), r.value_or(ProbeResult{}));
+    }
+}
+
+std::optional<ProbeResult> Viewport::probe(QPointF pixel) const {
+    if (m_levels.empty() || !m_table || width() <= 0 || height() <= 0) return std::nullopt;
+    return probePoint(*m_levels.front(), m_field, m_camera, width(), height(), {pixel.x(), pixel.y()}, 24.0, m_tf,
+                      m_settings.clipBox);
 }
 
 bool Viewport::event(QEvent* event) {

@@ -3,6 +3,7 @@
 
 #include "data/volume.h"
 #include "model/camera.h"
+#include "model/probe.h"
 #include "model/transfer_function.h"
 #include "pipeline/frame_pipeline.h"
 #include "render/compositor_settings.h"
@@ -104,6 +105,10 @@ class Viewport : public QOpenGLWidget {
     /// The data's bounding box (or the clip box) projected into widget pixels; the whole widget when a
     /// corner is behind the eye.
     QRectF projectedDataRect() const;
+    /// The point of the finest level under `pixel` (widget pixels), as a click reads it: probePoint() within
+    /// 24 pixels (6 where points are that dense), the frontmost visible one, with the current field, transfer
+    /// function and clip box.
+    std::optional<ProbeResult> probe(QPointF pixel) const;
     /// The data's boundary surface (the same for every level) and whether the occupancy uses it: each slab
     /// then counts only its depth inside the data (ImageCompositor::setBoundary), in every frame, navigation
     /// frames at reduced resolution included. On by default; a null surface turns it off.
@@ -172,6 +177,9 @@ class Viewport : public QOpenGLWidget {
     /// end): the view shows the last requested state; e.g. the moment to take a screenshot.
     void idle();
     void renderFailed(const QString& message);
+    /// A click (a left press and release without a drag) read the data under the cursor: `found` false
+    /// when no point projects near it. See probe().
+    void probed(bool found, const slabcast::ProbeResult& result);
 
   protected:
     void initializeGL() override;
@@ -249,6 +257,8 @@ class Viewport : public QOpenGLWidget {
     int m_refineCap = 0;
     bool m_showBoundingBox = true;
     bool m_showLegend = true;
+    TransferFunction m_tf;   ///< the one m_table samples (for the probe)
+    QPoint m_pressAt;        ///< where the last press was, to tell a click from a drag
     ColorLegend m_legend;
     QRect m_legendRect;
     std::shared_ptr<const BoundarySurface> m_boundary;
@@ -266,3 +276,4 @@ class Viewport : public QOpenGLWidget {
 } // namespace slabcast
 
 Q_DECLARE_METATYPE(slabcast::FrameStats)
+Q_DECLARE_METATYPE(slabcast::ProbeResult)

@@ -50,6 +50,17 @@ class MainWindowTest : public QObject {
         // The Data dock (issue 19, missing 6) says what was loaded, as slabcast-cli info does.
         const QString summary = window.dataInfo()->summaryText();
         QVERIFY2(summary.contains("3,000") && summary.contains("density"), qPrintable(summary));
+        // A click's probe reads as "field = value at (x, y, z), point i" in the status bar (issue 19, missing 10).
+        ProbeResult probe;
+        probe.point = 42;
+        probe.value = before->fields[0].values[42];
+        probe.position = before->absolutePosition(42);
+        probe.visible = true;
+        const QString line = window.probeText(true, probe);
+        QVERIFY2(line.startsWith("density = ") && line.endsWith("point 42"), qPrintable(line));
+        probe.visible = false;
+        QVERIFY(window.probeText(true, probe).contains("transparent"));
+        QCOMPARE(window.probeText(false, {}), QString("No data point under the cursor"));
 
         QTemporaryDir dir;
         const QString bad = dir.filePath("corrupt.vtu");

@@ -389,6 +389,36 @@ class ViewportTest : public QObject {
         QCOMPARE(distance(), eye);
     }
 
+    // Issue 19, missing 10: a click reads the data under the cursor (a drag does not).
+    void clickReadsTheValueUnderTheCursor() {
+        Viewport vp;
+        vp.resize(300, 200);
+        vp.setTransferFunction(rampFor(*m_coarse, 0.05));
+        vp.setLevels({m_coarse}, true);
+        QSignalSpy probed(&vp, &Viewport::probed);
+        const QPoint centre(150, 100);
+        sendMouse(vp, QEvent::MouseButtonPress, centre, Qt::LeftButton, Qt::LeftButton);
+        sendMouse(vp, QEvent::MouseButtonRelease, centre, Qt::LeftButton, Qt::NoButton);
+        QCOMPARE(probed.size(), 1);
+        QVERIFY(probed.first().at(0).toBool()); // the data fills the middle of the default view
+        const ProbeResult r = probed.first().at(1).value<ProbeResult>();
+        const std::optional<ProbeResult> direct = vp.probe(QPointF(centre));
+        QVERIFY(direct);
+        QCOMPARE(r.point, direct->point);
+        QCOMPARE(r.value, double(m_coarse->fields[0].values[r.point]));
+        QVERIFY(r.pixelDistance <= 24.0);
+        // A drag rotates and reads nothing; a click on the empty corner reads that nothing is there.
+        sendMouse(vp, QEvent::MouseButtonPress, centre, Qt::LeftButton, Qt::LeftButton);
+        sendMouse(vp, QEvent::MouseMove, centre + QPoint(20, 0), Qt::NoButton, Qt::LeftButton);
+        sendMouse(vp, QEvent::MouseButtonRelease, centre + QPoint(20, 0), Qt::LeftButton, Qt::NoButton);
+        QCOMPARE(probed.size(), 1);
+        vp.resetCamera();
+        sendMouse(vp, QEvent::MouseButtonPress, QPoint(1, 1), Qt::LeftButton, Qt::LeftButton);
+        sendMouse(vp, QEvent::MouseButtonRelease, QPoint(1, 1), Qt::LeftButton, Qt::NoButton);
+        QCOMPARE(probed.size(), 2);
+        QVERIFY(!probed.last().at(0).toBool());
+    }
+
     // Issue 19, missing 9: a right drag zooms as in ParaView (up: closer), and back down to where it was.
     void rightDragZooms() {
         Viewport vp;
