@@ -56,7 +56,7 @@ def slabcast_point_list(path):
     comma, semicolon and tab in the header, else runs of spaces; the coordinates are the columns x, y, z or
     Points:0..2 (any case, a unit in brackets allowed: "x [m]"). Comment (# %) and blank lines, and the
     decimal commas Slabcast accepts with semicolons, are not for ParaView's reader: they go to a cleaned copy."""
-    import csv, os, tempfile
+    import atexit, csv, os, tempfile
     with open(path, newline='', encoding='utf-8-sig') as f:
         lines = f.read().splitlines()
     rows = [l for l in lines if l.strip() and not l.lstrip().startswith(('#', '%'))]
@@ -85,6 +85,7 @@ def slabcast_point_list(path):
         handle, copy = tempfile.mkstemp(suffix='.csv', prefix='slabcast_')
         with os.fdopen(handle, 'w') as f:
             f.write('\n'.join(cleaned) + '\n')
+        atexit.register(os.remove, copy)
         print('slabcast: %s read through the cleaned copy %s' % (path, copy))
         path, sep = copy, ','
     table = pv.CSVReader(FileName=[path])
@@ -381,10 +382,11 @@ std::string openDataPython(const Session& s, const ParaViewSource& src) {
         break;
     case FileFormat::VtkXml: o << "data = pv.OpenDataFile(data_file)\n"; break;
     }
-    o << "data.UpdatePipeline()\n"
-      << kFieldArray
+    o << kFieldArray
       << "\n# (ParaView's Programmable Filter, run below, leaves numpy's names in this script's globals: no 'array'.)\n"
+         "data.UpdatePipeline()\n"
          "data, field_array = slabcast_field(data, field)\n"
+         "data.UpdatePipeline()  # before this, a new filter's data information counts no cells\n"
          "# Volume rendering needs cells: a point cloud (a point list's points have none) gets Delaunay 3D,\n"
          "# as Slabcast's reference.\n"
          "info = data.GetDataInformation()\n"
