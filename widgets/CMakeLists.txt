@@ -3,6 +3,7 @@
 add_library(slabcast_widgets STATIC
   volume_info_widget.cpp volume_info_widget.h
   viewport.cpp viewport.h
+  locale_numbers.h
   color_legend.cpp color_legend.h
   level_dock.cpp level_dock.h
   transfer_function_dock.cpp

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "level_dock.h"
 
+#include "locale_numbers.h"
+
 #include "data/error.h"
-#include "data/volume_summary.h"
 
 #include <QCheckBox>
 #include <QFormLayout>
@@ -27,6 +28,9 @@ LevelDock::LevelDock(QWidget* parent) : QDockWidget(tr("Hierarchy levels"), pare
     m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
     m_table->setSelectionMode(QAbstractItemView::SingleSelection);
     m_table->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    // Every column as wide as its contents (the default dock width holds them for up to a billion points),
+    // the last one stretched to the dock's edge.
+    m_table->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
     m_table->horizontalHeader()->setStretchLastSection(true);
     layout->addWidget(m_table);
     auto* form = new QFormLayout;
@@ -106,7 +110,7 @@ void LevelDock::setFrameTime(int level, double seconds) {
     if (level < 0 || level >= int(m_seconds.size())) return;
     m_seconds[std::size_t(level)] = seconds;
     if (auto* item = m_table->item(level + m_loading, 2))
-        item->setText(tr("%1 ms").arg(seconds * 1000.0, 0, 'f', 1));
+        item->setText(millisecondsText(seconds));
 }
 
 void LevelDock::rebuild() {
@@ -124,9 +128,8 @@ void LevelDock::rebuild() {
         set(0, loading ? tr("loading...") : QString::number(level));
         set(1, loading ? QString() : locale.toString(qulonglong(m_points[std::size_t(level)])));
         const double s = loading ? std::nan("") : m_seconds[std::size_t(level)];
-        set(2, std::isfinite(s) ? tr("%1 ms").arg(s * 1000.0, 0, 'f', 1) : QString());
-        set(3, loading || m_memory.empty() ? QString()
-                                           : QString::fromStdString(humanBytes(m_memory[std::size_t(level)])));
+        set(2, std::isfinite(s) ? millisecondsText(s, locale) : QString());
+        set(3, loading || m_memory.empty() ? QString() : bytesText(m_memory[std::size_t(level)], locale));
     }
 }
 

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "stats_dock.h"
 
-#include "data/volume_summary.h"
+#include "locale_numbers.h"
+
 
 #include <QFormLayout>
 #include <QLabel>
@@ -92,12 +93,12 @@ QString StatsDock::valueText(const QString& key) const {
 }
 
 void StatsDock::setMemoryBytes(std::uint64_t bytes) {
-    label("memory")->setText(QString::fromStdString(humanBytes(bytes)));
+    label("memory")->setText(bytesText(bytes));
 }
 
 void StatsDock::addFrame(int level, const FrameStats& s, double seconds) {
     const QLocale locale;
-    auto ms = [](double t) { return tr("%1 ms").arg(t * 1000.0, 0, 'f', 1); };
+    auto ms = [&locale](double t) { return millisecondsText(t, locale); };
     label("level")->setText(QString::number(level));
     label("points")->setText(locale.toString(qulonglong(s.points)));
     label("slabs")->setText(tr("%1 / %2").arg(locale.toString(qulonglong(s.deliveredSlabs)),
@@ -110,7 +111,7 @@ void StatsDock::addFrame(int level, const FrameStats& s, double seconds) {
     label("cull")->setText(ms(s.cullSeconds));
     label("composite")->setText(ms(s.consumeSeconds));
     label("frame")->setText(ms(seconds));
-    label("fps")->setText(seconds > 0.0 ? QString::number(1.0 / seconds, 'f', 1) : QStringLiteral("-"));
+    label("fps")->setText(seconds > 0.0 ? locale.toString(1.0 / seconds, 'f', 1) : QStringLiteral("-"));
     m_times.push_back(seconds);
     while (m_times.size() > kHistory) m_times.pop_front();
     m_plot->update();

@@ -14,6 +14,7 @@
 #include <QDoubleSpinBox>
 #include <QKeyEvent>
 #include <QPushButton>
+#include <QHeaderView>
 #include <QSignalSpy>
 #include <QSlider>
 #include <QSpinBox>
@@ -88,6 +89,29 @@ class DockTest : public QObject {
         QTest::mouseClick(dock.autoCheckBox(), Qt::LeftButton);
         QVERIFY(dock.autoLevel());
         QVERIFY(dock.table()->selectedItems().isEmpty()); // Auto: no row stays highlighted
+    }
+    // Issue 19, bug 11: numbers in the locale (German: 1.234.567 Punkte, 12,5 ms, 1,2 MiB), every column of
+    // the level table as wide as its contents.
+    void levelDockNumbersFollowTheLocale() {
+        const QLocale before;
+        QLocale::setDefault(QLocale(QLocale::German, QLocale::Germany));
+        {
+            LevelDock dock;
+            dock.setLevels({1234567, 100}, {1258291, 2048});
+            dock.setFrameTime(0, 0.0125);
+            QCOMPARE(dock.table()->item(0, 1)->text(), QString("1.234.567"));
+            QCOMPARE(dock.table()->item(0, 2)->text(), QString("12,5 ms"));
+            QCOMPARE(dock.table()->item(0, 3)->text(), QString("1,2 MiB"));
+            dock.resize(250, 400);
+            dock.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&dock));
+            const QHeaderView* header = dock.table()->horizontalHeader();
+            for (int c = 0; c + 1 < dock.table()->columnCount(); ++c) {
+                const QString text = dock.table()->item(0, c)->text();
+                QVERIFY2(header->sectionSize(c) >= dock.table()->fontMetrics().horizontalAdvance(text), qPrintable(text));
+            }
+        }
+        QLocale::setDefault(before);
     }
     // Issue 19, bug 6: a fixed level asked for before its level exists (a session opened while its hierarchy
     // builds) is taken when the level arrives, and the table shows the choice.
@@ -212,9 +236,9 @@ class DockTest : public QObject {
         QCOMPARE(dock.frameTimes().back(), 0.199);
         QCOMPARE(dock.valueText("memory"), QString("-")); // degenerate: no data yet
         dock.setMemoryBytes(5u << 20);
-        QCOMPARE(dock.valueText("memory"), QString::fromStdString(humanBytes(5u << 20)));
+        QCOMPARE(dock.valueText("memory"), QString("5.0 MiB"));
         dock.setMemoryBytes(0);
-        QCOMPARE(dock.valueText("memory"), QString::fromStdString(humanBytes(0)));
+        QCOMPARE(dock.valueText("memory"), QString("0 bytes"));
     }
     void tfDockRangeScaleAndUnit() {
         TransferFunctionDock dock;
