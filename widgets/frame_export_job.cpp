@@ -106,7 +106,8 @@ void FrameExportJob::run(ExportScene scene, ExportRequest request, std::stop_tok
 
         ExrWriteOptions exr = request.exrOptions();
         exr.attributes = exrFrameAttributes(scene.camera, scene.transferFunction, *volume, scene.field,
-                                            std::size_t(request.level), compositor->name(), scene.version);
+                                            std::size_t(request.level), scene.pipeline.clipBox, compositor->name(),
+                                            scene.version);
         if (!scene.dataName.empty())
             for (auto& [key, value] : exr.attributes)
                 if (key == "slabcast.data") value = scene.dataName;

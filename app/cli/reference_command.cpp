@@ -91,7 +91,8 @@ int reference(std::span<const std::string> args, std::ostream& out) {
     if (extension == ".exr") {
         ExrWriteOptions exr;
         exr.pixelType = p.has("--float") ? ExrPixelType::Float : ExrPixelType::Half;
-        exr.attributes = exrFrameAttributes(camera, tf, volume, field, level, "reference", SLABCAST_VERSION);
+        exr.attributes = exrFrameAttributes(camera, tf, volume, field, level, std::nullopt, "reference",
+                                            SLABCAST_VERSION); // the reference renders no clip box
         exr.attributes.emplace_back("slabcast.renderer", "reference");
         writeExr(outPath, image, exr);
     } else {

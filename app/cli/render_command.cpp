@@ -241,7 +241,8 @@ int render(std::span<const std::string> args, std::ostream& out) {
     FrameExportResult result;
     double writeSeconds = 0.0;
     if (extension == ".exr") {
-        exr.attributes = exrFrameAttributes(camera, tf, *volume, field, level, compositor->name(), SLABCAST_VERSION);
+        exr.attributes = exrFrameAttributes(camera, tf, *volume, field, level, ps.clipBox, compositor->name(),
+                                            SLABCAST_VERSION);
         exr.attributes.emplace_back("slabcast.occupancy", occupancyNote);
         result = exportFrameExr(pipeline, *compositor, camera, width, height, outPath, exr);
     } else {

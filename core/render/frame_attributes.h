@@ -6,6 +6,7 @@
 #include "model/transfer_function.h"
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -17,6 +18,10 @@ namespace slabcast {
 /// projection perspective|orthographic parallelScale S", numbers with 17 significant digits (the text of
 /// slabcast-cli render's slabcast.camera attribute).
 std::string exrCameraText(const Camera& camera);
+
+/// The clip box as one line of text: "min x,y,z max x,y,z" in absolute data coordinates, 17 significant
+/// digits; "none" without one.
+std::string exrClipBoxText(const std::optional<Bounds>& clipBox);
 
 /// The value of a frame's slabcast.colorEncoding attribute: what its R, G, B, A hold. Slabcast composites the
 /// transfer function's colours as they are, as ParaView does (its presets hold display values, and ParaView
@@ -32,12 +37,15 @@ inline constexpr const char* kExrColorEncoding =
 /// slabcast.camera (exrCameraText), slabcast.transferFunction (its name), slabcast.transferFunctionHash
 /// (transferFunctionHash, 16 hex digits), slabcast.data (`volume.sourcePath`), slabcast.field (the field's
 /// name), slabcast.level (`level`, 0 = finest) and slabcast.compositor (`compositorName`, e.g. "cpu" or
-/// "gl (llvmpipe ...)") and slabcast.colorEncoding (kExrColorEncoding). Shared by slabcast-cli render and the workbench's File > Export Frame.
-/// Throws RangeError when `field` is not a field of `volume`.
+/// "gl (llvmpipe ...)"), slabcast.colorEncoding (kExrColorEncoding), slabcast.clipBox (exrClipBoxText),
+/// slabcast.colorMapRange ("min,max" of the transfer function, data units, 17 significant digits) and
+/// slabcast.colorMapScale ("linear" or "log"). Shared by slabcast-cli render and reference and the
+/// workbench's File > Export Frame. Throws RangeError when `field` is not a field of `volume`.
 std::vector<std::pair<std::string, std::string>> exrFrameAttributes(const Camera& camera,
                                                                      const TransferFunction& transferFunction,
                                                                      const Volume& volume, std::size_t field,
                                                                      std::size_t level,
+                                                                     const std::optional<Bounds>& clipBox,
                                                                      std::string_view compositorName,
                                                                      std::string_view version);
 

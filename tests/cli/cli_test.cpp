@@ -137,6 +137,8 @@ TEST(CliRender, CpuExrWithAttributesAndPng) {
     EXPECT_EQ(attributes["slabcast.compositor"], "cpu");
     EXPECT_NE(attributes["slabcast.camera"].find("projection perspective"), std::string::npos);
     EXPECT_EQ(attributes["slabcast.transferFunctionHash"].size(), 16u);
+    EXPECT_EQ(attributes["slabcast.clipBox"], "none");
+    EXPECT_NE(attributes["slabcast.colorMapRange"].find(','), std::string::npos) << attributes["slabcast.colorMapRange"];
     const ImageRgba image = readExr(exr);
     double alpha = 0.0;
     for (const glm::vec4& p : image.pixels())
@@ -153,6 +155,23 @@ TEST(CliRender, CpuExrWithAttributesAndPng) {
 // Issue 17: the PNG holds the transfer function's colours and the background as ParaView shows them — the
 // values as they are, 8-bit, no sRGB encode (which made the 0.1 background 89/255 where ParaView shows 26) —
 // and the EXR says what it holds.
+// Issue 19, item 4: the EXR records the clip box and the colour map's range and scale.
+TEST(CliRender, Issue19ExrRecordsTheClipBoxAndTheColourMap) {
+    const auto dir = test::scratchDir();
+    const std::string exr = (dir / "clipped.exr").string();
+    const Result r = runCli({"render", "demo:halos", "--points", "3000", "--compositor", "cpu", "--size", "32x32",
+                             "--field", "density", "--log", "--clip", "-0.25,-0.5,0,0.5,0.125,1", "-o", exr});
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::map<std::string, std::string> a;
+    for (const auto& [key, value] : readExrInfo(exr).attributes) a[key] = value;
+    EXPECT_EQ(a["slabcast.clipBox"], "min -0.25,-0.5,0 max 0.5,0.125,1");
+    EXPECT_EQ(a["slabcast.colorMapScale"], "log");
+    const std::string range = a["slabcast.colorMapRange"];
+    ASSERT_NE(range.find(','), std::string::npos) << range;
+    EXPECT_GT(std::stod(range.substr(0, range.find(','))), 0.0) << "a log range starts above 0: " << range;
+    EXPECT_LT(std::stod(range.substr(0, range.find(','))), std::stod(range.substr(range.find(',') + 1))) << range;
+}
+
 TEST(CliRender, PngShowsColoursAndBackgroundAsParaViewDoes) {
     const auto dir = test::scratchDir();
     const std::string exr = (dir / "frame.exr").string(), png = (dir / "frame.png").string();

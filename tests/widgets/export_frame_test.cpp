@@ -166,7 +166,7 @@ class ExportFrameTest : public QObject {
             QCOMPARE(info.height, 200);
             QCOMPARE(info.pixelType, ExrPixelType::Float);
             auto a = attributes(r.path);
-            QCOMPARE(a.size(), std::size_t(10));
+            QCOMPARE(a.size(), std::size_t(13));
             QVERIFY2(a["slabcast.occupancy"].starts_with("the convex hull of the points, "),
                      a["slabcast.occupancy"].c_str());
             QCOMPARE(a["slabcast.version"], std::string("0.1.0-test"));
@@ -179,6 +179,11 @@ class ExportFrameTest : public QObject {
             QVERIFY2(QString::fromStdString(a["slabcast.compositor"]).startsWith(expectedCompositor),
                      a["slabcast.compositor"].c_str());
             QCOMPARE(a["slabcast.colorEncoding"], std::string(kExrColorEncoding)); // display values, not linear
+            // Issue 19: the clip box, the colour map's range and scale, as slabcast-cli render writes them.
+            QCOMPARE(a["slabcast.clipBox"], exrClipBoxText(scene.pipeline.clipBox));
+            QCOMPARE(a["slabcast.colorMapScale"],
+                     std::string(scene.transferFunction.scale == ScalarScale::Log ? "log" : "linear"));
+            QVERIFY(!a["slabcast.colorMapRange"].empty());
         }();
         const ImageRgba image = readExr(r.path);
         return image;
@@ -329,7 +334,7 @@ class ExportFrameTest : public QObject {
         QVERIFY_THROWS_EXCEPTION(RangeError, job.start(field, r));
         QVERIFY(!job.isRunning());
         QVERIFY_THROWS_EXCEPTION(RangeError, exrFrameAttributes(Camera{}, TransferFunction{}, *demoVolume(), 99, 0,
-                                                                "cpu", "0"));
+                                                                std::nullopt, "cpu", "0"));
     }
 
     void dialogRequestReflectsItsWidgets() {
