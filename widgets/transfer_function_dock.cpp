@@ -172,7 +172,10 @@ QStringList TransferFunctionDock::presetNames() {
 }
 
 bool TransferFunctionDock::eventFilter(QObject* watched, QEvent* event) {
-    if (watched == m_view && (event->type() == QEvent::Resize || event->type() == QEvent::Show))
+    // The viewport's own resize: the view's comes before the viewport has its new size, and fitting then
+    // keeps the old size (issue 19, bug 11).
+    if ((watched == m_view || watched == m_view->viewport()) &&
+        (event->type() == QEvent::Resize || event->type() == QEvent::Show))
         m_view->fitInView(m_scene->sceneRect(), Qt::IgnoreAspectRatio);
     if (watched == m_view->viewport()) {
         if (event->type() == QEvent::MouseButtonPress) {

@@ -62,6 +62,8 @@ class TransferFunctionDock : public QDockWidget {
     QString importVisItColorTable(const QString& path, QStringList* warnings = nullptr);
 
     TfCurveScene* scene() const { return m_scene; }
+
+    QGraphicsView* curveView() const { return m_view; }
     QComboBox* fieldComboBox() const { return m_fieldBox; }
     QDoubleSpinBox* rangeMinSpinBox() const { return m_min; }
     QDoubleSpinBox* rangeMaxSpinBox() const { return m_max; }

@@ -14,6 +14,7 @@
 #include <QDoubleSpinBox>
 #include <QKeyEvent>
 #include <QPushButton>
+#include <QGraphicsView>
 #include <QHeaderView>
 #include <QSignalSpy>
 #include <QSlider>
@@ -239,6 +240,28 @@ class DockTest : public QObject {
         QCOMPARE(dock.valueText("memory"), QString("5.0 MiB"));
         dock.setMemoryBytes(0);
         QCOMPARE(dock.valueText("memory"), QString("0 bytes"));
+    }
+    // Issue 19, bug 11: the curve editor fills the dock again after the dock is resized.
+    void tfEditorRefitsWhenTheDockIsResized() {
+        TransferFunctionDock dock;
+        dock.resize(300, 600);
+        dock.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&dock));
+        QGraphicsView* view = dock.curveView();
+        const auto fills = [view] {
+            // The scene rectangle mapped to the view spans its viewport (within a pixel or two).
+            const QRect mapped = view->mapFromScene(view->sceneRect()).boundingRect();
+            const QRect port = view->viewport()->rect();
+            return std::abs(mapped.width() - port.width()) <= 3 && std::abs(mapped.height() - port.height()) <= 3;
+        };
+        QTRY_VERIFY(fills());
+        const int narrow = view->viewport()->width();
+        dock.resize(700, 600);
+        QTRY_VERIFY(view->viewport()->width() > narrow + 200);
+        QTRY_VERIFY(fills());
+        dock.resize(300, 600); // and back
+        QTRY_COMPARE(view->viewport()->width(), narrow);
+        QTRY_VERIFY(fills());
     }
     void tfDockRangeScaleAndUnit() {
         TransferFunctionDock dock;
