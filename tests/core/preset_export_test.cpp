@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <span>
+
 namespace slabcast {
 namespace {
 
@@ -27,6 +29,16 @@ Session session() {
     s.width = 320;
     s.height = 200;
     return s;
+}
+
+// Every step in `text`, each after the one before it.
+void expectInOrder(const std::string& text, std::span<const char* const> steps) {
+    std::size_t at = 0;
+    for (const char* step : steps) {
+        const std::size_t found = text.find(step, at);
+        ASSERT_NE(found, std::string::npos) << "missing or out of order: " << step;
+        at = found;
+    }
 }
 
 bool wellFormed(const std::string& xml) {
@@ -70,12 +82,7 @@ TEST(PresetExport, ParaViewScriptFollowsEveryStepInOrder) {
                            "lut.ApplyPreset('Slabcast x 1234', False)", "pwf.ApplyPreset('Slabcast x 1234', False)",
                            "lut.UseLogScale = 0", "pwf.UseLogScale = 0", "ScalarOpacityUnitDistance = 0.25", "UseColorPaletteForBackground = 0",
                            "ReadConfiguration(r'/out/x.pvcc')", "ImageResolution=[320, 200]"};
-    std::size_t at = 0;
-    for (const char* step : steps) {
-        const std::size_t found = py.find(step, at);
-        ASSERT_NE(found, std::string::npos) << "missing or out of order: " << step;
-        at = found;
-    }
+    expectInOrder(py, steps);
     EXPECT_NE(py.find("Bunyk ray cast"), std::string::npos) << "the other mappers are named with their limit";
 }
 
@@ -122,12 +129,7 @@ TEST(PresetExport, ClipBoxInEveryExport) {
                            "UseReferenceBounds = 0", "Position = [-1, -2, 0]", "Length = [3.5, 3.5, 0.8",
                            "Exact = 1", "Invert = 1", "Crinkleclip = 0", "pv.Tetrahedralize(Input=data)",
                            "examine_mesh(data", "pv.Show(data, view)"};
-    std::size_t at = 0;
-    for (const char* step : steps) {
-        const std::size_t found = py.find(step, at);
-        ASSERT_NE(found, std::string::npos) << "missing or out of order: " << step;
-        at = found;
-    }
+    expectInOrder(py, steps);
     const std::string visit = visitScript(s, "x");
     for (const char* line : {"AddOperator('Box')", "box.minx, box.maxx = -1, 2.5", "box.miny, box.maxy = -2, 1.5",
                              "box.minz, box.maxz = 0, 0.8", "SetOperatorOptions(box)"})
