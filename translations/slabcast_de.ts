@@ -1334,6 +1334,26 @@ Bitte suchen Sie sie.</translation>
         <translation>Doppelklick: Punkt hinzufügen (auf dem Balken: einen Farbpunkt). Ziehen: verschieben. Rechtsklick oder Entf: entfernen.</translation>
     </message>
     <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="0"/>
+        <source>The selected opacity point&apos;s value</source>
+        <translation>Der Wert des gewählten Opazitätspunkts</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="0"/>
+        <source>The selected opacity point&apos;s opacity (per unit distance)</source>
+        <translation>Die Opazität des gewählten Opazitätspunkts (pro Einheitslänge)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="0"/>
+        <source>opacity</source>
+        <translation>Opazität</translation>
+    </message>
+    <message>
+        <location filename="../widgets/transfer_function_dock.cpp" line="0"/>
+        <source>Point:</source>
+        <translation>Punkt:</translation>
+    </message>
+    <message>
         <location filename="../widgets/transfer_function_dock.cpp" line="101"/>
         <source>Reset to data</source>
         <translation>Auf Daten zurücksetzen</translation>

@@ -5,6 +5,7 @@ add_library(slabcast_widgets STATIC
   viewport.cpp viewport.h
   locale_numbers.h
   color_legend.cpp color_legend.h
+  value_axis.cpp value_axis.h
   level_dock.cpp level_dock.h
   transfer_function_dock.cpp
   scientific_spin_box.h transfer_function_dock.h

@@ -33,9 +33,9 @@ void ColorLegend::setTransferFunction(const TransferFunction& tf) {
     m_ticks = scaleTicks(tf.rangeMin, tf.rangeMax, tf.scale, kMaxLabels);
 }
 
-QString ColorLegend::label(const ScaleTick& tick) const {
-    if (!m_ticks.scientific) return m_locale.toString(tick.value, 'f', m_ticks.decimals);
-    if (tick.value == 0.0) return m_locale.toString(0);
+QString tickLabel(const ScaleTick& tick, const ScaleTicks& ticks, const QLocale& locale) {
+    if (!ticks.scientific) return locale.toString(tick.value, 'f', ticks.decimals);
+    if (tick.value == 0.0) return locale.toString(0);
     int exponent = int(std::floor(std::log10(std::abs(tick.value))));
     double mantissa = tick.value / std::pow(10.0, exponent);
     if (std::abs(std::abs(mantissa) - 10.0) < 1e-9) { // 9.9999... rounded up
@@ -46,14 +46,16 @@ QString ColorLegend::label(const ScaleTick& tick) const {
     if (std::abs(mantissa - 1.0) < 1e-9) return power;
     if (std::abs(mantissa + 1.0) < 1e-9) return QChar(u'−') + power;
     // Enough digits to tell the ticks apart, trailing zeros dropped (2.5, not 2.50).
-    QString m = m_locale.toString(mantissa, 'f', std::max(1, m_ticks.decimals));
-    const QChar point = m_locale.decimalPoint().front();
+    QString m = locale.toString(mantissa, 'f', std::max(1, ticks.decimals));
+    const QChar point = locale.decimalPoint().front();
     if (m.contains(point)) {
-        while (m.endsWith(m_locale.zeroDigit())) m.chop(1);
+        while (m.endsWith(locale.zeroDigit())) m.chop(1);
         if (m.endsWith(point)) m.chop(1);
     }
     return m + QChar(u'×') + power;
 }
+
+QString ColorLegend::label(const ScaleTick& tick) const { return tickLabel(tick, m_ticks, m_locale); }
 
 QColor ColorLegend::ink() const {
     return m_background.lightnessF() > 0.55 ? QColor(20, 20, 20) : QColor(235, 235, 235);

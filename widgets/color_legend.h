@@ -16,6 +16,10 @@ class QPainter;
 
 namespace slabcast {
 
+/// A tick's label: fixed digits ("0.25", German "0,25"), or mantissa and power of ten ("10⁻²⁷", "2.5×10⁶"), as
+/// `ticks` says.
+QString tickLabel(const ScaleTick& tick, const ScaleTicks& ticks, const QLocale& locale);
+
 /// The colour legend (scalar bar): the transfer function's colours from the minimum of its range (bottom)
 /// to the maximum (top), ticks with labels in the locale's digits (scaleTicks()), the field's name above
 /// and "(log)" for a log scale. A plain value that lays itself out and paints with any QPainter: the

@@ -126,6 +126,17 @@ void TfCurveScene::setHistogram(const std::vector<Bar>& bars) {
     m_histogram->setPath(path);
 }
 
+int TfCurveScene::selectedOpacityPoint() const {
+    int found = -1;
+    const std::vector<PointItem*> points = sorted(false);
+    for (std::size_t i = 0; i < points.size(); ++i)
+        if (points[i]->isSelected()) {
+            if (found >= 0) return -1;
+            found = int(i);
+        }
+    return found;
+}
+
 std::vector<TfCurveScene::PointItem*> TfCurveScene::sorted(bool colorPoints) const {
     std::vector<PointItem*> items = colorPoints ? m_color : m_opacity;
     std::stable_sort(items.begin(), items.end(), [](PointItem* a, PointItem* b) { return a->pos().x() < b->pos().x(); });

@@ -58,6 +58,9 @@ class TfCurveScene : public QGraphicsScene {
     bool removeColorPoint(int index);
     /// Selects opacity point `index` (as a click does), e.g. before a Delete key press.
     void selectOpacityPoint(int index);
+    /// The index (into the sorted opacity points) of the one selected opacity point; -1 when none or several
+    /// are selected.
+    int selectedOpacityPoint() const;
 
     /// A transfer-function colour (rgb in [0, 1], clamped) <-> the QColor of its swatch and the colour dialog:
     /// the same values, no sRGB or other transfer curve (the viewport shows the colour so, as ParaView does).

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "transfer_function_dock.h"
 
+#include "value_axis.h"
+
 #include "data/error.h"
 #include "model/transfer_function_io.h"
 #include "model/visit_color_table.h"
@@ -80,6 +82,20 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent) : QDockWidget(tr("Tr
     m_view->installEventFilter(this);
     m_view->viewport()->installEventFilter(this);
     layout->addWidget(m_view, 1);
+    m_axis = new ValueAxis(body);
+    layout->addWidget(m_axis);
+    // The selected opacity point, read and typed: its value (in the field's units) and opacity.
+    auto* pointRow = new QHBoxLayout;
+    m_pointValue = numberBox(body, -1e300, 1e300);
+    m_pointValue->setToolTip(tr("The selected opacity point's value"));
+    m_pointOpacity = new QDoubleSpinBox(body);
+    m_pointOpacity->setRange(0.0, 1.0);
+    m_pointOpacity->setDecimals(3);
+    m_pointOpacity->setSingleStep(0.05);
+    m_pointOpacity->setToolTip(tr("The selected opacity point's opacity (per unit distance)"));
+    pointRow->addWidget(m_pointValue, 2);
+    pointRow->addWidget(new QLabel(tr("opacity"), body));
+    pointRow->addWidget(m_pointOpacity, 1);
 
     auto* range = new QHBoxLayout;
     m_min = numberBox(body, -1e300, 1e300);
@@ -89,6 +105,7 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent) : QDockWidget(tr("Tr
     range->addWidget(m_max);
     range->addWidget(m_resetRange);
     auto* form2 = new QFormLayout;
+    form2->addRow(tr("Point:"), pointRow);
     form2->addRow(tr("Range:"), range);
     m_scaleBox = new QComboBox(body);
     m_scaleBox->addItem(tr("Linear"));
@@ -116,7 +133,18 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent) : QDockWidget(tr("Tr
     connect(m_scene, &TfCurveScene::changed, this, [this] {
         m_lastKey = m_dragging ? 100 + m_dragCount : 0; // a drag's moves merge into one undo step
         emitChanged();
+        syncPointBoxes();
     });
+    connect(m_scene, &QGraphicsScene::selectionChanged, this, &TransferFunctionDock::syncPointBoxes);
+    const auto movePoint = [this](int key) {
+        const int index = m_scene->selectedOpacityPoint();
+        if (m_updating || index < 0) return;
+        m_lastKey = key; // typing into one box merges into one undo step
+        m_scene->moveOpacityPoint(index, m_tf.normalize(m_pointValue->value()), m_pointOpacity->value());
+        // Moving past a neighbour re-sorts the points; the one moved stays selected.
+    };
+    connect(m_pointValue, &QDoubleSpinBox::valueChanged, this, [movePoint] { movePoint(4); });
+    connect(m_pointOpacity, &QDoubleSpinBox::valueChanged, this, [movePoint] { movePoint(5); });
     connect(m_fieldBox, &QComboBox::currentIndexChanged, this, [this](int i) {
         if (!m_updating && i >= 0) selectField(i);
     });
@@ -163,6 +191,13 @@ TransferFunctionDock::TransferFunctionDock(QWidget* parent) : QDockWidget(tr("Tr
     m_tf.colors = presets().front().colors;
     m_tf.opacities = {{0.0, 0.0}, {1.0, 1.0}};
     m_scene->setPoints(m_tf.colors, m_tf.opacities);
+    syncPointBoxes();
+}
+
+TransferFunctionDock::~TransferFunctionDock() {
+    // The scene is destroyed after the dock's widgets and signals its selection's end on its way: that must
+    // not reach syncPointBoxes() (the point boxes are gone by then).
+    disconnect(m_scene, nullptr, this, nullptr);
 }
 
 QStringList TransferFunctionDock::presetNames() {
@@ -175,8 +210,10 @@ bool TransferFunctionDock::eventFilter(QObject* watched, QEvent* event) {
     // The viewport's own resize: the view's comes before the viewport has its new size, and fitting then
     // keeps the old size (issue 19, bug 11).
     if ((watched == m_view || watched == m_view->viewport()) &&
-        (event->type() == QEvent::Resize || event->type() == QEvent::Show))
+        (event->type() == QEvent::Resize || event->type() == QEvent::Show)) {
         m_view->fitInView(m_scene->sceneRect(), Qt::IgnoreAspectRatio);
+        syncAxis();
+    }
     if (watched == m_view->viewport()) {
         if (event->type() == QEvent::MouseButtonPress) {
             ++m_dragCount;
@@ -280,6 +317,37 @@ void TransferFunctionDock::syncControls() {
     m_unit->setValue(m_tf.unitDistance);
     m_updating = false;
     updateHistogram();
+    syncAxis();
+    syncPointBoxes();
+}
+
+void TransferFunctionDock::syncAxis() {
+    // t = 0 and t = 1 of the curve, in the axis' pixels.
+    const auto at = [this](double t) {
+        const QPoint inView = m_view->mapFromScene(QPointF(t * TfCurveScene::kWidth, 0.0));
+        return m_view->viewport()->mapTo(this, inView).x() - m_axis->mapTo(this, QPoint(0, 0)).x();
+    };
+    m_axis->setEnds(at(0.0), at(1.0));
+    m_axis->setRange(m_tf.rangeMin, m_tf.rangeMax, m_tf.scale);
+}
+
+double TransferFunctionDock::valueAt(double t) const {
+    if (m_tf.scale == ScalarScale::Log && m_tf.rangeMin > 0.0 && m_tf.rangeMax > 0.0)
+        return std::pow(10.0, std::log10(m_tf.rangeMin) + t * (std::log10(m_tf.rangeMax) - std::log10(m_tf.rangeMin)));
+    return m_tf.rangeMin + t * (m_tf.rangeMax - m_tf.rangeMin);
+}
+
+void TransferFunctionDock::syncPointBoxes() {
+    const int index = m_scene->selectedOpacityPoint();
+    m_pointValue->setEnabled(index >= 0);
+    m_pointOpacity->setEnabled(index >= 0);
+    if (index < 0) return;
+    const OpacityPoint p = m_scene->opacityPoints()[std::size_t(index)];
+    m_updating = true;
+    const QSignalBlocker a(m_pointValue), b(m_pointOpacity);
+    m_pointValue->setValue(valueAt(p.t));
+    m_pointOpacity->setValue(p.opacity);
+    m_updating = false;
 }
 
 void TransferFunctionDock::updateHistogram() {

@@ -17,6 +17,8 @@ class QPushButton;
 
 namespace slabcast {
 
+class ValueAxis;
+
 class TfCurveScene;
 
 /// The "Transfer function" dock: field selector, a curve editor over the field's histogram (log counts),
@@ -27,6 +29,7 @@ class TransferFunctionDock : public QDockWidget {
     Q_OBJECT
   public:
     explicit TransferFunctionDock(QWidget* parent = nullptr);
+    ~TransferFunctionDock() override;
 
     /// A new data set: lists its fields, selects the first that varies (defaultFieldIndex), and resets the
     /// transfer function to its default (defaultTransferFunction). Emits fieldChanged() and
@@ -64,6 +67,10 @@ class TransferFunctionDock : public QDockWidget {
     TfCurveScene* scene() const { return m_scene; }
 
     QGraphicsView* curveView() const { return m_view; }
+    ValueAxis* valueAxis() const { return m_axis; }
+    /// The selected opacity point's value and opacity (enabled when exactly one is selected).
+    QDoubleSpinBox* pointValueSpinBox() const { return m_pointValue; }
+    QDoubleSpinBox* pointOpacitySpinBox() const { return m_pointOpacity; }
     QComboBox* fieldComboBox() const { return m_fieldBox; }
     QDoubleSpinBox* rangeMinSpinBox() const { return m_min; }
     QDoubleSpinBox* rangeMaxSpinBox() const { return m_max; }
@@ -84,6 +91,11 @@ class TransferFunctionDock : public QDockWidget {
     void updateNote();
     void resetRange();
     void syncControls();
+    /// The value axis under the curve and the selected point's boxes, from m_tf and the scene.
+    void syncAxis();
+    void syncPointBoxes();
+    /// The data value at normalized t of m_tf's range (the inverse of TransferFunction::normalize).
+    double valueAt(double t) const;
     void updateHistogram();
     void edited();
     void emitChanged();
@@ -93,6 +105,9 @@ class TransferFunctionDock : public QDockWidget {
     TransferFunction m_tf; ///< range, scale, unit distance, name; the points live in the scene
     TfCurveScene* m_scene;
     QGraphicsView* m_view;
+    ValueAxis* m_axis;
+    QDoubleSpinBox* m_pointValue;
+    QDoubleSpinBox* m_pointOpacity;
     QComboBox* m_fieldBox;
     QLabel* m_note;
     QDoubleSpinBox* m_min;

@@ -8,6 +8,7 @@
 #include "stats_dock.h"
 #include "tf_curve_scene.h"
 #include "transfer_function_dock.h"
+#include "value_axis.h"
 
 #include <QCheckBox>
 #include <QComboBox>
@@ -262,6 +263,37 @@ class DockTest : public QObject {
         dock.resize(300, 600); // and back
         QTRY_COMPARE(view->viewport()->width(), narrow);
         QTRY_VERIFY(fills());
+    }
+    // Issue 19, missing 2: value ticks under the curve, and the selected point read and typed in data units.
+    void tfEditorAxisAndSelectedPoint() {
+        TransferFunctionDock dock;
+        QSignalSpy spy(&dock, &TransferFunctionDock::transferFunctionChanged);
+        dock.setVolume(makeVolume()); // field a: 10 .. 100, linear
+        dock.resize(400, 700);
+        dock.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&dock));
+        QTRY_VERIFY(!dock.valueAxis()->labels().isEmpty());
+        QVERIFY2(dock.valueAxis()->labels().contains("40") && dock.valueAxis()->labels().contains("80"),
+                 qPrintable(dock.valueAxis()->labels().join(",")));
+        QVERIFY(!dock.pointValueSpinBox()->isEnabled()); // nothing selected
+        dock.scene()->selectOpacityPoint(1); // the ramp's top end: value 100, opacity 1
+        QVERIFY(dock.pointValueSpinBox()->isEnabled());
+        QCOMPARE(dock.pointValueSpinBox()->value(), 100.0);
+        QCOMPARE(dock.pointOpacitySpinBox()->value(), 1.0);
+        spy.clear();
+        dock.pointOpacitySpinBox()->setValue(0.5);
+        QCOMPARE(spy.size(), 1);
+        TransferFunction tf = spy.takeLast().at(0).value<TransferFunction>();
+        QCOMPARE(tf.opacities.back().opacity, 0.5);
+        dock.pointValueSpinBox()->setValue(55.0); // t = 0.5 of 10 .. 100
+        tf = spy.takeLast().at(0).value<TransferFunction>();
+        QVERIFY(std::abs(tf.opacities.back().t - 0.5) < 1e-9);
+        QCOMPARE(dock.scene()->selectedOpacityPoint(), 1);
+        // On a log scale the box reads and takes values on that scale.
+        dock.scaleComboBox()->setCurrentIndex(1);
+        dock.scene()->selectOpacityPoint(0);
+        QCOMPARE(dock.pointValueSpinBox()->value(), 10.0);
+        QTRY_VERIFY(dock.valueAxis()->ticks().scientific);
     }
     void tfDockRangeScaleAndUnit() {
         TransferFunctionDock dock;
