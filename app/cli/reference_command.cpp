@@ -20,16 +20,18 @@ namespace slabcast::cli {
 
 const char* const kReferenceUsage = R"(  reference DATA [--field F] [--view ...| --camera ...] [--ortho] [--parallel-scale S]
          [--tf PRESET.json] [--log|--linear] [--unit-distance D] [--size WxH] [--level N]
-         [--background r,g,b] [--threads N] [--float] [--q SOLUTION.q] -o OUT.exr|OUT.png
+         [--background r,g,b] [--clip x0,y0,z0,x1,y1,z1] [--threads N] [--float] [--q SOLUTION.q]
+         -o OUT.exr|OUT.png
       The exact reference image: a ray caster over the file's cells split into
       tetrahedra (or the 3D Delaunay tetrahedra of the points), integrating the
-      same transfer function exactly. Same camera and transfer function as render.
+      same transfer function exactly. Same camera, transfer function and clip
+      box (the data inside it; a SESSION's unless --clip) as render.
 )";
 
 int reference(std::span<const std::string> args, std::ostream& out) {
     const Parsed p = parse(args,
                            {"--field", "--view", "--camera", "--parallel-scale", "--tf", "--unit-distance", "--size",
-                            "--background", "--threads", "--level", "--q", "--points", "-o", "--output"},
+                            "--background", "--threads", "--level", "--q", "--points", "--clip", "-o", "--output"},
                            {"--ortho", "--log", "--linear", "--float"});
     if (p.positional.size() != 1) throw UsageError("reference takes one DATA file (or demo:halos, or a SESSION)");
     const auto [outPath, extension] = imageOutput(p, "reference");
@@ -82,8 +84,19 @@ int reference(std::span<const std::string> args, std::ostream& out) {
         << " in " << ms(meshSeconds) << ", " << withThousands(mesh.flatTets) << " flat and "
         << withThousands(mesh.nonFiniteTets) << " non-finite dropped\n";
 
+    // The clip box, as render takes it: the data inside it (the session's unless --clip says otherwise).
+    std::optional<Bounds> clip;
+    if (auto c = p.value("--clip")) {
+        const std::vector<double> v = numberList("--clip", *c, 6);
+        clip = Bounds{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+        if (clip->isEmpty()) throw UsageError("--clip " + *c + ": the box is inverted");
+    } else if (session) {
+        clip = session->clipBox;
+    }
+    if (clip) out << "Clip box: the data inside it\n";
+
     ReferenceStats stats;
-    const ImageRgba image = ReferenceRenderer::render(mesh, camera, tf, cs, &stats);
+    const ImageRgba image = ReferenceRenderer::render(mesh, camera, tf, cs, &stats, nullptr, clip ? &*clip : nullptr);
     out << withThousands(stats.intervals) << " intervals, " << withThousands(stats.projectedTets) << " tets projected, "
         << withThousands(stats.skippedTets) << " skipped, rendered " << width << "x" << height << " in "
         << ms(stats.seconds) << "\n";
@@ -91,8 +104,7 @@ int reference(std::span<const std::string> args, std::ostream& out) {
     if (extension == ".exr") {
         ExrWriteOptions exr;
         exr.pixelType = p.has("--float") ? ExrPixelType::Float : ExrPixelType::Half;
-        exr.attributes = exrFrameAttributes(camera, tf, volume, field, level, std::nullopt, "reference",
-                                            SLABCAST_VERSION); // the reference renders no clip box
+        exr.attributes = exrFrameAttributes(camera, tf, volume, field, level, clip, "reference", SLABCAST_VERSION);
         exr.attributes.emplace_back("slabcast.renderer", "reference");
         writeExr(outPath, image, exr);
     } else {

@@ -326,7 +326,8 @@ glm::dvec4 ReferenceRenderer::integrateSegment(const TransferFunction& tf, doubl
 }
 
 ImageRgba ReferenceRenderer::render(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
-                                    const CompositorSettings& settings, ReferenceStats* stats, DepthExtent* extent) {
+                                    const CompositorSettings& settings, ReferenceStats* stats, DepthExtent* extent,
+                                    const Bounds* clipBox) {
     const auto start = std::chrono::steady_clock::now();
     settings.validate();
     camera.validate();
@@ -432,6 +433,29 @@ ImageRgba ReferenceRenderer::render(const TetMesh& mesh, const Camera& camera, c
                     dirs[i] = glm::dvec3(0.0, 0.0, -1.0);
                 }
             }
+        // The clip box along each ray: [s0, s1] of distance, from a slab test in data coordinates (the view
+        // is rigid, so distance is the same there); empty when the ray misses it.
+        std::vector<std::array<double, 2>> clipRange;
+        if (clipBox) {
+            clipRange.resize(origins.size());
+            const glm::dmat3 back = glm::transpose(rotation); // view space -> data space, less the translation
+            const glm::dvec3 translation(view[3]);
+            for (std::size_t i = 0; i < origins.size(); ++i) {
+                const glm::dvec3 o = back * (origins[i] - translation), d = back * dirs[i];
+                double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+                for (int a = 0; a < 3; ++a) {
+                    if (d[a] == 0.0) {
+                        if (o[a] < clipBox->min[a] || o[a] > clipBox->max[a]) lo = hi + 1.0; // parallel, outside
+                        continue;
+                    }
+                    double t0 = (clipBox->min[a] - o[a]) / d[a], t1 = (clipBox->max[a] - o[a]) / d[a];
+                    if (t0 > t1) std::swap(t0, t1);
+                    lo = std::max(lo, t0);
+                    hi = std::min(hi, t1);
+                }
+                clipRange[i] = {lo, hi};
+            }
+        }
         std::vector<Interval> intervals;
         for (std::uint32_t t : bin) {
             const auto& tet = mesh.tets[t];
@@ -457,6 +481,15 @@ ImageRgba ReferenceRenderer::render(const TetMesh& mesh, const Camera& camera, c
                         if (s > sMax) sMax = s, vMax = value;
                     }
                     if (hits < 2 || !(sMax > sMin)) continue;
+                    if (clipBox) { // the part inside the box; the scalar is linear along the interval
+                        const double lo = std::max(sMin, clipRange[local][0]), hi = std::min(sMax, clipRange[local][1]);
+                        if (!(hi > lo)) continue;
+                        const double slope = (vMax - vMin) / (sMax - sMin);
+                        vMin += slope * (lo - sMin);
+                        vMax -= slope * (sMax - hi);
+                        sMin = lo;
+                        sMax = hi;
+                    }
                     intervals.push_back({std::uint32_t(local), t, sMin, sMax, vMin, vMax});
                 }
             }

@@ -62,9 +62,12 @@ class ReferenceRenderer {
     /// transfer function (as their validate()).
     /// With `extent`, also records where each pixel's ray enters and leaves the data (for clamping the
     /// previewer's slabs to the data, and for measuring what that buys).
+    /// With `clipBox` (absolute data coordinates), only the part of each ray inside the box counts, its
+    /// values interpolated where the ray crosses the box: the data clipped to the box, as the previewer
+    /// draws a session's clip box.
     static ImageRgba render(const TetMesh& mesh, const Camera& camera, const TransferFunction& tf,
                             const CompositorSettings& settings, ReferenceStats* stats = nullptr,
-                            DepthExtent* extent = nullptr);
+                            DepthExtent* extent = nullptr, const Bounds* clipBox = nullptr);
 
     /// Integrates one interval with values v0 at its entry and v1 at its exit over `length` data units,
     /// returning (premultiplied rgb, alpha) of the interval alone. For tests. Throws RangeError as

@@ -97,6 +97,24 @@ TEST(Cli, DemoSessionRecordsThePointCount) {
     EXPECT_NE(bad.err.find("points=many"), std::string::npos) << bad.err;
 }
 
+TEST(Cli, ReferenceOfAClippedSessionClipsToo) {
+    const auto dir = test::scratchDir();
+    const std::string session = (dir / "clipped.slabcast").string();
+    const Result r = runCli({"render", "demo:halos", "--points", "3000", "--size", "48x48", "--compositor", "cpu",
+                             "--clip", "0.1,0.1,0.1,0.6,0.6,0.6", "-o", (dir / "p.png").string(), "--save-session",
+                             session});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string full = (dir / "full.png").string(), clipped = (dir / "clipped.png").string();
+    const Result ref = runCli({"reference", session, "-o", clipped});
+    ASSERT_EQ(ref.code, 0) << ref.err;
+    EXPECT_NE(ref.out.find("Clip box: the data inside it"), std::string::npos) << ref.out;
+    ASSERT_EQ(runCli({"reference", session, "--clip", "-1,-1,-1,2,2,2", "-o", full}).code, 0);
+    EXPECT_NE(test::readFileBytes(full), test::readFileBytes(clipped));
+    const Result bad = runCli({"reference", session, "--clip", "1,1,1,0,0,0", "-o", full});
+    EXPECT_EQ(bad.code, cli::kExitBadInput);
+    EXPECT_NE(bad.err.find("inverted"), std::string::npos) << bad.err;
+}
+
 TEST(Cli, InfoOnRealFiles) {
     SLABCAST_REQUIRE_DATA(post, "post/post.vtk");
     const Result r = runCli({"info", post.string()});

@@ -332,6 +332,56 @@ TEST(ReferenceRenderer, ConstantBoxPerspectiveAtAnAngleIsOneMinusExpSigmaL) {
     std::printf("constant box, oblique views: max |error| %.3g\n", worst);
 }
 
+// A session's clip box: the data inside it. A constant box clipped is the smaller box's 1 - exp(-sigma L); a
+// linear field clipped equals the mesh of the clipped region (the values where rays cross the box are the
+// field's, the scalar being linear along each interval).
+TEST(ReferenceRenderer, ClipBoxKeepsTheDataInsideIt) {
+    const glm::dvec3 lo(-1.0, -0.5, -0.75), hi(1.0, 0.5, 0.75);
+    const Bounds clip{{-0.3, -1.0, -0.2}, {0.6, 0.25, 2.0}};
+    const Bounds inside{{-0.3, -0.5, -0.2}, {0.6, 0.25, 0.75}}; // the box and the clip box intersected
+    Camera camera;
+    camera.eye = {3.1, 2.2, -4.3};
+    camera.centre = {0.1, -0.05, 0.02};
+    camera.up = {0, 0, 1};
+    camera.viewAngle = 25.0;
+    const CompositorSettings settings = sized(64, 48);
+    const TetMesh constant = TetMesh::fromVolume(hexGrid({3, 2, 2}, lo, hi, constantHalf), 0);
+    const double sigma = 0.7 / 0.5;
+    const ImageRgba image =
+        ReferenceRenderer::render(constant, camera, constantTf({0.2, 0.6, 1.0}, 0.7, 0.5), settings, nullptr, nullptr, &clip);
+    double err = 0.0;
+    int lit = 0;
+    for (int row = 0; row < settings.height; ++row)
+        for (int col = 0; col < settings.width; ++col) {
+            double margin = 1e30;
+            const double length = chord(pixelRay(camera, settings, col, row), inside, &margin);
+            if (margin < 1e-7) continue;
+            err = std::max(err, std::abs(image.at(col, row).w + std::expm1(-sigma * length)));
+            lit += length > 0;
+        }
+    EXPECT_GT(lit, 100);
+    EXPECT_LT(err, 2e-6);
+
+    const auto linear = [](const glm::dvec3& p) { return 0.5 + 0.2 * p.x - 0.3 * p.y + 0.25 * p.z; };
+    TransferFunction tf = constantTf({0.3, 0.5, 0.9}, 0.8, 0.6);
+    tf.rangeMin = 0.0;
+    tf.rangeMax = 1.0;
+    tf.opacities = {{0.0, 0.1}, {1.0, 0.9}};
+    tf.colors = {{0.0, {0.1, 0.2, 0.9}}, {1.0, {0.9, 0.3, 0.1}}};
+    const ImageRgba clipped = ReferenceRenderer::render(TetMesh::fromVolume(hexGrid({4, 3, 3}, lo, hi, linear), 0),
+                                                        camera, tf, settings, nullptr, nullptr, &clip);
+    const ImageRgba smaller =
+        ReferenceRenderer::render(TetMesh::fromVolume(hexGrid({2, 2, 2}, inside.min, inside.max, linear), 0), camera,
+                                  tf, settings);
+    double diff = 0.0;
+    for (int row = 0; row < settings.height; ++row)
+        for (int col = 0; col < settings.width; ++col) {
+            const glm::vec4 a = clipped.at(col, row), b = smaller.at(col, row);
+            diff = std::max({diff, double(std::abs(a.x - b.x)), double(std::abs(a.w - b.w))});
+        }
+    EXPECT_LT(diff, 1e-5);
+}
+
 TEST(ReferenceRenderer, LinearFieldAlongTheViewAxisMatchesARiemannSum) {
     // value = z over [0, 2]; the ray runs from z = 2 to z = 0 (eye on +z).
     const TetMesh mesh = TetMesh::fromVolume(hexGrid({2, 2, 3}, {-1, -1, 0}, {1, 1, 2}, alongZ), 0);
