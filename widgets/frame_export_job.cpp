@@ -12,7 +12,9 @@
 #include <QGuiApplication>
 #include <QProgressDialog>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 
 namespace slabcast {
@@ -114,7 +116,8 @@ void FrameExportJob::run(ExportScene scene, ExportRequest request, std::stop_tok
         exr.attributes.emplace_back("slabcast.occupancy", occupancyDescription(scene.boundary.get()));
         const FrameExportResult result = exportFrameExr(
             pipeline, *compositor, scene.camera, request.width, request.height, request.path, exr, request.tiling,
-            [this](int done, int total) { Q_EMIT progress(done, total); }, stop);
+            [this](int done, int total) { Q_EMIT progress(done, total); }, stop,
+            [this](int done, int total, double fraction) { Q_EMIT tileProgress(done, total, fraction); });
         const QString compositorName = QString::fromStdString(compositor->name());
         compositor.reset();
         context.reset();
@@ -145,10 +148,17 @@ QProgressDialog* makeExportProgressDialog(FrameExportJob& job, QWidget* parent) 
     dialog->setAutoReset(false);
     dialog->setMinimumDuration(0);
     dialog->setValue(0);
+    // Per mille of the whole frame: whole tiles, and the share of the tile being drawn.
     QObject::connect(&job, &FrameExportJob::progress, dialog, [dialog](int done, int total) {
-        dialog->setMaximum(total);
-        dialog->setValue(done);
+        dialog->setMaximum(1000);
+        dialog->setValue(total > 0 ? int(1000LL * done / total) : 0);
         dialog->setLabelText(FrameExportJob::tr("Exporting the frame: tile %1 of %2").arg(done).arg(total));
+    });
+    QObject::connect(&job, &FrameExportJob::tileProgress, dialog, [dialog](int done, int total, double fraction) {
+        if (total <= 0) return;
+        dialog->setMaximum(1000);
+        dialog->setValue(std::max(dialog->value(), int(std::lround(1000.0 * (done + fraction) / total))));
+        dialog->setLabelText(FrameExportJob::tr("Exporting the frame: tile %1 of %2").arg(done + 1).arg(total));
     });
     QObject::connect(dialog, &QProgressDialog::canceled, &job, &FrameExportJob::cancel);
     QObject::connect(&job, &FrameExportJob::finished, dialog, [dialog] {

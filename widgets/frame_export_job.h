@@ -72,6 +72,9 @@ class FrameExportJob : public QObject {
 
   Q_SIGNALS:
     void progress(int done, int total);
+    /// Within the tile being drawn (after `done` of `total`): the share of it composited, in [0, 1], after
+    /// each slab (a frame of one large tile moves the bar before it ends).
+    void tileProgress(int done, int total, double fraction);
     void finished(bool ok, const QString& message, double seconds);
 
   private:

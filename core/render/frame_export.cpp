@@ -27,12 +27,43 @@ std::vector<Band> bands(int width, int height, const FrameTiling& tiling, int ma
     return out;
 }
 
+// Passes a frame's slabs on to `inner` and reports after each how far back to front the frame has come: the
+// share of the frame's depth range (FrameInfo::depth) behind the slab's near face.
+class TileProgressConsumer final : public SlabConsumer {
+  public:
+    TileProgressConsumer(SlabConsumer& inner, const TileProgress& report, int done, int total)
+        : m_inner(inner), m_report(report), m_done(done), m_total(total) {}
+    void beginFrame(const FrameInfo& frame) override {
+        m_originZ = frame.origin.z;
+        m_near = frame.depth.nearDistance;
+        m_far = frame.depth.farDistance;
+        m_inner.beginFrame(frame);
+        m_report(m_done, m_total, 0.0);
+    }
+    void consumeSlab(const MeshedSlab& slab) override {
+        m_inner.consumeSlab(slab);
+        const double distance = -(m_originZ + slab.zNear); // view space looks along -z
+        const double span = m_far - m_near;
+        m_report(m_done, m_total, span > 0.0 ? std::clamp((m_far - distance) / span, 0.0, 1.0) : 1.0);
+    }
+    void endFrame(bool complete) override {
+        m_inner.endFrame(complete);
+        if (complete) m_report(m_done, m_total, 1.0);
+    }
+
+  private:
+    SlabConsumer& m_inner;
+    const TileProgress& m_report;
+    int m_done, m_total;
+    double m_originZ = 0.0, m_near = 0.0, m_far = 1.0;
+};
+
 // Renders the rows of `band` into `image` (width x band.rows), column tile by column tile. Returns false
 // when stopped.
 bool renderBand(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera,
                 const CompositorSettings& base, int width, int height, const Band& band, int maxSide,
                 ImageRgba& image, ImageRgba& tile, FrameExportResult& result, int total,
-                const FrameProgress& progress, const std::stop_token& stop) {
+                const FrameProgress& progress, const std::stop_token& stop, const TileProgress& withinTile) {
     for (int col = 0; col < width; col += maxSide) {
         if (stop.stop_requested()) return false;
         CompositorSettings s = base;
@@ -43,7 +74,9 @@ bool renderBand(FramePipeline& pipeline, ImageCompositor& compositor, const Came
         s.width = std::min(maxSide, width - col);
         s.height = band.rows;
         compositor.setSettings(s);
-        const FrameStats stats = pipeline.render(camera, compositor, stop);
+        TileProgressConsumer reporting(compositor, withinTile, result.tiles, total);
+        SlabConsumer& consumer = withinTile ? static_cast<SlabConsumer&>(reporting) : compositor;
+        const FrameStats stats = pipeline.render(camera, consumer, stop);
         if (!stats.complete) return false;
         if (result.tiles == 0) result.firstTile = stats;
         compositor.readImage(tile);
@@ -84,7 +117,7 @@ void requireFrameMemory(int width, int height, const std::vector<Band>& bs, int 
 FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera,
                                  int width, int height, const std::filesystem::path& path,
                                  const ExrWriteOptions& exr, const FrameTiling& tiling,
-                                 const FrameProgress& progress, std::stop_token stop) {
+                                 const FrameProgress& progress, std::stop_token stop, const TileProgress& withinTile) {
     const auto t0 = std::chrono::steady_clock::now();
     if (width < 1 || width > ImageRgba::kMaxImageSide || height < 1 || height > ImageRgba::kMaxImageSide)
         throw RangeError("frame size " + std::to_string(width) + "x" + std::to_string(height) +
@@ -101,7 +134,7 @@ FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compo
     for (const Band& b : bs) {
         if (band.width() != width || band.height() != b.rows) band = ImageRgba(width, b.rows);
         if (!renderBand(pipeline, compositor, camera, base, width, height, b, maxSide, band, tile, result, total,
-                        progress, stop)) {
+                        progress, stop, withinTile)) {
             compositor.setSettings(base);
             return result; // the writer's destructor removes its temporary file
         }
@@ -116,7 +149,7 @@ FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compo
 
 ImageRgba renderFrame(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera, int width,
                       int height, const FrameTiling& tiling, const FrameProgress& progress,
-                      std::stop_token stop, FrameExportResult* resultOut) {
+                      std::stop_token stop, FrameExportResult* resultOut, const TileProgress& withinTile) {
     const auto t0 = std::chrono::steady_clock::now();
     validateImageSize(width, height);
     const CompositorSettings base = compositor.settings();
@@ -131,7 +164,7 @@ ImageRgba renderFrame(FramePipeline& pipeline, ImageCompositor& compositor, cons
     for (const Band& b : bs) {
         if (band.width() != width || band.height() != b.rows) band = ImageRgba(width, b.rows);
         if (!renderBand(pipeline, compositor, camera, base, width, height, b, maxSide, band, tile, result, total,
-                        progress, stop)) {
+                        progress, stop, withinTile)) {
             compositor.setSettings(base);
             return {};
         }

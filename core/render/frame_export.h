@@ -23,6 +23,10 @@ struct FrameTiling {
 
 /// Progress of a tiled frame: called after each tile with (tiles done, tiles in all).
 using FrameProgress = std::function<void(int done, int total)>;
+/// Progress within the tile being drawn, so that a frame of one large tile does not sit at 0% until it is done:
+/// (tiles done before this one, tiles in all, the share in [0, 1] of the view's depth range composited so far
+/// in this one: the slabs arrive back to front), after each slab, on the thread that renders.
+using TileProgress = std::function<void(int done, int total, double fraction)>;
 
 struct FrameExportResult {
     bool complete = false; ///< false when stopped: then no file was written (or a previous one kept)
@@ -42,13 +46,15 @@ struct FrameExportResult {
 FrameExportResult exportFrameExr(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera,
                                  int width, int height, const std::filesystem::path& path,
                                  const ExrWriteOptions& exr = {}, const FrameTiling& tiling = {},
-                                 const FrameProgress& progress = {}, std::stop_token stop = {});
+                                 const FrameProgress& progress = {}, std::stop_token stop = {},
+                                 const TileProgress& withinTile = {});
 
 /// The same tiling into one image in memory (PNG, tests). Returns an empty image when stopped; `result`, when
 /// given, receives the tiles, time and first tile's stats. Throws RangeError when width x height is not a
 /// valid ImageRgba size, Error when the image and its bands do not fit in availableMemory().
 ImageRgba renderFrame(FramePipeline& pipeline, ImageCompositor& compositor, const Camera& camera, int width,
                       int height, const FrameTiling& tiling = {}, const FrameProgress& progress = {},
-                      std::stop_token stop = {}, FrameExportResult* result = nullptr);
+                      std::stop_token stop = {}, FrameExportResult* result = nullptr,
+                      const TileProgress& withinTile = {});
 
 } // namespace slabcast

@@ -85,6 +85,45 @@ TEST(FrameExport, TiledEqualsUntiled) {
     }
 }
 
+// Issue 19, bug 12: a frame of one tile reports its progress within the tile, back to front, and the picture
+// is the same as without the report.
+TEST(FrameExport, ReportsProgressWithinATile) {
+    const Scene s = scene(Projection::Perspective);
+    FramePipeline pipeline;
+    pipeline.setVolume(s.volume, 1);
+    CpuCompositor cpu;
+    cpu.setTransferTable(s.table);
+    const ImageRgba plain = renderFrame(pipeline, cpu, s.camera, 160, 120);
+    std::vector<double> fractions;
+    int tiles = 0;
+    const ImageRgba reported = renderFrame(
+        pipeline, cpu, s.camera, 160, 120, {}, [&](int, int) { ++tiles; }, {}, nullptr,
+        [&](int done, int total, double f) {
+            EXPECT_EQ(done, 0);
+            EXPECT_EQ(total, 1);
+            fractions.push_back(f);
+        });
+    EXPECT_EQ(tiles, 1);
+    EXPECT_EQ(maxDifference(plain, reported), 0.0);
+    ASSERT_GE(fractions.size(), 5u); // the start, a report per slab, the end
+    EXPECT_EQ(fractions.front(), 0.0);
+    EXPECT_EQ(fractions.back(), 1.0);
+    for (std::size_t i = 1; i < fractions.size(); ++i) {
+        EXPECT_GE(fractions[i], fractions[i - 1]) << i; // back to front
+        EXPECT_LE(fractions[i], 1.0);
+    }
+    // Halfway through the slabs, somewhere in the middle of the depth range.
+    const double middle = fractions[fractions.size() / 2];
+    EXPECT_GT(middle, 0.1);
+    EXPECT_LT(middle, 0.9);
+    // An export reports too.
+    fractions.clear();
+    const FrameExportResult r = exportFrameExr(pipeline, cpu, s.camera, 160, 120, scratchDir() / "f.exr", {}, {}, {},
+                                               {}, [&](int, int, double f) { fractions.push_back(f); });
+    EXPECT_TRUE(r.complete);
+    EXPECT_GE(fractions.size(), 5u);
+}
+
 TEST(FrameExport, StreamsTheFrameToExrBandByBand) {
     const Scene s = scene(Projection::Perspective);
     FramePipeline pipeline;

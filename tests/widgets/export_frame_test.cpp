@@ -296,9 +296,38 @@ class ExportFrameTest : public QObject {
         });
         const Outcome out = runJob(job, demoScene(), r, this);
         QVERIFY2(out.ok, qPrintable(out.message));
-        QCOMPARE(maximum, 6);
-        QCOMPARE(value, 6);
+        QCOMPARE(maximum, 1000); // per mille of the frame
+        QCOMPARE(value, 1000);
         QTRY_VERIFY_WITH_TIMEOUT(dialog.isNull(), 120000); // deleted after finished(), at a later event-loop turn
+    }
+
+    // Issue 19, bug 12: a frame of one tile moves the bar while it is drawn, not only when it is done.
+    void oneTileReportsItsProgressWithinTheTile() {
+        QTemporaryDir dir;
+        ExportRequest r;
+        r.width = 200;
+        r.height = 150; // one tile
+        r.path = dir.filePath("one.exr").toStdString();
+        FrameExportJob job;
+        QPointer<QProgressDialog> dialog = makeExportProgressDialog(job, nullptr);
+        std::vector<double> fractions;
+        std::vector<int> values;
+        connect(&job, &FrameExportJob::tileProgress, this, [&](int done, int total, double fraction) {
+            QCOMPARE(done, 0);
+            QCOMPARE(total, 1);
+            fractions.push_back(fraction);
+            if (dialog) values.push_back(dialog->value());
+        });
+        const Outcome out = runJob(job, demoScene(), r, this);
+        QVERIFY2(out.ok, qPrintable(out.message));
+        QCOMPARE(out.progressCalls, 1);
+        QVERIFY(fractions.size() >= 3);
+        QCOMPARE(fractions.back(), 1.0);
+        for (std::size_t i = 1; i < fractions.size(); ++i) QVERIFY(fractions[i] >= fractions[i - 1]);
+        QVERIFY(std::any_of(fractions.begin(), fractions.end(), [](double f) { return f > 0.0 && f < 1.0; }));
+        // The dialog's bar (per mille) followed them before the tile was done.
+        QVERIFY(std::any_of(values.begin(), values.end(), [](int v) { return v > 0 && v < 1000; }));
+        QTRY_VERIFY_WITH_TIMEOUT(dialog.isNull(), 120000);
     }
 
     void unwritableFolderReportsTheError() {
