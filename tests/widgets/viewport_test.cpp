@@ -169,6 +169,15 @@ class ViewportTest : public QObject {
         return ok ? during : -1;
     }
 
+    /// Shows the coarse volume at level 0 with a faint ramp and waits for its frame; false when it never came.
+    bool drawCoarseLevel(Viewport& vp) const {
+        vp.setTransferFunction(rampFor(*m_coarse, 0.05));
+        vp.setLevelChoice(false, 0, 0.033);
+        QSignalSpy idle(&vp, &Viewport::idle);
+        vp.setLevels({m_coarse}, true);
+        return idle.wait(kPatienceMs);
+    }
+
   private Q_SLOTS:
     void initTestCase() {
         if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("no X display (run under xvfb-run with QT_QPA_PLATFORM=xcb)");
@@ -475,11 +484,7 @@ class ViewportTest : public QObject {
         Viewport vp;
         QVERIFY(vp.showBoundingBox()); // default on
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
-        vp.setTransferFunction(rampFor(*m_coarse, 0.05));
-        vp.setLevelChoice(false, 0, 0.033);
-        QSignalSpy idle(&vp, &Viewport::idle);
-        vp.setLevels({m_coarse}, true);
-        QVERIFY(idle.wait(kPatienceMs));
+        QVERIFY(drawCoarseLevel(vp));
         vp.viewIsometric(); // the box's edges are not hidden behind one another
         QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), kPatienceMs);
         const QImage with = vp.grabFramebuffer();
@@ -505,11 +510,7 @@ class ViewportTest : public QObject {
         Viewport vp;
         QVERIFY(vp.showColorLegend()); // default on
         if (!showAndInitialize(vp)) QSKIP("no OpenGL 3.3");
-        vp.setTransferFunction(rampFor(*m_coarse, 0.05));
-        vp.setLevelChoice(false, 0, 0.033);
-        QSignalSpy idle(&vp, &Viewport::idle);
-        vp.setLevels({m_coarse}, true);
-        QVERIFY(idle.wait(kPatienceMs));
+        QVERIFY(drawCoarseLevel(vp));
         QTRY_VERIFY_WITH_TIMEOUT(!vp.framePending() && !vp.compositing(), kPatienceMs);
         const QImage with = vp.grabFramebuffer();
         const QRect legend = vp.colorLegendRect();
