@@ -234,6 +234,12 @@ std::string shortNumber(double v) {
     return buf;
 }
 
+/// "point 417 at (0.7, 1e+37, 0.4)", for messages.
+std::string pointText(std::size_t index, const glm::dvec3& p) {
+    return "point " + std::to_string(index) + " at (" + shortNumber(p.x) + ", " + shortNumber(p.y) + ", " +
+           shortNumber(p.z) + ")";
+}
+
 // Positions are float offsets from the centre of the bounds: a span beyond this overflows them.
 constexpr double kMaxFloatExtent = 1e38;
 
@@ -293,10 +299,7 @@ std::optional<Outlier> farOutlier(std::size_t n, const std::function<glm::dvec3(
 std::optional<FarPoint> findFarPoint(std::size_t count, const std::function<glm::dvec3(std::size_t)>& get) {
     const auto far = farOutlier(count, get);
     if (!far) return std::nullopt;
-    const glm::dvec3 p = get(far->index);
-    return FarPoint{far->index, "point " + std::to_string(far->index) + " at (" + shortNumber(p.x) + ", " +
-                                    shortNumber(p.y) + ", " + shortNumber(p.z) + ") lies " +
-                                    shortNumber(far->distance) +
+    return FarPoint{far->index, pointText(far->index, get(far->index)) + " lies " + shortNumber(far->distance) +
                                     " from the median of the points, more than 10^6 times their robust extent (" +
                                     shortNumber(far->scale) +
                                     "): a damaged coordinate? Against it, float positions would merge the other "
@@ -326,9 +329,7 @@ void Volume::setPositions(std::size_t count, const std::function<glm::dvec3(std:
                 far = i;
                 break;
             }
-        const glm::dvec3 p = get(far);
-        throw Error("point " + std::to_string(far) + " at (" + shortNumber(p.x) + ", " + shortNumber(p.y) + ", " +
-                    shortNumber(p.z) + ") makes the points span " + shortNumber(widest) +
+        throw Error(pointText(far, get(far)) + " makes the points span " + shortNumber(widest) +
                     ", beyond what Slabcast's float positions hold (a damaged coordinate?)");
     }
     positions.resize(count);
