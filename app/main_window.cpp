@@ -1294,12 +1294,10 @@ void MainWindow::applySession(const Session& session, const QString& path) {
     } catch (const std::exception& e) {
         problems << QString::fromStdString(e.what());
     }
-    m_viewport->setBackground(session.background);
     m_occupancyAction->setChecked(session.occupancy); // toggled: the viewport and m_settings follow
     m_viewport->setOccupancy(session.occupancy);
-    m_viewport->setPictureSettings(session.slicing, session.boundary, session.classification);
     m_settings = session;
-    syncRenderMenu();
+    applyRenderSettings(); // background, slicing, boundary, classification; the menu checks them
     setSurfaceChoice(session.surface); // validated by loadSession; computed in the background when needed
     m_applying = false;
     m_lastTf = m_tfDock->transferFunction();
